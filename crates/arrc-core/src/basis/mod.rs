@@ -1,0 +1,78 @@
+//! Known basis functions Φ whose amplitudes θ the smooth-basis ARC adapts, (31)-(35).
+//!
+//! A basis of size `N` maps the signals of one sample ([`BasisInput`]) to a regressor
+//! `Φ ∈ ℝᴺ`; the periodic uncertainty is then modelled as `φ_d(t) = Φᵀθ` (34). The size is a
+//! const generic, so a controller's estimate vector has its length fixed in the type, and
+//! [`Stack`] joins two bases into one whose total size is checked when the program is compiled.
+
+mod fourier;
+mod physical;
+mod stack;
+
+pub use fourier::Fourier;
+pub use physical::{Acceleration, Friction, Velocity, VelocitySource};
+pub use stack::Stack;
+
+use nalgebra::SVector;
+
+use crate::real::{c, Real, SignFn};
+
+/// The signals of one sample a basis may depend on.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BasisInput<T> {
+    /// Time `t` (s). Fourier terms use `ω t`; with `f32` keep `t` wrapped to one period of the
+    /// basis (the controllers in this crate take `t` from the caller as is).
+    pub t: T,
+    /// Measured velocity `v` (m/s) — `ẋ2` in (51), `v` in (35).
+    pub v: T,
+    /// Desired velocity `v_d = ẏ_d` (m/s).
+    pub v_d: T,
+    /// Desired acceleration `v̇_d = ÿ_d` (m/s²), the inertia term of (35).
+    pub a_d: T,
+}
+
+impl<T: Real> BasisInput<T> {
+    /// An input that only carries the time (for purely time-periodic bases such as Fourier).
+    pub fn at(t: T) -> Self {
+        Self {
+            t,
+            v: T::zero(),
+            v_d: T::zero(),
+            a_d: T::zero(),
+        }
+    }
+}
+
+/// A set of `N` known basis functions: the regressor Φ of (33)-(35).
+pub trait Basis<T: Real, const N: usize> {
+    /// Evaluates Φ for one sample.
+    fn eval(&self, input: &BasisInput<T>) -> SVector<T, N>;
+}
+
+/// The ready-made regressor of (51) for the linear motor:
+/// `Φ = [1, cos ωt, sin ωt, −sgn(v)]ᵀ`, i.e. a one-harmonic [`Fourier`] basis stacked with a
+/// [`Friction`] term.
+///
+/// The friction entry is `−sgn(·)` (SPEC reading 3) so that θ4 ∈ [0, 0.15] is the Coulomb
+/// amplitude A_f and `u_a = −Φᵀθ̂` compensates friction with the right sign.
+pub type MotorRegressor<T> = Stack<Fourier<T, 3>, Friction<T>, 3, 1>;
+
+/// Builds the regressor of (51) for the fundamental `omega` (rad/s): 2π for the tracking
+/// experiments (T = 1 s), 200π for set-point regulation (SPEC reading 4).
+///
+/// The friction sign defaults to the smooth sign `tanh(v_d / 1 mm/s)` of the **desired**
+/// velocity: (46) defines φ_d(t) on the desired trajectory (`F_fn(ẏ_d)`), and the measured
+/// velocity — differences of a 1 µm encoder — is too coarse near reversals for an exact sign.
+/// The paper prints `sgn(ẋ2)`; [`motor_regressor_with`] gives that reading too.
+pub fn motor_regressor<T: Real>(omega: T) -> MotorRegressor<T> {
+    motor_regressor_with(omega, SignFn::Smooth(c(1e-3)), VelocitySource::Desired)
+}
+
+/// [`motor_regressor`] with the friction sign function and its velocity chosen by the caller.
+pub fn motor_regressor_with<T: Real>(
+    omega: T,
+    sign: SignFn<T>,
+    source: VelocitySource,
+) -> MotorRegressor<T> {
+    Stack::new(Fourier::new(omega), Friction::new(sign, source, -T::one()))
+}

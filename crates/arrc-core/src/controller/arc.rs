@@ -1,0 +1,199 @@
+//! Smooth-basis ARC for the linear motor: (48)-(51).
+
+use nalgebra::SVector;
+
+use super::{ControlOutput, MotorInput, Status};
+use crate::basis::Basis;
+use crate::error::{check, ParamError};
+use crate::projection::project_step;
+use crate::real::{c, finite, Real};
+use crate::robust::{h_bound, u_s1_motor, u_s2, xi};
+
+/// Parameters of the motor-form ARC (49) with the adaptation law `θ̂̇ = Proj(ΓΦξ)`.
+///
+/// `Default` (for `N = 4`) is the paper's (51) as read in SPEC: θmin = [−2, −2, −2, 0] (the
+/// printed `[−2, 2, 2, 0]` is a typo, reading 1), `Ts = 100 µs` (10 kHz).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ArcParams<T, const N: usize> {
+    /// `l1 > 0` of the error metric ξ = ė1 + l1 e1 (44).
+    pub l1: T,
+    /// `k > 0` of u_s1 (49), bounded below by (50).
+    pub k: T,
+    /// `k_e > 0` of u_s1 (49).
+    pub k_e: T,
+    /// `k_a > 0` of u_s1 (49).
+    pub k_a: T,
+    /// `ε > 0` of u_s2 (49): the attenuation level of condition i (42).
+    pub epsilon: T,
+    /// `d_max ≥ 0`: bound of the non-periodic disturbance (3), used in `h`.
+    pub d_max: T,
+    /// θmin (37).
+    pub theta_min: SVector<T, N>,
+    /// θmax (37).
+    pub theta_max: SVector<T, N>,
+    /// Initial estimate θ̂(0), inside [θmin, θmax].
+    pub theta_hat0: SVector<T, N>,
+    /// Diagonal of the adaptation rate Γ ≥ 0 (a zero entry freezes that component).
+    pub gamma: SVector<T, N>,
+    /// Override of the bound `h` of (49); `None` evaluates `‖θmax−θmin‖·‖Φ‖ + d_max` every
+    /// sample (SPEC reading 2).
+    pub h: Option<T>,
+    /// Sample period `Ts > 0` (s) of the Euler step of the adaptation law.
+    pub ts: T,
+}
+
+impl<T: Real> Default for ArcParams<T, 4> {
+    fn default() -> Self {
+        Self {
+            l1: c(400.0),
+            k: c(25.0),
+            k_e: c(25.0),
+            k_a: c(25.0),
+            epsilon: c(500.0),
+            d_max: c(1.0),
+            theta_min: SVector::<T, 4>::new(c(-2.0), c(-2.0), c(-2.0), T::zero()),
+            theta_max: SVector::<T, 4>::new(c(2.0), c(2.0), c(2.0), c(0.15)),
+            theta_hat0: SVector::<T, 4>::new(T::zero(), T::zero(), T::zero(), c(0.1)),
+            gamma: SVector::<T, 4>::new(c(1000.0), c(1000.0), c(1000.0), T::zero()),
+            h: None,
+            ts: c(1e-4),
+        }
+    }
+}
+
+/// Validates θmin, θmax, θ̂(0) and Γ of an adaptation law (37), (39).
+pub(crate) fn check_adaptation<T: Real, const N: usize>(
+    theta_min: &SVector<T, N>,
+    theta_max: &SVector<T, N>,
+    theta_hat0: &SVector<T, N>,
+    gamma: &SVector<T, N>,
+) -> Result<(), ParamError> {
+    let bounds = theta_min.iter().zip(theta_max.iter());
+    for (i, ((&lo, &hi), (&th, &g))) in bounds.zip(theta_hat0.iter().zip(gamma.iter())).enumerate()
+    {
+        check::bounds(("theta_min", "theta_max", "theta_hat0"), i, lo, hi, th)?;
+        check::non_negative("gamma", g)?;
+    }
+    Ok(())
+}
+
+/// Validates an optional override of `h`.
+pub(crate) fn check_h<T: Real>(h: Option<T>) -> Result<(), ParamError> {
+    match h {
+        Some(h) => check::non_negative("h", h),
+        None => Ok(()),
+    }
+}
+
+impl<T: Real, const N: usize> ArcParams<T, N> {
+    /// Checks every field; the error names the first offending one.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        check::positive("l1", self.l1)?;
+        check::positive("k", self.k)?;
+        check::positive("k_e", self.k_e)?;
+        check::positive("k_a", self.k_a)?;
+        check::positive("epsilon", self.epsilon)?;
+        check::non_negative("d_max", self.d_max)?;
+        check::positive("ts", self.ts)?;
+        check_h(self.h)?;
+        check_adaptation(
+            &self.theta_min,
+            &self.theta_max,
+            &self.theta_hat0,
+            &self.gamma,
+        )
+    }
+}
+
+/// The smooth-basis adaptive robust controller for the linear motor, (48)-(51):
+///
+/// ```text
+/// u = u_a + u_s1 + u_s2,   u_a = −Φᵀθ̂,
+/// u_s1 = −kξ − k_e e1 − k_a e1² ξ,   u_s2 = −(h²/4ε) ξ,
+/// θ̂ ← clamp(θ̂ + Ts Γ Φ ξ, θmin, θmax)      (Euler step of θ̂̇ = Proj(ΓΦξ), then (6))
+/// ```
+///
+/// `u` of a sample uses θ̂ before that sample's update. The basis `B` (size `N`) is any
+/// [`Basis`]; [`crate::basis::motor_regressor`] gives the one of (51).
+#[derive(Debug, Clone)]
+pub struct Arc<T: Real, B, const N: usize> {
+    params: ArcParams<T, N>,
+    basis: B,
+    theta_hat: SVector<T, N>,
+    /// ‖θmax − θmin‖, fixed by the parameters.
+    range_norm: T,
+}
+
+impl<T: Real, B: Basis<T, N>, const N: usize> Arc<T, B, N> {
+    /// Builds the controller after validating `params`.
+    pub fn new(params: ArcParams<T, N>, basis: B) -> Result<Self, ParamError> {
+        params.validate()?;
+        Ok(Self {
+            range_norm: (params.theta_max - params.theta_min).norm(),
+            theta_hat: params.theta_hat0,
+            params,
+            basis,
+        })
+    }
+
+    /// One sample: computes `u` and its parts, then adapts θ̂.
+    ///
+    /// A non-finite input (or a non-finite intermediate) returns [`ControlOutput::held`] and
+    /// leaves θ̂ unchanged.
+    pub fn step(&mut self, input: &MotorInput<T>) -> ControlOutput<T> {
+        if !input.is_finite() {
+            return ControlOutput::held();
+        }
+        let p = &self.params;
+        let e1 = input.y - input.y_d;
+        let xi = xi(p.l1, e1, input.v - input.v_d);
+        let phi = self.basis.eval(&input.basis_input());
+        let h = match p.h {
+            Some(h) => h,
+            None => h_bound(self.range_norm, phi.norm(), p.d_max),
+        };
+        let u_a = -phi.dot(&self.theta_hat);
+        let u_s1 = u_s1_motor(p.k, p.k_e, p.k_a, e1, xi);
+        let u_s2 = u_s2(h, p.epsilon, xi);
+        let u = u_a + u_s1 + u_s2;
+        if !(finite(u) && finite(xi)) {
+            return ControlOutput::held();
+        }
+        project_step(
+            &mut self.theta_hat,
+            &p.gamma,
+            &(phi * xi),
+            p.ts,
+            &p.theta_min,
+            &p.theta_max,
+        );
+        ControlOutput {
+            u,
+            u_a,
+            u_s1,
+            u_s2,
+            xi,
+            status: Status::Ok,
+        }
+    }
+
+    /// Returns θ̂ to θ̂(0).
+    pub fn reset(&mut self) {
+        self.theta_hat = self.params.theta_hat0;
+    }
+
+    /// The current estimate θ̂.
+    pub fn theta_hat(&self) -> &SVector<T, N> {
+        &self.theta_hat
+    }
+
+    /// The validated parameters.
+    pub fn params(&self) -> &ArcParams<T, N> {
+        &self.params
+    }
+
+    /// The basis Φ.
+    pub fn basis(&self) -> &B {
+        &self.basis
+    }
+}

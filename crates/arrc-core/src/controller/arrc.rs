@@ -1,0 +1,193 @@
+//! Point-to-point ARRC for the linear motor: (49) with `u_a = −φ̂_d(t)` and the learning law (5),
+//! parameters (52).
+
+use super::{ControlOutput, MotorInput, Status};
+use crate::error::{check, ParamError};
+use crate::memory::PeriodMemory;
+use crate::real::{c, finite, Real};
+use crate::robust::{u_s1_motor, u_s2, xi};
+
+/// Parameters of the motor-form ARRC. `Default` is the paper's (52), learning every 4th sample
+/// (2.5 kHz learning in a 10 kHz loop).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ArrcParams<T> {
+    /// `l1 > 0` of ξ (44).
+    pub l1: T,
+    /// `k > 0` of u_s1 (49).
+    pub k: T,
+    /// `k_e > 0` of u_s1 (49).
+    pub k_e: T,
+    /// `k_a > 0` of u_s1 (49).
+    pub k_a: T,
+    /// `ε > 0` of u_s2 (49).
+    pub epsilon: T,
+    /// Learning gain `Γ > 0` of (5) (per learning instant, not per second).
+    pub gamma: T,
+    /// φmin of (2), (6).
+    pub phi_min: T,
+    /// φmax of (2), (6).
+    pub phi_max: T,
+    /// φ̂_d(0) over the first period, inside [φmin, φmax].
+    pub phi_hat0: T,
+    /// `d_max ≥ 0` of (3).
+    pub d_max: T,
+    /// Override of `h`; `None` uses `(φmax − φmin) + d_max` (the bound of |φ̃_d| + |d|).
+    pub h: Option<T>,
+    /// Learn every `decimation`-th sample (`≥ 1`; 1 = learning at the loop rate).
+    pub decimation: usize,
+}
+
+impl<T: Real> Default for ArrcParams<T> {
+    fn default() -> Self {
+        Self {
+            l1: c(200.0),
+            k: c(20.0),
+            k_e: c(20.0),
+            k_a: c(20.0),
+            epsilon: c(1.0),
+            gamma: c(50.0),
+            phi_min: c(-2.0),
+            phi_max: c(2.0),
+            phi_hat0: T::zero(),
+            d_max: c(1.0),
+            h: None,
+            decimation: 4,
+        }
+    }
+}
+
+/// Checks the learning part shared by both ARRC forms.
+pub(crate) fn check_learning<T: Real>(
+    gamma: T,
+    phi_min: T,
+    phi_max: T,
+    phi_hat0: T,
+    h: Option<T>,
+    decimation: usize,
+) -> Result<(), ParamError> {
+    check::positive("gamma", gamma)?;
+    check::bounds(
+        ("phi_min", "phi_max", "phi_hat0"),
+        0,
+        phi_min,
+        phi_max,
+        phi_hat0,
+    )?;
+    super::arc::check_h(h)?;
+    if decimation == 0 {
+        return Err(ParamError::TooSmall {
+            name: "decimation",
+            min: 1,
+        });
+    }
+    Ok(())
+}
+
+impl<T: Real> ArrcParams<T> {
+    /// Checks every field; the error names the first offending one.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        check::positive("l1", self.l1)?;
+        check::positive("k", self.k)?;
+        check::positive("k_e", self.k_e)?;
+        check::positive("k_a", self.k_a)?;
+        check::positive("epsilon", self.epsilon)?;
+        check::non_negative("d_max", self.d_max)?;
+        check_learning(
+            self.gamma,
+            self.phi_min,
+            self.phi_max,
+            self.phi_hat0,
+            self.h,
+            self.decimation,
+        )
+    }
+
+    /// `h` in use: the override, or `(φmax − φmin) + d_max`.
+    pub fn h_value(&self) -> T {
+        self.h.unwrap_or((self.phi_max - self.phi_min) + self.d_max)
+    }
+}
+
+/// Adaptive robust repetitive controller for the linear motor:
+///
+/// ```text
+/// u = −φ̂_d(t) + u_s1 + u_s2     (u_s1, u_s2 as (49))
+/// φ̂_d(t) = Proj(φ̂_d(t − T) + Γ ξ(t))   at each learning instant (5)
+/// ```
+///
+/// The update of a learning instant is used in the same sample, as (5) reads; between learning
+/// instants the slot's value is held. The memory holds `L` slots; the period is
+/// `T = L · decimation · Ts`, so the caller sizes the storage for the task period.
+#[derive(Debug, Clone)]
+pub struct Arrc<T: Real, S> {
+    params: ArrcParams<T>,
+    memory: PeriodMemory<T, S>,
+    gain_s2: T,
+}
+
+impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> Arrc<T, S> {
+    /// Builds the controller on `storage` (one slot per learning instant of a period) after
+    /// validating `params`; every slot starts at φ̂_d(0).
+    pub fn new(params: ArrcParams<T>, storage: S) -> Result<Self, ParamError> {
+        params.validate()?;
+        let memory = PeriodMemory::new(storage, params.decimation, params.phi_hat0)?;
+        let h = params.h_value();
+        Ok(Self {
+            gain_s2: u_s2(h, params.epsilon, T::one()),
+            params,
+            memory,
+        })
+    }
+
+    /// One sample. Non-finite input returns [`ControlOutput::held`]: the memory is not written,
+    /// but it still advances so that it stays aligned with the period.
+    pub fn step(&mut self, input: &MotorInput<T>) -> ControlOutput<T> {
+        let out = self.compute(input);
+        self.memory.advance();
+        out
+    }
+
+    fn compute(&mut self, input: &MotorInput<T>) -> ControlOutput<T> {
+        if !input.is_finite() {
+            return ControlOutput::held();
+        }
+        let p = &self.params;
+        let e1 = input.y - input.y_d;
+        let xi = xi(p.l1, e1, input.v - input.v_d);
+        let u_s1 = u_s1_motor(p.k, p.k_e, p.k_a, e1, xi);
+        let u_s2 = self.gain_s2 * xi;
+        if !(finite(u_s1) && finite(u_s2)) {
+            return ControlOutput::held();
+        }
+        self.memory.learn(p.gamma * xi, p.phi_min, p.phi_max);
+        let u_a = -self.memory.current();
+        ControlOutput {
+            u: u_a + u_s1 + u_s2,
+            u_a,
+            u_s1,
+            u_s2,
+            xi,
+            status: Status::Ok,
+        }
+    }
+
+    /// Memory back to φ̂_d(0), position back to the start of the period.
+    pub fn reset(&mut self) {
+        self.memory.reset(self.params.phi_hat0);
+    }
+
+    /// φ̂_d of the current slot.
+    pub fn phi_hat(&self) -> T {
+        self.memory.current()
+    }
+
+    /// The one-period memory.
+    pub fn memory(&self) -> &PeriodMemory<T, S> {
+        &self.memory
+    }
+
+    /// The validated parameters.
+    pub fn params(&self) -> &ArrcParams<T> {
+        &self.params
+    }
+}

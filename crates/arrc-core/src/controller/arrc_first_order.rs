@@ -1,0 +1,123 @@
+//! Point-to-point ARRC for the first-order system (1): learning law (5) and control law (9).
+
+use super::arrc::check_learning;
+use super::{ControlOutput, FirstOrderInput, Status};
+use crate::error::{check, ParamError};
+use crate::memory::PeriodMemory;
+use crate::real::{finite, Real};
+use crate::robust::{u_s1_first_order, u_s2};
+
+/// Parameters of the first-order ARRC (5), (9), (12)-(14).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FirstOrderArrcParams<T> {
+    /// `k_s1 > 0` of (12), chosen `≥ k + p_φ` (13).
+    pub k_s1: T,
+    /// `ε > 0` of (14).
+    pub epsilon: T,
+    /// Learning gain `Γ > 0` of (5).
+    pub gamma: T,
+    /// φmin of (2).
+    pub phi_min: T,
+    /// φmax of (2).
+    pub phi_max: T,
+    /// φ̂_d(τ), τ ∈ [−T, 0], inside the bounds.
+    pub phi_hat0: T,
+    /// `d_max ≥ 0` of (3).
+    pub d_max: T,
+    /// Override of `h`; `None` uses `(φmax − φmin) + d_max`.
+    pub h: Option<T>,
+    /// Learn every `decimation`-th sample (`≥ 1`).
+    pub decimation: usize,
+}
+
+impl<T: Real> FirstOrderArrcParams<T> {
+    /// Checks every field; the error names the first offending one.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        check::positive("k_s1", self.k_s1)?;
+        check::positive("epsilon", self.epsilon)?;
+        check::non_negative("d_max", self.d_max)?;
+        check_learning(
+            self.gamma,
+            self.phi_min,
+            self.phi_max,
+            self.phi_hat0,
+            self.h,
+            self.decimation,
+        )
+    }
+}
+
+/// ARRC for `ẋ = φ(x) + u + d` (1):
+///
+/// ```text
+/// z = x − x_d,  φ̂_d(t) = Proj(φ̂_d(t − T) + Γ z)   (5)
+/// u = −φ̂_d(t) + ẋ_d − k_s1 z − (h²/4ε) z           (9), (12)
+/// ```
+#[derive(Debug, Clone)]
+pub struct FirstOrderArrc<T: Real, S> {
+    params: FirstOrderArrcParams<T>,
+    memory: PeriodMemory<T, S>,
+    gain_s2: T,
+}
+
+impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> FirstOrderArrc<T, S> {
+    /// Builds the controller on `storage` after validating `params`.
+    pub fn new(params: FirstOrderArrcParams<T>, storage: S) -> Result<Self, ParamError> {
+        params.validate()?;
+        let memory = PeriodMemory::new(storage, params.decimation, params.phi_hat0)?;
+        let h = params
+            .h
+            .unwrap_or((params.phi_max - params.phi_min) + params.d_max);
+        Ok(Self {
+            gain_s2: u_s2(h, params.epsilon, T::one()),
+            params,
+            memory,
+        })
+    }
+
+    /// One sample; non-finite input returns [`ControlOutput::held`] and leaves the memory
+    /// unwritten (it still advances).
+    pub fn step(&mut self, input: &FirstOrderInput<T>) -> ControlOutput<T> {
+        let out = self.compute(input);
+        self.memory.advance();
+        out
+    }
+
+    fn compute(&mut self, input: &FirstOrderInput<T>) -> ControlOutput<T> {
+        if !input.is_finite() {
+            return ControlOutput::held();
+        }
+        let p = &self.params;
+        let z = input.x - input.x_d;
+        let u_s1 = u_s1_first_order(p.k_s1, z);
+        let u_s2 = self.gain_s2 * z;
+        if !(finite(u_s1) && finite(u_s2)) {
+            return ControlOutput::held();
+        }
+        self.memory.learn(p.gamma * z, p.phi_min, p.phi_max);
+        let u_a = -self.memory.current() + input.x_d_dot;
+        ControlOutput {
+            u: u_a + u_s1 + u_s2,
+            u_a,
+            u_s1,
+            u_s2,
+            xi: z,
+            status: Status::Ok,
+        }
+    }
+
+    /// Memory back to φ̂_d(0).
+    pub fn reset(&mut self) {
+        self.memory.reset(self.params.phi_hat0);
+    }
+
+    /// The one-period memory.
+    pub fn memory(&self) -> &PeriodMemory<T, S> {
+        &self.memory
+    }
+
+    /// The validated parameters.
+    pub fn params(&self) -> &FirstOrderArrcParams<T> {
+        &self.params
+    }
+}

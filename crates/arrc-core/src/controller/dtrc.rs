@@ -1,0 +1,150 @@
+//! The discrete-time repetitive controller (53) (Tomizuka's prototype repetitive controller with
+//! a zero-phase Q filter).
+
+use crate::error::{check, ParamError};
+use crate::real::{c, finite, Real};
+
+/// Coefficients of (53). `Default` is the paper's:
+/// `A = 1 − 1.96 q⁻¹ + 0.9608 q⁻²`, `B = 0.0151 q⁻¹ − 0.01431 q⁻²`, `Q = (q + 2 + q⁻¹)/4`,
+/// `k_r = 1`. The period `N` is the length of the storage given to [`Dtrc::new`] (the paper's
+/// N = 100 samples = the 10 ms period of the 100 Hz disturbance at 10 kHz).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DtrcParams<T> {
+    /// `[1, a1, a2]` of `A(q⁻¹) = a0 + a1 q⁻¹ + a2 q⁻²` (the closed-loop model's denominator).
+    pub a: [T; 3],
+    /// `[b1, b2]` of `B(q⁻¹) = b1 q⁻¹ + b2 q⁻²` (its numerator; its zero `−b2/b1` must be
+    /// stable, `|b2| < |b1|`, since `1/B` is realised).
+    pub b: [T; 2],
+    /// `[q₊₁, q₀, q₋₁]` of the zero-phase filter `Q = q₊₁ q + q₀ + q₋₁ q⁻¹`.
+    pub q: [T; 3],
+    /// Repetitive gain `k_r > 0` multiplying Gr (1 in the paper).
+    pub k_r: T,
+}
+
+impl<T: Real> Default for DtrcParams<T> {
+    fn default() -> Self {
+        Self {
+            a: [T::one(), c(-1.96), c(0.9608)],
+            b: [c(0.0151), c(-0.01431)],
+            q: [c(0.25), c(0.5), c(0.25)],
+            k_r: T::one(),
+        }
+    }
+}
+
+impl<T: Real> DtrcParams<T> {
+    /// Checks every field; the error names the first offending one.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        for &a in &self.a {
+            check::finite_val("a", a)?;
+        }
+        for &q in &self.q {
+            check::finite_val("q", q)?;
+        }
+        let [b1, b2] = self.b;
+        check::finite_val("b", b1)?;
+        check::finite_val("b", b2)?;
+        if b2.abs() >= b1.abs() {
+            return Err(ParamError::Invalid {
+                name: "b",
+                reason: "B(q^-1) = b1 q^-1 + b2 q^-2 needs |b2| < |b1| (a stable zero)",
+            });
+        }
+        check::positive("k_r", self.k_r)
+    }
+}
+
+/// `Gr(q⁻¹) = k_r q⁻ᴺ A(q⁻¹) Q(q, q⁻¹) / (B(q⁻¹) (1 − Q(q, q⁻¹) q⁻ᴺ))` (53), realised as
+///
+/// ```text
+/// m = Q q⁻ᴺ (m + e)                       internal model with Q filter
+/// b1 w(k) + b2 w(k−1) = A(q⁻¹) m(k+1)     (A/B) m, the advance absorbed by q⁻ᴺ
+/// u_r = k_r w
+/// ```
+///
+/// where `e = y_d − y`. The memory holds `s = m + e` over the last `N` samples, so `N ≥ 3`
+/// samples of storage are required. Non-finite errors are stored as `e = 0`.
+#[derive(Debug, Clone)]
+pub struct Dtrc<T: Real, S> {
+    params: DtrcParams<T>,
+    /// `s(k−1) … s(k−N)` as a ring; `head` points at `s(k−N)`.
+    history: S,
+    head: usize,
+    /// `m(k)`, computed one sample ahead.
+    m_k: T,
+    /// `m(k−1)`.
+    m_km1: T,
+    /// `w(k−1)`.
+    w_km1: T,
+}
+
+impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> Dtrc<T, S> {
+    /// Builds the filter on `storage` of length `N` (the period in samples, `N ≥ 3`).
+    pub fn new(params: DtrcParams<T>, mut storage: S) -> Result<Self, ParamError> {
+        params.validate()?;
+        if storage.as_ref().len() < 3 {
+            return Err(ParamError::TooSmall { name: "n", min: 3 });
+        }
+        storage.as_mut().fill(T::zero());
+        Ok(Self {
+            params,
+            history: storage,
+            head: 0,
+            m_k: T::zero(),
+            m_km1: T::zero(),
+            w_km1: T::zero(),
+        })
+    }
+
+    /// The period `N` in samples.
+    pub fn period(&self) -> usize {
+        self.history.as_ref().len()
+    }
+
+    fn at(&self, offset: usize) -> T {
+        let h = self.history.as_ref();
+        let n = h.len();
+        h.get((self.head + offset) % n.max(1))
+            .copied()
+            .unwrap_or_else(T::zero)
+    }
+
+    /// One sample: the repetitive output `u_r(k)` for the error `e(k) = y_d − y`.
+    pub fn step(&mut self, e: T) -> T {
+        let e = if finite(e) { e } else { T::zero() };
+        let p = &self.params;
+        // m(k+1) = q₊ s(k−N+2) + q₀ s(k−N+1) + q₋ s(k−N).
+        let m_next = p.q[0] * self.at(2) + p.q[1] * self.at(1) + p.q[2] * self.at(0);
+        let a_m = p.a[0] * m_next + p.a[1] * self.m_k + p.a[2] * self.m_km1;
+        let w = (a_m - p.b[1] * self.w_km1) / p.b[0];
+        let s_k = self.m_k + e;
+        let n = self.period();
+        if let Some(slot) = self.history.as_mut().get_mut(self.head) {
+            *slot = if finite(s_k) { s_k } else { T::zero() };
+        }
+        self.head = if self.head + 1 >= n { 0 } else { self.head + 1 };
+        self.m_km1 = self.m_k;
+        self.m_k = if finite(m_next) { m_next } else { T::zero() };
+        self.w_km1 = if finite(w) { w } else { T::zero() };
+        p.k_r * self.w_km1
+    }
+
+    /// Clears the memory and the filter states.
+    pub fn reset(&mut self) {
+        self.history.as_mut().fill(T::zero());
+        self.head = 0;
+        self.m_k = T::zero();
+        self.m_km1 = T::zero();
+        self.w_km1 = T::zero();
+    }
+
+    /// The validated parameters.
+    pub fn params(&self) -> &DtrcParams<T> {
+        &self.params
+    }
+
+    /// The internal-model memory `s = m + e` over the last N samples (ring order).
+    pub fn history(&self) -> &[T] {
+        self.history.as_ref()
+    }
+}

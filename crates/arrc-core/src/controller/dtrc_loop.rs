@@ -1,0 +1,94 @@
+//! DTRC plugged into its baseline loop: the DTRC output is added to the loop's reference.
+
+use super::baseline::{Baseline, BaselineParams};
+use super::dtrc::{Dtrc, DtrcParams};
+use super::{MotorInput, Status};
+use crate::error::ParamError;
+use crate::real::{finite, Real};
+
+/// The parts of a DTRC loop's output.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DtrcOutput<T> {
+    /// Total `u` (V).
+    pub u: T,
+    /// The repetitive reference offset `u_r` (m) added to `y_d`.
+    pub u_r: T,
+    /// The baseline's `kp (r − y)` part (V).
+    pub u_p: T,
+    /// The baseline's integral part (V).
+    pub u_i: T,
+    /// The baseline's derivative part `kd_ref ṙ − kd v` (V).
+    pub u_d: T,
+    /// Normal or held sample.
+    pub status: Status,
+}
+
+/// DTRC (53) around the baseline feedback: `r = y_d + u_r`, `ṙ = ẏ_d + (u_r(k) − u_r(k−1))/Ts`,
+/// `u = baseline(y, v, r, ṙ)`, with `u_r = Gr(q⁻¹)(y_d − y)`.
+///
+/// Gr inverts the closed-loop model B/A, which is why the baseline is designed so that its
+/// nominal closed loop is close to B/A ([`BaselineParams::matched`]).
+#[derive(Debug, Clone)]
+pub struct DtrcLoop<T: Real, S> {
+    baseline: Baseline<T>,
+    dtrc: Dtrc<T, S>,
+    u_r_prev: T,
+}
+
+impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> DtrcLoop<T, S> {
+    /// Builds the loop; `storage` has length N (the period in samples).
+    pub fn new(
+        baseline: BaselineParams<T>,
+        dtrc: DtrcParams<T>,
+        storage: S,
+    ) -> Result<Self, ParamError> {
+        Ok(Self {
+            baseline: Baseline::new(baseline)?,
+            dtrc: Dtrc::new(dtrc, storage)?,
+            u_r_prev: T::zero(),
+        })
+    }
+
+    /// One sample. Non-finite input returns `u = 0` flagged [`Status::HeldNonFinite`]; the
+    /// DTRC memory then records a zero error.
+    pub fn step(&mut self, input: &MotorInput<T>) -> DtrcOutput<T> {
+        let ok = input.is_finite();
+        let e = if ok { input.y_d - input.y } else { T::zero() };
+        let u_r = self.dtrc.step(e);
+        let r_dot = input.v_d + (u_r - self.u_r_prev) / self.baseline.params().ts;
+        self.u_r_prev = u_r;
+        let b = self
+            .baseline
+            .step_reference(input.y, input.v, input.y_d + u_r, r_dot);
+        let status = if ok && finite(b.u) {
+            b.status
+        } else {
+            Status::HeldNonFinite
+        };
+        DtrcOutput {
+            u: b.u,
+            u_r,
+            u_p: b.u_p,
+            u_i: b.u_i,
+            u_d: b.u_d,
+            status,
+        }
+    }
+
+    /// Clears the DTRC memory and the baseline's integral.
+    pub fn reset(&mut self) {
+        self.baseline.reset();
+        self.dtrc.reset();
+        self.u_r_prev = T::zero();
+    }
+
+    /// The repetitive filter.
+    pub fn dtrc(&self) -> &Dtrc<T, S> {
+        &self.dtrc
+    }
+
+    /// The baseline feedback.
+    pub fn baseline(&self) -> &Baseline<T> {
+        &self.baseline
+    }
+}

@@ -1,0 +1,47 @@
+//! What a controller's `step` returns.
+
+use crate::real::Real;
+
+/// Whether the sample was computed normally or held because of a non-finite input.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Status {
+    /// Normal sample.
+    #[default]
+    Ok,
+    /// A measurement, reference or intermediate value was NaN or ±∞. The estimates and the
+    /// repetitive memory were left untouched (time still advances, so the memory stays aligned
+    /// with the period) and the documented safe output `u = 0` (every part 0) was returned.
+    /// The controller resumes normally at the next finite sample.
+    HeldNonFinite,
+}
+
+/// The control input `u = u_a + u_s1 + u_s2` of (9)/(38)/(49), together with its parts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControlOutput<T> {
+    /// Total control input (V for the motor).
+    pub u: T,
+    /// Model compensation `u_a`: `−Φᵀθ̂` (ARC) or `−φ̂_d(t)` (ARRC), plus `ẋ_d` on system (1).
+    pub u_a: T,
+    /// Stabilising feedback `u_s1` ((12) or (49)).
+    pub u_s1: T,
+    /// Robust feedback `u_s2` ((14) or (49)).
+    pub u_s2: T,
+    /// The error metric: `ξ` of (44) for the motor, `z = x − x_d` for system (1).
+    pub xi: T,
+    /// Normal or held sample.
+    pub status: Status,
+}
+
+impl<T: Real> ControlOutput<T> {
+    /// The safe output of a held sample: every part zero, status [`Status::HeldNonFinite`].
+    pub fn held() -> Self {
+        Self {
+            u: T::zero(),
+            u_a: T::zero(),
+            u_s1: T::zero(),
+            u_s2: T::zero(),
+            xi: T::zero(),
+            status: Status::HeldNonFinite,
+        }
+    }
+}

@@ -1,0 +1,52 @@
+//! The scalar type every controller is generic over.
+
+use nalgebra::RealField;
+
+/// A real scalar usable in a controller: `f32` for MCU firmware, `f64` on a host.
+///
+/// This is nalgebra's [`RealField`] (which brings `sin`, `cos`, `tanh`, `sqrt`, ... through libm
+/// in `no_std` builds) plus `Copy`, so that values are passed around like plain numbers.
+pub trait Real: RealField + Copy {}
+
+impl<T: RealField + Copy> Real for T {}
+
+/// Converts an `f64` constant into `T` (exact for `f64`, rounded to nearest for `f32`).
+#[inline(always)]
+pub fn c<T: Real>(x: f64) -> T {
+    nalgebra::convert::<f64, T>(x)
+}
+
+/// `true` when `x` is neither NaN nor ±∞.
+#[inline(always)]
+pub fn finite<T: Real>(x: T) -> bool {
+    x.is_finite()
+}
+
+/// The sign function used by the friction regressor: exact `sgn` (with `sgn(0) = 0`) or the smooth
+/// `tanh(v / v_s)` that removes the discontinuity at zero velocity (SPEC reading 3).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SignFn<T> {
+    /// `sgn(v)`: `1` for `v > 0`, `-1` for `v < 0`, `0` at `v = 0`.
+    Exact,
+    /// `tanh(v / v_s)` with the velocity scale `v_s > 0` (m/s).
+    Smooth(T),
+}
+
+impl<T: Real> SignFn<T> {
+    /// Evaluates the sign function at `v`.
+    #[inline]
+    pub fn eval(&self, v: T) -> T {
+        match *self {
+            SignFn::Exact => {
+                if v > T::zero() {
+                    T::one()
+                } else if v < T::zero() {
+                    -T::one()
+                } else {
+                    T::zero()
+                }
+            }
+            SignFn::Smooth(vs) => (v / vs).tanh(),
+        }
+    }
+}
