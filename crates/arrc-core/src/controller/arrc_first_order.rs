@@ -1,6 +1,6 @@
 //! Point-to-point ARRC for the first-order system (1): learning law (5) and control law (9).
 
-use super::arrc::check_learning;
+use super::arrc::{check_learning, next_phi_hat};
 use super::{ControlOutput, FirstOrderInput, Status};
 use crate::error::{check, ParamError};
 use crate::memory::PeriodMemory;
@@ -94,10 +94,15 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> FirstOrderArrc<T, S> {
         if !(finite(u_s1) && finite(u_s2)) {
             return ControlOutput::held();
         }
+        // Check the (possibly overflowing) sum before the memory is written.
+        let u_a = -next_phi_hat(&self.memory, p.gamma * z, p.phi_min, p.phi_max) + input.x_d_dot;
+        let u = u_a + u_s1 + u_s2;
+        if !finite(u) {
+            return ControlOutput::held();
+        }
         self.memory.learn(p.gamma * z, p.phi_min, p.phi_max);
-        let u_a = -self.memory.current() + input.x_d_dot;
         ControlOutput {
-            u: u_a + u_s1 + u_s2,
+            u,
             u_a,
             u_s1,
             u_s2,

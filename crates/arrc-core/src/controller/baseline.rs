@@ -14,8 +14,8 @@ use crate::real::{c, finite, Real};
 /// `(kd_ref s + kp) / (M s² + (B + kd) s + kp)` (for `ki = 0`). [`BaselineParams::matched`]
 /// places its poles and zero on those of the DTRC's closed-loop model `B(q⁻¹)/A(q⁻¹)` of (53),
 /// mapped to continuous time by `s = ln(z)/Ts`; `Default` is that design for the paper's A, B
-/// on SPEC §3's default plant (M = 0.025, B = 0.1, Ts = 100 µs), where it gives kp ≈ 2040.8,
-/// kd ≈ 9.898, kd_ref ≈ 3.798.
+/// on SPEC §3's default plant (M = 0.025, B = 0.1, Ts = 100 µs), where it gives kp ≈ 2040.4,
+/// kd ≈ 9.897, kd_ref ≈ 3.797.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BaselineParams<T> {
     /// Proportional gain `kp > 0` (V/m).
@@ -37,10 +37,10 @@ impl<T: Real> Default for BaselineParams<T> {
         // Equal (to 1e-9 relative) to `matched(PAPER_A, PAPER_B, 0.025, 0.1, 1e-4)`; a unit test
         // checks it.
         Self {
-            kp: c(2_040.768_584_117_866),
+            kp: c(2_040.394_287_397_837_6),
             ki: T::zero(),
-            kd: c(9.898_618_418_418_14),
-            kd_ref: c(3.797_651_236_690_196),
+            kd: c(9.897_252_054_090_82),
+            kd_ref: c(3.797_060_782_749_663),
             integral_limit: c(10.0),
             ts: c(1e-4),
         }
@@ -223,5 +223,27 @@ impl<T: Real> Baseline<T> {
     /// The validated parameters.
     pub fn params(&self) -> &BaselineParams<T> {
         &self.params
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `Default` is `matched(A, B)` of the paper on the default plant, to 1e-9 relative.
+    #[test]
+    fn default_is_matched_design() {
+        let m = BaselineParams::matched([1.0, -1.96, 0.9608], [0.0151, -0.01431], 0.025, 0.1, 1e-4);
+        let Ok(m) = m else {
+            panic!("matched design refused: {m:?}")
+        };
+        let d = BaselineParams::<f64>::default();
+        for (a, b) in [(d.kp, m.kp), (d.kd, m.kd), (d.kd_ref, m.kd_ref)] {
+            assert!((a - b).abs() <= 1e-9 * b.abs(), "{a} vs {b}");
+        }
+        assert_eq!(
+            (d.ki, d.ts, d.integral_limit),
+            (m.ki, m.ts, m.integral_limit)
+        );
     }
 }

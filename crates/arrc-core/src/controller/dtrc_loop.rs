@@ -65,6 +65,18 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> DtrcLoop<T, S> {
         } else {
             Status::HeldNonFinite
         };
+        if status == Status::HeldNonFinite {
+            // A non-finite field the baseline does not read (t, a_d) still holds the sample:
+            // report the documented safe output, not the baseline's u.
+            return DtrcOutput {
+                u: T::zero(),
+                u_r: T::zero(),
+                u_p: T::zero(),
+                u_i: T::zero(),
+                u_d: T::zero(),
+                status,
+            };
+        }
         DtrcOutput {
             u: b.u,
             u_r,
@@ -90,5 +102,39 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> DtrcLoop<T, S> {
     /// The baseline feedback.
     pub fn baseline(&self) -> &Baseline<T> {
         &self.baseline
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A NaN in a field the baseline does not read still holds the sample with `u = 0`.
+    #[test]
+    fn held_sample_outputs_zero() {
+        let Ok(mut l) = DtrcLoop::new(
+            BaselineParams::<f64>::default(),
+            DtrcParams::default(),
+            [0.0; 10],
+        ) else {
+            panic!("loop refused")
+        };
+        let input = MotorInput {
+            t: 0.0,
+            y: 1e-3,
+            v: 0.0,
+            y_d: 0.0,
+            v_d: 0.0,
+            a_d: f64::NAN,
+        };
+        let out = l.step(&input);
+        assert_eq!(out.status, Status::HeldNonFinite);
+        assert_eq!(
+            (out.u, out.u_r, out.u_p, out.u_i, out.u_d),
+            (0.0, 0.0, 0.0, 0.0, 0.0)
+        );
+        let ok = l.step(&MotorInput { a_d: 0.0, ..input });
+        assert_eq!(ok.status, Status::Ok);
+        assert!(ok.u < 0.0, "positive error, negative push: {}", ok.u);
     }
 }

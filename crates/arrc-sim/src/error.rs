@@ -1,0 +1,150 @@
+//! The simulator's one error type.
+//!
+//! Every variant carries structured fields; the messages name the offending field (with its path
+//! inside a scenario, e.g. `plant.mass` or `disturbances[1].std`) and the values it may take, so a
+//! bad scenario file is refused with a message a user can act on.
+
+use std::path::PathBuf;
+
+/// Errors of the simulator: invalid parameters, scenario files, metrics input and MCAP logs.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum SimError {
+    /// A numeric parameter is outside its allowed range (or not finite).
+    #[error("invalid value {value} for `{field}`: allowed {allowed}")]
+    InvalidParameter {
+        /// The parameter's name, with its path inside a scenario (`plant.mass`).
+        field: String,
+        /// The value that was given.
+        value: f64,
+        /// The allowed values, in words (`finite and > 0`).
+        allowed: &'static str,
+    },
+    /// A parameter that must be given is missing or inconsistent with another one.
+    #[error("invalid `{field}`: {reason}")]
+    Inconsistent {
+        /// The parameter's name, with its path inside a scenario.
+        field: String,
+        /// What is wrong and what is allowed.
+        reason: String,
+    },
+    /// `Scenario::preset` was given a name that is not a preset.
+    #[error("unknown scenario preset `{name}`: allowed {allowed}")]
+    UnknownPreset {
+        /// The name that was given.
+        name: String,
+        /// The preset names, comma separated.
+        allowed: String,
+    },
+    /// A scenario TOML text could not be parsed (unknown field, unknown `kind`, wrong type...).
+    /// serde's message names the field and, for enums, the allowed variants.
+    #[error(
+        "scenario{}{}: {source}",
+        origin.as_ref().map(|p| format!(" file {}", p.display())).unwrap_or_default(),
+        table.as_ref().map(|t| format!(", in table {t}")).unwrap_or_default()
+    )]
+    ScenarioParse {
+        /// The file it came from, if any.
+        origin: Option<PathBuf>,
+        /// The TOML table header (`[reference]`, `[[disturbances]]`) enclosing the error, if any.
+        table: Option<String>,
+        /// The parser's error (boxed to keep `SimError` small).
+        #[source]
+        source: Box<toml::de::Error>,
+    },
+    /// A scenario could not be written as TOML.
+    #[error("cannot serialise the scenario as TOML: {0}")]
+    ScenarioSerialize(#[from] toml::ser::Error),
+    /// Metrics were asked of slices of different lengths.
+    #[error("metrics input lengths differ: t has {t}, e1 has {e1}, u has {u} samples (they must be equal)")]
+    LengthMismatch {
+        /// Length of the time slice.
+        t: usize,
+        /// Length of the error slice.
+        e1: usize,
+        /// Length of the control slice.
+        u: usize,
+    },
+    /// Metrics were asked of an empty signal.
+    #[error("metrics input is empty: at least 1 sample is needed")]
+    EmptyInput,
+    /// A file could not be created, read, renamed or removed.
+    #[error("{action} `{}`: {source}", path.display())]
+    Io {
+        /// What was being done (`cannot create log file`).
+        action: &'static str,
+        /// The file concerned.
+        path: PathBuf,
+        /// The operating system's error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The MCAP library refused to write or read a log.
+    #[error("MCAP log `{}`: {source}", path.display())]
+    Mcap {
+        /// The log file concerned.
+        path: PathBuf,
+        /// The MCAP library's error.
+        #[source]
+        source: mcap::McapError,
+    },
+    /// A JSON message of a log could not be encoded or decoded.
+    #[error("JSON message on topic `{topic}`: {source}")]
+    Json {
+        /// The topic of the message.
+        topic: String,
+        /// serde_json's error.
+        #[source]
+        source: serde_json::Error,
+    },
+    /// A log has no metadata record of the expected name.
+    #[error("MCAP log `{}` has no metadata record named `{name}`", path.display())]
+    MissingMetadata {
+        /// The log file concerned.
+        path: PathBuf,
+        /// The metadata record's name that was looked for.
+        name: String,
+    },
+}
+
+/// `Result` with [`SimError`].
+pub type Result<T> = std::result::Result<T, SimError>;
+
+/// Checks that `value` is finite and strictly positive.
+pub(crate) fn positive(field: impl Into<String>, value: f64) -> Result<()> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(SimError::InvalidParameter {
+            field: field.into(),
+            value,
+            allowed: "finite and > 0",
+        })
+    }
+}
+
+/// Checks that `value` is finite and not negative.
+pub(crate) fn non_negative(field: impl Into<String>, value: f64) -> Result<()> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(())
+    } else {
+        Err(SimError::InvalidParameter {
+            field: field.into(),
+            value,
+            allowed: "finite and >= 0",
+        })
+    }
+}
+
+/// Checks that `value` is finite.
+pub(crate) fn finite(field: impl Into<String>, value: f64) -> Result<()> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(SimError::InvalidParameter {
+            field: field.into(),
+            value,
+            allowed: "a finite number",
+        })
+    }
+}

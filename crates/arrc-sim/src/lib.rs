@@ -1,0 +1,59 @@
+//! # arrc-sim
+//!
+//! The controller-independent half of the simulator for the adaptive robust repetitive
+//! controllers of Xu & Yao ("On the design of adaptive robust repetitive controllers"):
+//!
+//! * [`Plant`]: the linear motor (43) with friction, Stribeck bump, cogging, saturation and a
+//!   zero-order hold, integrated by fixed-step RK4; [`FirstOrderPlant`]: the system (1).
+//! * [`Sensors`]: 1 µm encoder quantisation and a backward-difference velocity estimate, with
+//!   optional seeded noise.
+//! * [`Disturbance`] / [`DisturbanceSet`]: sine, step and band-limited noise disturbances.
+//! * [`Reference`]: constant, the paper's `0.05(1 − cos 2πt)` and a sine, with derivatives.
+//! * [`Scenario`]: the presets of the experiments (and TOML files), validated before a run.
+//! * [`compute_metrics`]: transient, final error, convergence time and chattering (SPEC §3).
+//! * [`LogWriter`] / [`read_log`]: deterministic MCAP logs that Foxglove opens as they are.
+//!
+//! Everything is `f64`, deterministic (seeded ChaCha streams, no wall clock) and allocation-free
+//! per sample.
+//!
+//! ```
+//! use arrc_sim::{Plant, PlantParams, Scenario};
+//!
+//! let scenario = Scenario::preset("tracking")?;
+//! let mut plant = Plant::new(scenario.plant.clone())?;
+//! let out = plant.step(1.0, 0.0, scenario.sample_time());
+//! assert!(out.x2 > 0.0 && out.u_applied == 1.0);
+//! # Ok::<(), arrc_sim::SimError>(())
+//! ```
+#![deny(missing_docs)]
+#![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
+
+mod closed_loop;
+mod controllers;
+mod disturbance;
+mod error;
+mod experiments;
+mod first_order;
+mod gaussian;
+mod log;
+mod metrics;
+mod overrides;
+mod plant;
+mod reference;
+mod scenario;
+mod sensors;
+
+pub use closed_loop::*;
+pub use controllers::*;
+pub use disturbance::*;
+pub use error::{Result, SimError};
+pub use experiments::*;
+pub use first_order::*;
+pub use gaussian::*;
+pub use log::*;
+pub use metrics::*;
+pub use overrides::*;
+pub use plant::*;
+pub use reference::*;
+pub use scenario::*;
+pub use sensors::*;

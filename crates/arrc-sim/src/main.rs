@@ -1,0 +1,255 @@
+//! `arrc-sim`: run the paper's experiments and single scenarios from the command line.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use arrc_sim::{
+    apply_override, config_json, format_table, paper_experiments, run, ControllerKind, Hooks,
+    LogMetadata, LogWriter, RunOptions, RunResult, Scenario, SimError,
+};
+use clap::{Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
+
+/// Simulator of the linear-motor stage of Xu & Yao, "On the design of adaptive robust
+/// repetitive controllers", with the paper's controllers.
+#[derive(Parser)]
+#[command(name = "arrc-sim", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run one scenario with one controller and print its metrics per period.
+    Run {
+        /// A preset name (see `arrc-sim scenarios`) or a TOML file.
+        #[arg(long)]
+        scenario: String,
+        /// arc, arrc, dtrc or pid.
+        #[arg(long)]
+        controller: String,
+        /// Noise seed (replaces the scenario's).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Duration in seconds (replaces the scenario's).
+        #[arg(long)]
+        duration: Option<f64>,
+        /// Write the run to this MCAP file.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Override a scenario or controller parameter: KEY=VALUE (TOML value), repeatable.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
+    /// Run every experiment of the paper, print one table and write one MCAP per run.
+    Paper {
+        /// Folder for the MCAP logs.
+        #[arg(long, default_value = "out/paper")]
+        out_dir: PathBuf,
+    },
+    /// List the preset scenarios.
+    Scenarios,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Run {
+            scenario,
+            controller,
+            seed,
+            duration,
+            out,
+            set,
+        } => cmd_run(&scenario, &controller, seed, duration, out.as_deref(), &set),
+        Command::Paper { out_dir } => cmd_paper(&out_dir),
+        Command::Scenarios => {
+            for name in Scenario::preset_names() {
+                match Scenario::preset(name) {
+                    Ok(s) => println!("{name:<17} {}", s.description),
+                    Err(e) => println!("{name:<17} ({e})"),
+                }
+            }
+            Ok(())
+        }
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("arrc-sim: error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// A preset name, or else a TOML file.
+fn load_scenario(name: &str) -> Result<Scenario, SimError> {
+    if Scenario::preset_names().contains(&name) {
+        return Scenario::preset(name);
+    }
+    if Path::new(name).exists() || name.ends_with(".toml") {
+        return Scenario::from_file(name);
+    }
+    Scenario::preset(name)
+}
+
+fn parse_set(item: &str) -> Result<(String, toml::Value), SimError> {
+    let bad = |reason: String| SimError::Inconsistent {
+        field: "--set".into(),
+        reason,
+    };
+    let (k, v) = item
+        .split_once('=')
+        .ok_or_else(|| bad(format!("`{item}` is not KEY=VALUE")))?;
+    let doc = format!("v = {v}");
+    let value = doc
+        .parse::<toml::Table>()
+        .ok()
+        .and_then(|mut t| t.remove("v"))
+        .unwrap_or_else(|| toml::Value::String(v.to_string()));
+    Ok((k.trim().to_string(), value))
+}
+
+fn progress_bar(total: u64, label: &str) -> Option<ProgressBar> {
+    if !std::io::stderr().is_terminal() {
+        return None;
+    }
+    let pb = ProgressBar::new(total);
+    if let Ok(style) = ProgressStyle::with_template("{msg:24} [{bar:40}] {pos}/{len} samples") {
+        pb.set_style(style);
+    }
+    pb.set_message(label.to_string());
+    Some(pb)
+}
+
+fn metadata(scenario: &Scenario, kind: ControllerKind) -> Result<LogMetadata, SimError> {
+    Ok(LogMetadata {
+        scenario_toml: scenario.to_toml_string()?,
+        controller: kind.name().to_string(),
+        controller_params: config_json(kind, &scenario.controller)?,
+        seed: scenario.seed,
+        sample_rate_hz: scenario.sample_rate_hz,
+    })
+}
+
+/// Runs with a progress bar; `writer` (created before the run) receives the trace.
+fn run_logged(
+    scenario: &Scenario,
+    kind: ControllerKind,
+    label: &str,
+    writer: Option<LogWriter>,
+) -> Result<RunResult, SimError> {
+    let pb = progress_bar(scenario.samples(), label);
+    let mut tick = |done: u64, _total: u64| {
+        if let Some(pb) = &pb {
+            pb.set_position(done);
+        }
+    };
+    let hooks = Hooks {
+        progress: Some(&mut tick),
+    };
+    let result = run(scenario, kind, &RunOptions::default(), hooks)?;
+    if let Some(pb) = &pb {
+        pb.finish_and_clear();
+    }
+    if let Some(mut w) = writer {
+        let mut k = 0usize;
+        while let Some(s) = result.trace.sample(k) {
+            w.write(k as u64, &s)?;
+            k += 1;
+        }
+        w.finish()?;
+    }
+    Ok(result)
+}
+
+fn cmd_run(
+    name: &str,
+    controller: &str,
+    seed: Option<u64>,
+    duration: Option<f64>,
+    out: Option<&Path>,
+    set: &[String],
+) -> Result<(), SimError> {
+    let kind: ControllerKind = controller.parse()?;
+    let mut scenario = load_scenario(name)?;
+    for item in set {
+        let (k, v) = parse_set(item)?;
+        apply_override(&mut scenario, kind, &k, v)?;
+    }
+    let scenario = arrc_sim::prepare(
+        &scenario,
+        &RunOptions {
+            seed,
+            duration_s: duration,
+        },
+    )?;
+    // The log is opened before the run so that an unwritable path fails first.
+    let writer = match out {
+        Some(p) => Some(LogWriter::create(p, &metadata(&scenario, kind)?)?),
+        None => None,
+    };
+    let result = run_logged(
+        &scenario,
+        kind,
+        &format!("{} {}", scenario.name, kind),
+        writer,
+    )?;
+    let m = &result.metrics;
+    println!(
+        "scenario {} | controller {} | seed {} | {} samples | held {}",
+        scenario.name,
+        kind,
+        scenario.seed,
+        result.trace.len(),
+        result.trace.held
+    );
+    println!(
+        "{:>6} {:>10} {:>13} {:>12} {:>17}",
+        "period", "start s", "max|e1| um", "rms e1 um", "rms du mV (chat.)"
+    );
+    for p in &m.per_period {
+        println!(
+            "{:>6} {:>10.3} {:>13.3} {:>12.3} {:>17.4}{}",
+            p.index,
+            p.start_time,
+            p.max_abs_e1 * 1e6,
+            p.rms_e1 * 1e6,
+            p.rms_du * 1e3,
+            if p.complete { "" } else { "  (partial)" }
+        );
+    }
+    println!(
+        "transient {:.3} um | final {:.3} um | convergence {:.4} s | chattering {:.4} mV",
+        m.transient * 1e6,
+        m.final_error * 1e6,
+        m.convergence_time,
+        m.chattering * 1e3
+    );
+    if let Some(p) = out {
+        println!("log: {}", p.display());
+    }
+    Ok(())
+}
+
+fn cmd_paper(out_dir: &Path) -> Result<(), SimError> {
+    std::fs::create_dir_all(out_dir).map_err(|source| SimError::Io {
+        action: "cannot create the output folder",
+        path: out_dir.to_path_buf(),
+        source,
+    })?;
+    let mut rows = Vec::new();
+    for e in paper_experiments() {
+        let scenario = arrc_sim::prepare(&e.scenario()?, &RunOptions::default())?;
+        let path = out_dir.join(e.file_name());
+        let writer = LogWriter::create(&path, &metadata(&scenario, e.controller)?)?;
+        let label = format!("{} {}", e.scenario, e.label);
+        let result = run_logged(&scenario, e.controller, &label, Some(writer))?;
+        rows.push((e, result));
+    }
+    print!("{}", format_table(&rows));
+    println!("logs: {}/*.mcap ({} files)", out_dir.display(), rows.len());
+    Ok(())
+}

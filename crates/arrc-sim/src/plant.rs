@@ -1,0 +1,582 @@
+//! The linear-motor plant (43) of the paper:
+//!
+//! ```text
+//! ẋ1 = x2,
+//! M ẋ2 = u − B x2 − F_fn(x2) − F_EM(x1, x2) + d(x, t),      y = x1,  u in volts.
+//! ```
+//!
+//! The paper gives no plant numbers; the defaults of [`PlantParams`] are those of SPEC §3 (M, B and
+//! A_f as in public course code for the same kind of stage, the rest ours). Forces are expressed in
+//! volts (force divided by the force constant, ≈ 91 N/V), masses in V·s²/m.
+//!
+//! * Friction `F_fn(v) = (A_f + A_s·exp(−(v/v_s)²)) · tanh(v/v_ε)`: Coulomb friction A_f plus a
+//!   Stribeck bump A_s that decays with the Stribeck velocity v_s, multiplied by a smooth sign so
+//!   that the fixed-step integrator sees a Lipschitz right-hand side. v_ε = 1e-4 m/s by default:
+//!   the friction is within 1 % of ±(A_f + A_s) above 0.27 mm/s, far below the paper's velocities.
+//! * Cogging/ripple `F_EM(x1) = Σ_k A_k sin(2π k x1 / p + φ_k)` with pitch p = 0.06 m; the default
+//!   has a first harmonic of 0.02 V and a second of 0.005 V. It depends on position only (the
+//!   `x2` argument of (43) is not used by this model).
+//! * The actuator is a zero-order hold with saturation: the saturated input is held constant over
+//!   the whole sample while the state is integrated by classic RK4 over `substeps` equal sub-steps.
+//!
+//! [`Plant::step`] allocates nothing and calls `sin_cos` once per sample for the cogging term: at
+//! the sample's start position it builds the degree-5 Taylor polynomial of F_EM (harmonics by the
+//! angle-addition recurrence) and evaluates that polynomial at the RK4 stages. While the highest
+//! harmonic's phase moves less than 0.01 rad within the sample (up to ≈ 0.5 m/s at 10 kHz with
+//! the default pitch and harmonics) this is exact to rounding (truncation < 1.4e-15 of the
+//! amplitude); beyond that the stages evaluate F_EM directly.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{finite, non_negative, positive, Result, SimError};
+
+/// Force constant of the stage used for the payload preset (SPEC §3): ≈ 91 N/V, so a payload of
+/// m kg adds m / 91 V·s²/m to the mass M.
+pub const FORCE_CONSTANT_N_PER_V: f64 = 91.0;
+
+/// Largest allowed number of RK4 sub-steps per sample.
+pub const MAX_SUBSTEPS: u32 = 10_000;
+
+/// Largest allowed cogging harmonic order.
+pub const MAX_COGGING_ORDER: u32 = 64;
+
+/// Largest value of `h·λ` (RK4 sub-step times the friction stiffness) accepted by
+/// [`PlantParams::check_sample_time`]; classic RK4 is stable on the real axis up to ≈ 2.785.
+pub const MAX_STIFFNESS_STEP: f64 = 2.5;
+
+/// One harmonic of the cogging/ripple force `A sin(2π k x1 / p + φ)` of (43).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CoggingHarmonic {
+    /// Harmonic order k (1 = the fundamental of the magnet pitch), 1..=64.
+    pub order: u32,
+    /// Amplitude A_k in volts.
+    pub amplitude: f64,
+    /// Phase φ_k in radians (default 0).
+    #[serde(default)]
+    pub phase: f64,
+}
+
+/// Physical parameters of the linear-motor plant (43), all in volts, metres and seconds.
+///
+/// Every field has a default (SPEC §3), so a scenario file may give only the ones it changes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PlantParams {
+    /// Mass M of the coil assembly without load, V·s²/m (default 0.025).
+    pub mass: f64,
+    /// Extra mass of a payload, V·s²/m (default 0; the 9.1 kg payload is 0.1, see
+    /// [`PlantParams::with_payload_kg`]). The plant's mass is `mass + payload_mass`.
+    pub payload_mass: f64,
+    /// Viscous damping B, V·s/m (default 0.1).
+    pub viscous_friction: f64,
+    /// Coulomb friction amplitude A_f, V (default 0.1).
+    pub coulomb_friction: f64,
+    /// Extra static (Stribeck) friction A_s on top of A_f at zero velocity, V (default 0.02).
+    pub stribeck_friction: f64,
+    /// Stribeck velocity v_s, m/s (default 0.002).
+    pub stribeck_velocity: f64,
+    /// Velocity scale v_ε of the smooth sign tanh(v/v_ε), m/s (default 1e-4).
+    pub sign_velocity: f64,
+    /// Magnet pitch p of the cogging force, m (default 0.06).
+    pub cogging_pitch: f64,
+    /// Harmonics of the cogging force (default: order 1, 0.02 V and order 2, 0.005 V).
+    pub cogging: Vec<CoggingHarmonic>,
+    /// Actuator saturation |u| ≤ saturation, V (default 10).
+    pub saturation: f64,
+    /// RK4 sub-steps per sample, 1..=10 000 (default 4).
+    pub substeps: u32,
+    /// Initial position x1(0), m (default 0).
+    pub initial_position: f64,
+    /// Initial velocity x2(0), m/s (default 0).
+    pub initial_velocity: f64,
+}
+
+impl Default for PlantParams {
+    fn default() -> Self {
+        Self {
+            mass: 0.025,
+            payload_mass: 0.0,
+            viscous_friction: 0.1,
+            coulomb_friction: 0.1,
+            stribeck_friction: 0.02,
+            stribeck_velocity: 0.002,
+            sign_velocity: 1e-4,
+            cogging_pitch: 0.06,
+            cogging: vec![
+                CoggingHarmonic {
+                    order: 1,
+                    amplitude: 0.02,
+                    phase: 0.0,
+                },
+                CoggingHarmonic {
+                    order: 2,
+                    amplitude: 0.005,
+                    phase: 0.0,
+                },
+            ],
+            saturation: 10.0,
+            substeps: 4,
+            initial_position: 0.0,
+            initial_velocity: 0.0,
+        }
+    }
+}
+
+impl PlantParams {
+    /// The plant's total mass `mass + payload_mass`, V·s²/m.
+    pub fn total_mass(&self) -> f64 {
+        self.mass + self.payload_mass
+    }
+
+    /// Sets `payload_mass` for a payload of `kg` kilograms, using the force constant
+    /// [`FORCE_CONSTANT_N_PER_V`] (9.1 kg gives 0.1 V·s²/m, so M ≈ 0.125).
+    pub fn with_payload_kg(mut self, kg: f64) -> Self {
+        self.payload_mass = kg / FORCE_CONSTANT_N_PER_V;
+        self
+    }
+
+    /// A linear plant: friction and cogging off (only M and B remain).
+    pub fn linear(mut self) -> Self {
+        self.coulomb_friction = 0.0;
+        self.stribeck_friction = 0.0;
+        self.cogging.clear();
+        self
+    }
+
+    /// Checks every field; error field names are prefixed with `plant.`.
+    pub fn validate(&self) -> Result<()> {
+        positive("plant.mass", self.mass)?;
+        non_negative("plant.payload_mass", self.payload_mass)?;
+        non_negative("plant.viscous_friction", self.viscous_friction)?;
+        non_negative("plant.coulomb_friction", self.coulomb_friction)?;
+        non_negative("plant.stribeck_friction", self.stribeck_friction)?;
+        positive("plant.stribeck_velocity", self.stribeck_velocity)?;
+        positive("plant.sign_velocity", self.sign_velocity)?;
+        positive("plant.cogging_pitch", self.cogging_pitch)?;
+        for (i, h) in self.cogging.iter().enumerate() {
+            if h.order == 0 || h.order > MAX_COGGING_ORDER {
+                return Err(SimError::InvalidParameter {
+                    field: format!("plant.cogging[{i}].order"),
+                    value: f64::from(h.order),
+                    allowed: "an integer in 1..=64",
+                });
+            }
+            finite(format!("plant.cogging[{i}].amplitude"), h.amplitude)?;
+            finite(format!("plant.cogging[{i}].phase"), h.phase)?;
+        }
+        positive("plant.saturation", self.saturation)?;
+        if self.substeps == 0 || self.substeps > MAX_SUBSTEPS {
+            return Err(SimError::InvalidParameter {
+                field: "plant.substeps".into(),
+                value: f64::from(self.substeps),
+                allowed: "an integer in 1..=10000",
+            });
+        }
+        finite("plant.initial_position", self.initial_position)?;
+        finite("plant.initial_velocity", self.initial_velocity)?;
+        Ok(())
+    }
+
+    /// Checks that the sample time `ts` is positive and that RK4 with `substeps` sub-steps is
+    /// stable for the stiffness of the smooth friction sign,
+    /// `λ = (B + (A_f + A_s)/v_ε) / M`: requires `(ts/substeps)·λ ≤ 2.5`.
+    /// With the defaults at 10 kHz, `h·λ ≈ 1.2`.
+    pub fn check_sample_time(&self, ts: f64) -> Result<()> {
+        positive("sample time (1 / sample_rate_hz)", ts)?;
+        let lambda = self.stiffness();
+        let h = ts / f64::from(self.substeps.max(1));
+        if h * lambda > MAX_STIFFNESS_STEP {
+            let needed = (ts * lambda / MAX_STIFFNESS_STEP).ceil();
+            return Err(SimError::Inconsistent {
+                field: "plant.substeps".into(),
+                reason: format!(
+                    "the RK4 sub-step {h:e} s times the friction stiffness {lambda:.4e} 1/s is \
+                     {:.3}, above {MAX_STIFFNESS_STEP} (RK4 stability); use plant.substeps >= \
+                     {needed} or a larger plant.sign_velocity",
+                    h * lambda
+                ),
+            });
+        }
+        Ok(())
+    }
+
+    /// Largest slope of the velocity equation, `(B + (A_f + A_s)/v_ε) / M`, in 1/s.
+    pub fn stiffness(&self) -> f64 {
+        (self.viscous_friction
+            + (self.coulomb_friction + self.stribeck_friction) / self.sign_velocity)
+            / self.total_mass()
+    }
+}
+
+/// The plant's state and the input it applied during the last sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlantOutput {
+    /// True position x1 at the end of the sample, m.
+    pub x1: f64,
+    /// True velocity x2 at the end of the sample, m/s.
+    pub x2: f64,
+    /// The saturated input held over the sample, V.
+    pub u_applied: f64,
+}
+
+/// Largest phase change (rad) of the highest cogging harmonic for which the in-sample degree-5
+/// Taylor polynomial is used; its truncation error is below 0.01⁶/720 ≈ 1.4e-15 of the amplitude.
+const TAYLOR_LIMIT: f64 = 0.01;
+
+/// The plant (43) with its state `x = [x1, x2]`.
+///
+/// Parameters are validated once by [`Plant::new`]; [`Plant::step`] then cannot fail.
+#[derive(Debug, Clone)]
+pub struct Plant {
+    params: PlantParams,
+    inv_mass: f64,
+    inv_stribeck_velocity: f64,
+    inv_sign_velocity: f64,
+    /// 2π / pitch, rad/m.
+    wave_number: f64,
+    /// Highest harmonic order present (0 without cogging).
+    max_order: f64,
+    /// Per order k = 1..=max: (A cos φ, A sin φ), summed over harmonics of equal order.
+    harmonics: Vec<(f64, f64)>,
+    x1: f64,
+    x2: f64,
+}
+
+/// Taylor expansion of the cogging force about the position at the start of a sample.
+#[derive(Clone, Copy)]
+struct Anchor {
+    x1: f64,
+    /// Coefficients c_n = F_EM⁽ⁿ⁾(x1)/n!, n = 0..=5.
+    coeffs: [f64; 6],
+    /// Largest |x − x1| for which the polynomial is used.
+    reach: f64,
+}
+
+impl Plant {
+    /// Builds the plant after validating every parameter ([`PlantParams::validate`]); the state
+    /// starts at `(initial_position, initial_velocity)`.
+    pub fn new(params: PlantParams) -> Result<Self> {
+        params.validate()?;
+        let max_order = params.cogging.iter().map(|h| h.order).max().unwrap_or(0) as usize;
+        let mut harmonics = vec![(0.0, 0.0); max_order];
+        for h in &params.cogging {
+            if let Some(slot) = harmonics.get_mut(h.order as usize - 1) {
+                slot.0 += h.amplitude * h.phase.cos();
+                slot.1 += h.amplitude * h.phase.sin();
+            }
+        }
+        Ok(Self {
+            inv_mass: 1.0 / params.total_mass(),
+            inv_stribeck_velocity: 1.0 / params.stribeck_velocity,
+            inv_sign_velocity: 1.0 / params.sign_velocity,
+            wave_number: 2.0 * std::f64::consts::PI / params.cogging_pitch,
+            max_order: max_order as f64,
+            harmonics,
+            x1: params.initial_position,
+            x2: params.initial_velocity,
+            params,
+        })
+    }
+
+    /// The validated parameters.
+    pub fn params(&self) -> &PlantParams {
+        &self.params
+    }
+
+    /// True position x1, m.
+    pub fn x1(&self) -> f64 {
+        self.x1
+    }
+
+    /// True velocity x2, m/s.
+    pub fn x2(&self) -> f64 {
+        self.x2
+    }
+
+    /// Overwrites the state.
+    pub fn set_state(&mut self, x1: f64, x2: f64) {
+        self.x1 = x1;
+        self.x2 = x2;
+    }
+
+    /// Returns the state to `(initial_position, initial_velocity)`.
+    pub fn reset(&mut self) {
+        self.x1 = self.params.initial_position;
+        self.x2 = self.params.initial_velocity;
+    }
+
+    /// The saturated input `clamp(u, −saturation, saturation)`; NaN stays NaN.
+    #[inline]
+    pub fn saturate(&self, u: f64) -> f64 {
+        u.clamp(-self.params.saturation, self.params.saturation)
+    }
+
+    /// Friction force `F_fn(v) = (A_f + A_s exp(−(v/v_s)²)) tanh(v/v_ε)` of (43), V.
+    #[inline(always)]
+    pub fn friction(&self, v: f64) -> f64 {
+        let p = &self.params;
+        if p.coulomb_friction == 0.0 && p.stribeck_friction == 0.0 {
+            return 0.0;
+        }
+        let r = v * self.inv_sign_velocity;
+        // tanh(r) rounds to exactly ±1 in f64 for |r| ≥ 19.1; skip the call there.
+        let sign = if r.abs() >= 19.5 {
+            r.signum()
+        } else {
+            r.tanh()
+        };
+        let q = v * self.inv_stribeck_velocity;
+        let q2 = q * q;
+        // exp(−40) ≈ 4e-18: the bump is below rounding of A_f beyond that.
+        let bump = if q2 > 40.0 {
+            0.0
+        } else {
+            p.stribeck_friction * (-q2).exp()
+        };
+        (p.coulomb_friction + bump) * sign
+    }
+
+    /// Cogging/ripple force `F_EM(x1) = Σ A_k sin(2π k x1/p + φ_k)` of (43), V, evaluated
+    /// directly (the reference for the fast in-sample evaluation used by [`Plant::step`]).
+    pub fn cogging(&self, x1: f64) -> f64 {
+        let theta = self.wave_number * x1;
+        self.harmonics
+            .iter()
+            .enumerate()
+            .map(|(i, &(a_cos, a_sin))| {
+                let (s, c) = ((i as f64 + 1.0) * theta).sin_cos();
+                a_cos * s + a_sin * c
+            })
+            .sum()
+    }
+
+    /// The Taylor expansion of the cogging force about `x0` (one `sin_cos` per sample; the
+    /// harmonics by the angle-addition recurrence).
+    fn anchor(&self, x0: f64) -> Anchor {
+        let mut coeffs = [0.0; 6];
+        if self.harmonics.is_empty() {
+            return Anchor {
+                x1: x0,
+                coeffs,
+                reach: f64::INFINITY,
+            };
+        }
+        let (s1, c1) = (self.wave_number * x0).sin_cos();
+        let (mut s, mut c) = (s1, c1);
+        for (i, &(a_cos, a_sin)) in self.harmonics.iter().enumerate() {
+            if i > 0 {
+                let s_next = s * c1 + c * s1;
+                c = c * c1 - s * s1;
+                s = s_next;
+            }
+            // g(δ) = a_cos sin(kθ + ωδ) + a_sin cos(kθ + ωδ), ω = k·2π/p: derivatives cycle
+            // through p0, p1, −p0, −p1 times ωⁿ.
+            let p0 = a_cos * s + a_sin * c;
+            let p1 = a_cos * c - a_sin * s;
+            let w = (i as f64 + 1.0) * self.wave_number;
+            let mut wn = 1.0;
+            for (n, slot) in coeffs.iter_mut().enumerate() {
+                let p = match n % 4 {
+                    0 => p0,
+                    1 => p1,
+                    2 => -p0,
+                    _ => -p1,
+                };
+                *slot += wn * p;
+                wn *= w;
+            }
+        }
+        const INV_FACTORIAL: [f64; 6] = [1.0, 1.0, 0.5, 1.0 / 6.0, 1.0 / 24.0, 1.0 / 120.0];
+        for (c, f) in coeffs.iter_mut().zip(INV_FACTORIAL) {
+            *c *= f;
+        }
+        Anchor {
+            x1: x0,
+            coeffs,
+            reach: TAYLOR_LIMIT / (self.max_order * self.wave_number),
+        }
+    }
+
+    /// Cogging force at `x1` from the sample's Taylor expansion, or directly when `x1` is
+    /// beyond its reach (fast motion).
+    #[inline(always)]
+    fn cogging_fast(&self, anchor: &Anchor, x1: f64) -> f64 {
+        let dx = x1 - anchor.x1;
+        if dx.abs() <= anchor.reach {
+            let c = &anchor.coeffs;
+            c[0] + dx * (c[1] + dx * (c[2] + dx * (c[3] + dx * (c[4] + dx * c[5]))))
+        } else {
+            self.cogging(x1)
+        }
+    }
+
+    /// Right-hand side of (43): (ẋ1, ẋ2).
+    #[inline(always)]
+    fn derivative(&self, anchor: &Anchor, x1: f64, x2: f64, u: f64, d: f64) -> (f64, f64) {
+        let force = u
+            - self.params.viscous_friction * x2
+            - self.friction(x2)
+            - self.cogging_fast(anchor, x1)
+            + d;
+        (x2, force * self.inv_mass)
+    }
+
+    /// Advances one sample of length `ts` with the input `u` (V, saturated then held: ZOH) and a
+    /// disturbance `d` (V) held constant over the sample, by RK4 over `substeps` sub-steps.
+    ///
+    /// The caller checks `ts` once ([`PlantParams::check_sample_time`]). Allocation-free.
+    #[inline]
+    pub fn step(&mut self, u: f64, d: f64, ts: f64) -> PlantOutput {
+        self.step_with(u, 0.0, ts, |_, _, _| d)
+    }
+
+    /// Like [`Plant::step`] but with a disturbance `d(t, x1, x2)` evaluated at every RK4 stage;
+    /// `t0` is the time at the start of the sample.
+    pub fn step_with<F>(&mut self, u: f64, t0: f64, ts: f64, d: F) -> PlantOutput
+    where
+        F: Fn(f64, f64, f64) -> f64,
+    {
+        let u_applied = self.saturate(u);
+        let n = self.params.substeps;
+        let h = ts / f64::from(n);
+        let (h2, h6) = (0.5 * h, h * (1.0 / 6.0));
+        let anchor = self.anchor(self.x1);
+        let (mut x1, mut x2) = (self.x1, self.x2);
+        for i in 0..n {
+            let t = t0 + f64::from(i) * h;
+            let th = t + h2;
+            let (k1a, k1b) = self.derivative(&anchor, x1, x2, u_applied, d(t, x1, x2));
+            let (y1, y2) = (x1 + h2 * k1a, x2 + h2 * k1b);
+            let (k2a, k2b) = self.derivative(&anchor, y1, y2, u_applied, d(th, y1, y2));
+            let (y1, y2) = (x1 + h2 * k2a, x2 + h2 * k2b);
+            let (k3a, k3b) = self.derivative(&anchor, y1, y2, u_applied, d(th, y1, y2));
+            let (y1, y2) = (x1 + h * k3a, x2 + h * k3b);
+            let (k4a, k4b) = self.derivative(&anchor, y1, y2, u_applied, d(t + h, y1, y2));
+            x1 += h6 * (k1a + 2.0 * k2a + 2.0 * k3a + k4a);
+            x2 += h6 * (k1b + 2.0 * k2b + 2.0 * k3b + k4b);
+        }
+        self.x1 = x1;
+        self.x2 = x2;
+        PlantOutput { x1, x2, u_applied }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_validate_and_are_stable_at_10khz() {
+        let p = PlantParams::default();
+        p.validate().unwrap();
+        p.check_sample_time(1e-4).unwrap();
+        assert!((p.clone().with_payload_kg(9.1).total_mass() - 0.125).abs() < 1e-12);
+    }
+
+    #[test]
+    fn too_few_substeps_for_the_friction_stiffness_is_refused() {
+        let p = PlantParams {
+            substeps: 1,
+            ..PlantParams::default()
+        };
+        let msg = p.check_sample_time(1e-4).unwrap_err().to_string();
+        assert!(msg.contains("plant.substeps"), "{msg}");
+    }
+
+    #[test]
+    fn invalid_fields_are_named() {
+        let cases: Vec<(PlantParams, &str)> = vec![
+            (
+                PlantParams {
+                    mass: 0.0,
+                    ..Default::default()
+                },
+                "plant.mass",
+            ),
+            (
+                PlantParams {
+                    viscous_friction: f64::NAN,
+                    ..Default::default()
+                },
+                "plant.viscous_friction",
+            ),
+            (
+                PlantParams {
+                    substeps: 0,
+                    ..Default::default()
+                },
+                "plant.substeps",
+            ),
+            (
+                PlantParams {
+                    cogging: vec![CoggingHarmonic {
+                        order: 0,
+                        amplitude: 1.0,
+                        phase: 0.0,
+                    }],
+                    ..Default::default()
+                },
+                "plant.cogging[0].order",
+            ),
+            (
+                PlantParams {
+                    sign_velocity: -1.0,
+                    ..Default::default()
+                },
+                "plant.sign_velocity",
+            ),
+        ];
+        for (p, field) in cases {
+            let msg = Plant::new(p).unwrap_err().to_string();
+            assert!(msg.contains(field), "{msg} should name {field}");
+            assert!(msg.contains("allowed"), "{msg}");
+        }
+    }
+
+    #[test]
+    fn fast_cogging_matches_direct_evaluation() {
+        let params = PlantParams {
+            cogging: vec![
+                CoggingHarmonic {
+                    order: 1,
+                    amplitude: 0.02,
+                    phase: 0.3,
+                },
+                CoggingHarmonic {
+                    order: 3,
+                    amplitude: 0.007,
+                    phase: -1.0,
+                },
+            ],
+            ..Default::default()
+        };
+        let plant = Plant::new(params).unwrap();
+        for &x0 in &[0.0, 0.0123, -0.4, 1.7] {
+            let anchor = plant.anchor(x0);
+            for &dx in &[0.0, 1e-7, -3e-5, 4e-4, -3e-4, 2e-3, -0.05] {
+                let fast = plant.cogging_fast(&anchor, x0 + dx);
+                let direct = plant.cogging(x0 + dx);
+                assert!(
+                    (fast - direct).abs() < 1e-15,
+                    "x0 {x0} dx {dx}: {fast} vs {direct}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn friction_is_odd_and_has_the_stribeck_bump() {
+        let plant = Plant::new(PlantParams::default()).unwrap();
+        assert_eq!(plant.friction(0.0), 0.0);
+        let v = 0.01; // 100 v_eps: sign = 1, bump = 0.02 exp(-25)
+        let expected = 0.1 + 0.02 * (-25.0f64).exp();
+        assert!((plant.friction(v) - expected).abs() < 1e-15);
+        assert_eq!(plant.friction(-v), -plant.friction(v));
+        // near zero velocity the static level A_f + A_s is approached
+        let v = 2e-5_f64;
+        let expected = (0.1 + 0.02 * (-(v / 0.002).powi(2)).exp()) * (v / 1e-4).tanh();
+        assert!((plant.friction(v) - expected).abs() < 1e-15);
+        assert!((plant.friction(1.0) - 0.1).abs() < 1e-16);
+    }
+}

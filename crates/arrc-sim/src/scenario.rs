@@ -1,0 +1,351 @@
+//! Scenarios: everything a run needs except the controller, as presets (SPEC §3's table) or
+//! loaded from a TOML file.
+//!
+//! A scenario file is refused before any run if it does not parse (unknown field, unknown
+//! `kind`, wrong type: serde's message names the field and lists the allowed values) or if
+//! [`Scenario::validate`] finds a value out of range (the message names the field, e.g.
+//! `plant.mass`, and the allowed range). See `examples/scenarios/tracking.toml` for the format.
+//!
+//! Sample times are `t_k = k / sample_rate_hz` ([`Scenario::time`]), computed from the integer
+//! sample index so that long runs do not drift and a step at `t = 4.0` lands on sample 40 000.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::disturbance::{Disturbance, DisturbanceSet};
+use crate::error::{positive, Result, SimError};
+use crate::first_order::{FirstOrderParams, FirstOrderPlant};
+use crate::plant::{Plant, PlantParams};
+use crate::reference::Reference;
+use crate::sensors::{SensorParams, Sensors};
+
+/// Largest number of samples a scenario may ask for (`duration_s · sample_rate_hz`).
+pub const MAX_SAMPLES: f64 = 1e9;
+
+/// The plant a scenario simulates; TOML `system = "motor" | "first-order"`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum System {
+    /// The linear motor (43) with [`PlantParams`] (default).
+    #[default]
+    Motor,
+    /// The first-order system (1) with [`FirstOrderParams`].
+    FirstOrder,
+}
+
+/// Per-controller parameter overrides, kept as raw TOML tables until the controllers' parameter
+/// types read them (`[controller.arc]`, `[controller.arrc]`, `[controller.dtrc]`,
+/// `[controller.pid]`).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ControllerOverrides {
+    /// Overrides for the smooth-basis ARC.
+    pub arc: toml::Table,
+    /// Overrides for the point-to-point ARRC.
+    pub arrc: toml::Table,
+    /// Overrides for DTRC.
+    pub dtrc: toml::Table,
+    /// Overrides for the baseline PD/PID loop.
+    pub pid: toml::Table,
+}
+
+fn default_sample_rate() -> f64 {
+    10_000.0
+}
+
+/// One simulation scenario (SPEC §3).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Short name (the preset's name for presets).
+    pub name: String,
+    /// One-line description.
+    #[serde(default)]
+    pub description: String,
+    /// Which plant: `"motor"` (default) or `"first-order"`.
+    #[serde(default)]
+    pub system: System,
+    /// Simulated duration, s (> 0).
+    pub duration_s: f64,
+    /// Sample rate of the controller, sensors and log, Hz (> 0, default 10 000).
+    #[serde(default = "default_sample_rate")]
+    pub sample_rate_hz: f64,
+    /// Seed of every noise source (default 0). TOML integers are signed: at most 2⁶³ − 1.
+    #[serde(default)]
+    pub seed: u64,
+    /// Period used by the metrics, s; when omitted, the reference's period (required when the
+    /// reference is constant: for regulation it is the disturbance's period, 0.01 s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub period_s: Option<f64>,
+    /// The desired trajectory.
+    pub reference: Reference,
+    /// Disturbances, summed (default none).
+    #[serde(default)]
+    pub disturbances: Vec<Disturbance>,
+    /// Motor parameters (used when `system = "motor"`).
+    #[serde(default)]
+    pub plant: PlantParams,
+    /// First-order system parameters (used when `system = "first-order"`).
+    #[serde(default)]
+    pub first_order: FirstOrderParams,
+    /// Sensor parameters.
+    #[serde(default)]
+    pub sensors: SensorParams,
+    /// Controller parameter overrides.
+    #[serde(default)]
+    pub controller: ControllerOverrides,
+}
+
+const PRESETS: [&str; 6] = [
+    "regulation",
+    "tracking",
+    "tracking-payload",
+    "tracking-step",
+    "noise",
+    "first-order",
+];
+
+impl Scenario {
+    /// The names accepted by [`Scenario::preset`].
+    pub fn preset_names() -> &'static [&'static str] {
+        &PRESETS
+    }
+
+    /// The preset of SPEC §3's table called `name`:
+    ///
+    /// | name | reference | disturbance | other | duration |
+    /// |---|---|---|---|---|
+    /// | `regulation` | y_d = 0 | 0.2 sin(200πt) V | metrics period 0.01 s | 0.3 s |
+    /// | `tracking` | 0.05(1 − cos 2πt) m | none | | 5 s |
+    /// | `tracking-payload` | as tracking | none | payload 9.1 kg: `payload_mass` 0.1 | 5 s |
+    /// | `tracking-step` | as tracking | 0.5 V step at 4.0 s | | 6 s |
+    /// | `noise` | as tracking | none | position noise 1 µm std, velocity noise 1 mm/s std | 5 s |
+    /// | `first-order` | x_d = sin 2πt | none | system (1), φ = 0.5 sin x + 0.3 cos 2x | 5 s |
+    ///
+    /// All at 10 kHz with seed 0 and the default plant and sensors.
+    pub fn preset(name: &str) -> Result<Scenario> {
+        let tracking = Scenario {
+            name: "tracking".into(),
+            description: "Tracking of y_d = 0.05(1 - cos 2 pi t) m, no load, no disturbance \
+                          (paper Fig. 5)"
+                .into(),
+            system: System::Motor,
+            duration_s: 5.0,
+            sample_rate_hz: default_sample_rate(),
+            seed: 0,
+            period_s: None,
+            reference: Reference::Cosine {
+                amplitude: 0.05,
+                period: 1.0,
+            },
+            disturbances: Vec::new(),
+            plant: PlantParams::default(),
+            first_order: FirstOrderParams::default(),
+            sensors: SensorParams::default(),
+            controller: ControllerOverrides::default(),
+        };
+        let scenario = match name {
+            "regulation" => Scenario {
+                name: "regulation".into(),
+                description: "Set-point regulation at y_d = 0 against d = 0.2 sin(200 pi t) V \
+                              (paper Figs. 2-4)"
+                    .into(),
+                duration_s: 0.3,
+                period_s: Some(0.01),
+                reference: Reference::Constant { value: 0.0 },
+                disturbances: vec![Disturbance::Sine {
+                    amplitude: 0.2,
+                    frequency_hz: 100.0,
+                    phase: 0.0,
+                }],
+                ..tracking
+            },
+            "tracking" => tracking,
+            "tracking-payload" => Scenario {
+                name: "tracking-payload".into(),
+                description: "Tracking as `tracking` with a 9.1 kg payload, M = 0.125 V s^2/m \
+                              (paper Fig. 6)"
+                    .into(),
+                plant: PlantParams {
+                    payload_mass: 0.1,
+                    ..PlantParams::default()
+                },
+                ..tracking
+            },
+            "tracking-step" => Scenario {
+                name: "tracking-step".into(),
+                description: "Tracking as `tracking` with a 0.5 V step disturbance at t = 4 s \
+                              (paper Figs. 7-8)"
+                    .into(),
+                duration_s: 6.0,
+                disturbances: vec![Disturbance::Step {
+                    amplitude: 0.5,
+                    time: 4.0,
+                }],
+                ..tracking
+            },
+            "noise" => Scenario {
+                name: "noise".into(),
+                description: "Tracking as `tracking` with 1 um position and 1 mm/s velocity \
+                              measurement noise (std)"
+                    .into(),
+                sensors: SensorParams {
+                    position_noise_std: 1e-6,
+                    velocity_noise_std: 1e-3,
+                    ..SensorParams::default()
+                },
+                ..tracking
+            },
+            "first-order" => Scenario {
+                name: "first-order".into(),
+                description: "First-order system (1), x' = phi(x) + u + d, tracking \
+                              x_d = sin 2 pi t (Theorem 2.1)"
+                    .into(),
+                system: System::FirstOrder,
+                reference: Reference::Sine {
+                    amplitude: 1.0,
+                    period: 1.0,
+                },
+                ..tracking
+            },
+            _ => {
+                return Err(SimError::UnknownPreset {
+                    name: name.into(),
+                    allowed: PRESETS.join(", "),
+                })
+            }
+        };
+        Ok(scenario)
+    }
+
+    /// Parses a scenario from TOML text and validates it.
+    pub fn from_toml_str(text: &str) -> Result<Scenario> {
+        Self::parse(text, None)
+    }
+
+    fn parse(text: &str, origin: Option<&Path>) -> Result<Scenario> {
+        let scenario: Scenario =
+            toml::from_str(text).map_err(|source| SimError::ScenarioParse {
+                origin: origin.map(Path::to_path_buf),
+                table: source
+                    .span()
+                    .and_then(|span| enclosing_table(text, span.start)),
+                source: Box::new(source),
+            })?;
+        scenario.validate()?;
+        Ok(scenario)
+    }
+
+    /// Reads, parses and validates a scenario file.
+    pub fn from_file(path: impl AsRef<Path>) -> Result<Scenario> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|source| SimError::Io {
+            action: "cannot read scenario file",
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::parse(&text, Some(path))
+    }
+
+    /// The scenario as TOML text (parsed back by [`Scenario::from_toml_str`] to an equal value).
+    pub fn to_toml_string(&self) -> Result<String> {
+        Ok(toml::to_string(self)?)
+    }
+
+    /// Checks every value range; the error names the field (`plant.mass`, `duration_s`, ...).
+    pub fn validate(&self) -> Result<()> {
+        positive("duration_s", self.duration_s)?;
+        positive("sample_rate_hz", self.sample_rate_hz)?;
+        let samples = (self.duration_s * self.sample_rate_hz).round();
+        if !(1.0..=MAX_SAMPLES).contains(&samples) {
+            return Err(SimError::Inconsistent {
+                field: "duration_s".into(),
+                reason: format!(
+                    "duration_s * sample_rate_hz = {samples} samples; allowed 1..=1e9 samples"
+                ),
+            });
+        }
+        if let Some(p) = self.period_s {
+            positive("period_s", p)?;
+        } else if self.reference.period().is_none() {
+            return Err(SimError::Inconsistent {
+                field: "period_s".into(),
+                reason: "required (finite and > 0) when reference.kind = \"constant\"; \
+                         give the disturbance's period, e.g. 0.01 for 100 Hz"
+                    .into(),
+            });
+        }
+        self.reference.validate()?;
+        for (i, d) in self.disturbances.iter().enumerate() {
+            d.validate(&format!("disturbances[{i}]"))?;
+        }
+        match self.system {
+            System::Motor => {
+                self.plant.validate()?;
+                self.plant.check_sample_time(self.sample_time())?;
+            }
+            System::FirstOrder => self.first_order.validate()?,
+        }
+        self.sensors.validate()
+    }
+
+    /// Sample time `1 / sample_rate_hz`, s.
+    pub fn sample_time(&self) -> f64 {
+        1.0 / self.sample_rate_hz
+    }
+
+    /// Number of samples, `round(duration_s · sample_rate_hz)`.
+    pub fn samples(&self) -> u64 {
+        (self.duration_s * self.sample_rate_hz).round().max(0.0) as u64
+    }
+
+    /// Time of sample `k`, `k / sample_rate_hz`, s (no accumulated rounding).
+    #[inline]
+    pub fn time(&self, k: u64) -> f64 {
+        k as f64 / self.sample_rate_hz
+    }
+
+    /// The period used by the metrics: `period_s`, else the reference's period, else 0.01 s
+    /// (unreachable for a validated scenario).
+    pub fn metrics_period(&self) -> f64 {
+        self.period_s.or(self.reference.period()).unwrap_or(0.01)
+    }
+
+    /// The motor plant of this scenario.
+    pub fn build_plant(&self) -> Result<Plant> {
+        Plant::new(self.plant.clone())
+    }
+
+    /// The first-order system of this scenario.
+    pub fn build_first_order(&self) -> Result<FirstOrderPlant> {
+        FirstOrderPlant::new(self.first_order.clone())
+    }
+
+    /// The sensors of this scenario, seeded with `seed`.
+    pub fn build_sensors(&self) -> Result<Sensors> {
+        Sensors::new(self.sensors.clone(), self.sample_time(), self.seed)
+    }
+
+    /// The disturbances of this scenario, seeded with `seed`.
+    pub fn build_disturbances(&self) -> Result<DisturbanceSet> {
+        DisturbanceSet::new(&self.disturbances, self.sample_time(), self.seed)
+    }
+}
+
+/// The table header (`[reference]`, `[[disturbances]]`) of the line holding byte `offset` of
+/// `text`, or the last one before it, so that a parse error inside a table names the table as
+/// well as the key.
+fn enclosing_table(text: &str, offset: usize) -> Option<String> {
+    let line_start = text.get(..offset)?.rfind('\n').map_or(0, |i| i + 1);
+    let line_end = text
+        .get(line_start..)?
+        .find('\n')
+        .map_or(text.len(), |i| line_start + i);
+    let header = |l: &str| {
+        let l = l.trim();
+        l.starts_with('[')
+            .then(|| l.split('#').next().unwrap_or(l).trim().to_string())
+    };
+    text.get(..line_end)?.lines().rev().find_map(header)
+}

@@ -1,0 +1,24 @@
+//! Integration tests of arrc-sim: one test binary with a module per area.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+mod disturbance;
+mod log;
+mod metrics;
+mod plant;
+mod scenario;
+mod sensors;
+
+/// A fresh, empty directory under cargo's per-target temporary directory.
+pub fn temp_dir(name: &str) -> std::path::PathBuf {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("arrc-sim-tests")
+        .join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// |a − b| ≤ tol · max(|a|, |b|, floor).
+pub fn close(a: f64, b: f64, tol: f64, floor: f64) -> bool {
+    (a - b).abs() <= tol * a.abs().max(b.abs()).max(floor)
+}
