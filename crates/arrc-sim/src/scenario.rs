@@ -106,6 +106,31 @@ const PRESETS: [&str; 6] = [
     "first-order",
 ];
 
+/// Controller settings of the `first-order` preset. The motor gains of (51)/(52) are meaningless
+/// on system (1), so the preset sets the first-order forms' own: k_s1 = 20 (13), ε = 0.05, a
+/// Fourier basis of m = 5 harmonics for ARC (φ_d(t) = φ(sin 2πt) has little content above 5ω)
+/// with Γ = 5000, and ARRC learning at the full rate with Γ = 1000.
+fn first_order_controllers() -> ControllerOverrides {
+    let mut arc = toml::Table::new();
+    arc.insert("k_s1".into(), toml::Value::Float(20.0));
+    arc.insert("epsilon".into(), toml::Value::Float(0.05));
+    arc.insert("harmonics".into(), toml::Value::Integer(5));
+    arc.insert(
+        "gamma".into(),
+        toml::Value::Array(vec![toml::Value::Float(5000.0); 4]),
+    );
+    let mut arrc = toml::Table::new();
+    arrc.insert("k_s1".into(), toml::Value::Float(20.0));
+    arrc.insert("epsilon".into(), toml::Value::Float(0.05));
+    arrc.insert("gamma".into(), toml::Value::Float(1000.0));
+    arrc.insert("decimation".into(), toml::Value::Integer(1));
+    ControllerOverrides {
+        arc,
+        arrc,
+        ..ControllerOverrides::default()
+    }
+}
+
 impl Scenario {
     /// The names accepted by [`Scenario::preset`].
     pub fn preset_names() -> &'static [&'static str] {
@@ -121,7 +146,7 @@ impl Scenario {
     /// | `tracking-payload` | as tracking | none | payload 9.1 kg: `payload_mass` 0.1 | 5 s |
     /// | `tracking-step` | as tracking | 0.5 V step at 4.0 s | | 6 s |
     /// | `noise` | as tracking | none | position noise 1 µm std, velocity noise 1 mm/s std | 5 s |
-    /// | `first-order` | x_d = sin 2πt | none | system (1), φ = 0.5 sin x + 0.3 cos 2x | 5 s |
+    /// | `first-order` | x_d = sin 2πt | none | system (1), φ = 0.5 sin x + 0.3 cos 2x | 10 s |
     ///
     /// All at 10 kHz with seed 0 and the default plant and sensors.
     pub fn preset(name: &str) -> Result<Scenario> {
@@ -207,6 +232,8 @@ impl Scenario {
                     amplitude: 1.0,
                     period: 1.0,
                 },
+                duration_s: 10.0,
+                controller: first_order_controllers(),
                 ..tracking
             },
             _ => {

@@ -1,6 +1,8 @@
 //! Integration tests of arrc-sim: one test binary with a module per area.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+mod cli;
+mod closed_loop;
 mod disturbance;
 mod log;
 mod metrics;

@@ -1,0 +1,153 @@
+//! The `arrc-sim` binary: listing, runs, logs and error exits.
+
+use std::process::Command;
+
+fn cli() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_arrc-sim"))
+}
+
+#[test]
+fn scenarios_lists_every_preset() {
+    let out = cli().arg("scenarios").output().unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    for name in arrc_sim::Scenario::preset_names() {
+        assert!(
+            text.lines().any(|l| l.starts_with(name)),
+            "{name} missing:\n{text}"
+        );
+    }
+}
+
+#[test]
+fn run_prints_metrics_per_period_and_writes_a_log() {
+    let path = crate::temp_dir("cli-run").join("out.mcap");
+    let out = cli()
+        .args(["run", "--scenario", "tracking", "--controller", "arc"])
+        .args(["--seed", "3", "--duration", "2", "--out"])
+        .arg(&path)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        text.contains("seed 3") && text.contains("20000 samples"),
+        "{text}"
+    );
+    assert!(
+        text.contains("transient") && text.contains("final"),
+        "{text}"
+    );
+    let periods = text
+        .lines()
+        .filter(|l| {
+            l.split_whitespace()
+                .next()
+                .is_some_and(|w| w.parse::<u32>().is_ok())
+        })
+        .count();
+    assert_eq!(periods, 2, "{text}");
+    let log = arrc_sim::read_log(&path).unwrap();
+    assert_eq!(log.field("/error", "e1").unwrap().len(), 20_000);
+}
+
+#[test]
+fn errors_are_one_line_with_a_non_zero_exit() {
+    let cases: &[&[&str]] = &[
+        &["run", "--scenario", "tracking", "--controller", "lqr"],
+        &[
+            "run",
+            "--scenario",
+            "no-such-scenario",
+            "--controller",
+            "arc",
+        ],
+        &[
+            "run",
+            "--scenario",
+            "tracking",
+            "--controller",
+            "arc",
+            "--set",
+            "k=-1",
+        ],
+        &[
+            "run",
+            "--scenario",
+            "tracking",
+            "--controller",
+            "arc",
+            "--duration=-2",
+        ],
+    ];
+    let expect = ["lqr", "no-such-scenario", "`k`", "duration_s"];
+    for (args, word) in cases.iter().zip(expect) {
+        let out = cli().args(*args).output().unwrap();
+        assert!(!out.status.success(), "{args:?}");
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+        assert!(err.contains(word), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn an_unwritable_log_path_fails_before_the_run() {
+    let path = crate::temp_dir("cli-unwritable").join("no/such/dir/out.mcap");
+    let out = cli()
+        .args([
+            "run",
+            "--scenario",
+            "tracking",
+            "--controller",
+            "arc",
+            "--out",
+        ])
+        .arg(&path)
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    // Nothing ran: no metrics were printed.
+    assert!(
+        out.stdout.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    assert!(!path.exists());
+}
+
+#[test]
+fn a_scenario_file_runs_and_a_bad_one_is_refused_by_field() {
+    let dir = crate::temp_dir("cli-file");
+    let good = dir.join("good.toml");
+    let mut s = arrc_sim::Scenario::preset("tracking").unwrap();
+    s.duration_s = 0.2;
+    std::fs::write(&good, s.to_toml_string().unwrap()).unwrap();
+    let out = cli()
+        .args(["run", "--controller", "arrc", "--scenario"])
+        .arg(&good)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let bad = dir.join("bad.toml");
+    std::fs::write(
+        &bad,
+        "name = \"x\"\nduration_s = 1.0\n[reference]\nkind = \"ramp\"\n",
+    )
+    .unwrap();
+    let out = cli()
+        .args(["run", "--controller", "arc", "--scenario"])
+        .arg(&bad)
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(err.contains("ramp") && err.contains("cosine"), "{err}");
+}

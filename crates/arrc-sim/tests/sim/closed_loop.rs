@@ -1,0 +1,249 @@
+//! The closed loop: determinism, MCAP round trip of a run, every scenario with every controller.
+
+use arrc_sim::{
+    apply_override, read_log, read_metadata, run, ControllerKind, Hooks, RunOptions, RunResult,
+    Scenario, System, TOPICS,
+};
+
+fn short(name: &str, kind: ControllerKind, duration_s: f64) -> RunResult {
+    let s = Scenario::preset(name).unwrap();
+    run(
+        &s,
+        kind,
+        &RunOptions {
+            seed: None,
+            duration_s: Some(duration_s),
+        },
+        Hooks::default(),
+    )
+    .unwrap()
+}
+
+#[test]
+fn same_scenario_controller_and_seed_give_bit_identical_samples_and_bytes() {
+    let dir = crate::temp_dir("determinism");
+    for kind in [ControllerKind::Arc, ControllerKind::Arrc] {
+        let a = short("noise", kind, 0.3);
+        let b = short("noise", kind, 0.3);
+        // Bitwise, not approximately: compare the bit patterns of every series.
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&a.trace.u), bits(&b.trace.u));
+        assert_eq!(bits(&a.trace.y), bits(&b.trace.y));
+        assert_eq!(bits(&a.trace.theta_hat), bits(&b.trace.theta_hat));
+        assert_eq!(a.trace, b.trace);
+        let (pa, pb) = (
+            dir.join(format!("{kind}-a.mcap")),
+            dir.join(format!("{kind}-b.mcap")),
+        );
+        a.write_mcap(&pa).unwrap();
+        b.write_mcap(&pb).unwrap();
+        assert_eq!(std::fs::read(&pa).unwrap(), std::fs::read(&pb).unwrap());
+    }
+}
+
+#[test]
+fn another_seed_changes_a_noisy_run() {
+    let s = Scenario::preset("noise").unwrap();
+    let opts = |seed| RunOptions {
+        seed: Some(seed),
+        duration_s: Some(0.2),
+    };
+    let a = run(&s, ControllerKind::Arc, &opts(1), Hooks::default()).unwrap();
+    let b = run(&s, ControllerKind::Arc, &opts(2), Hooks::default()).unwrap();
+    assert_ne!(a.trace.y, b.trace.y);
+    assert_eq!(a.scenario.seed, 1);
+}
+
+#[test]
+fn a_run_written_to_mcap_reads_back_whole() {
+    let r = short("tracking-step", ControllerKind::Arc, 0.25);
+    let path = crate::temp_dir("run-roundtrip").join("run.mcap");
+    r.write_mcap(&path).unwrap();
+    let log = read_log(&path).unwrap();
+    let n = r.trace.len();
+    assert_eq!(n, 2500);
+    for topic in TOPICS {
+        let series = log
+            .topics
+            .get(topic)
+            .unwrap_or_else(|| panic!("missing {topic}"));
+        assert_eq!(series.len(), n, "{topic}");
+    }
+    assert_eq!(log.field("/error", "e1").unwrap(), r.trace.e1.as_slice());
+    assert_eq!(log.field("/control", "u").unwrap(), r.trace.u.as_slice());
+    assert_eq!(
+        log.field("/control", "u_s2").unwrap(),
+        r.trace.u_s2.as_slice()
+    );
+    assert_eq!(log.field("/state", "x1").unwrap(), r.trace.x1.as_slice());
+    let est = log.array("/estimate", "theta_hat").unwrap();
+    assert_eq!(est.len(), n);
+    assert_eq!(est[1234].as_slice(), &r.trace.theta_hat[1234 * 4..1235 * 4]);
+    let meta = read_metadata(&path).unwrap();
+    assert_eq!(meta.get("controller").map(String::as_str), Some("arc"));
+    assert!(meta
+        .get("controller_params")
+        .unwrap()
+        .contains("\"l1\":400"));
+    assert!(meta.get("scenario").unwrap().contains("tracking-step"));
+}
+
+#[test]
+fn every_scenario_runs_with_every_controller_and_keeps_the_error_bounded() {
+    for name in Scenario::preset_names() {
+        let s = Scenario::preset(name).unwrap();
+        let kinds: &[ControllerKind] = match s.system {
+            System::Motor => &ControllerKind::ALL,
+            System::FirstOrder => &[ControllerKind::Arc, ControllerKind::Arrc],
+        };
+        for &kind in kinds {
+            let duration = if *name == "regulation" { 0.1 } else { 1.0 };
+            let r = short(name, kind, duration);
+            assert_eq!(r.trace.held, 0, "{name}/{kind}");
+            assert!(r.trace.e1.iter().all(|e| e.is_finite()), "{name}/{kind}");
+            let worst = r.trace.e1.iter().fold(0.0_f64, |m, e| m.max(e.abs()));
+            // Motor: the PD baseline alone lags the 0.05 m cosine by about 1 mm (and so does
+            // DTRC in its first period, before its memory of one period acts); the adaptive
+            // controllers stay far below. System (1): |x_d| = 1, the errors stay below 1 %.
+            let bound = match (s.system, kind) {
+                (System::FirstOrder, _) => 1e-2,
+                (_, ControllerKind::Pid | ControllerKind::Dtrc) => 2e-3,
+                _ => 1e-4,
+            };
+            assert!(
+                worst < bound,
+                "{name}/{kind}: max |e1| = {worst:e} >= {bound:e}"
+            );
+            assert!(r.trace.u_applied.iter().all(|u| u.abs() <= 10.0));
+        }
+    }
+}
+
+#[test]
+fn first_order_runs_refuse_motor_only_controllers() {
+    let s = Scenario::preset("first-order").unwrap();
+    let err = run(
+        &s,
+        ControllerKind::Dtrc,
+        &RunOptions::default(),
+        Hooks::default(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(err.contains("dtrc") && err.contains("first-order"), "{err}");
+}
+
+#[test]
+fn overrides_reach_the_controller_and_the_scenario() {
+    let mut s = Scenario::preset("tracking").unwrap();
+    apply_override(&mut s, ControllerKind::Arc, "k", toml::Value::Float(30.0)).unwrap();
+    apply_override(
+        &mut s,
+        ControllerKind::Arc,
+        "plant__mass",
+        toml::Value::Float(0.03),
+    )
+    .unwrap();
+    apply_override(
+        &mut s,
+        ControllerKind::Arc,
+        "sensors.velocity_window",
+        toml::Value::Integer(2),
+    )
+    .unwrap();
+    assert_eq!(s.controller.arc.get("k"), Some(&toml::Value::Float(30.0)));
+    assert_eq!(s.plant.mass, 0.03);
+    assert_eq!(s.sensors.velocity_window, 2);
+    let r = run(
+        &s,
+        ControllerKind::Arc,
+        &RunOptions {
+            duration_s: Some(0.01),
+            ..RunOptions::default()
+        },
+        Hooks::default(),
+    )
+    .unwrap();
+    assert!(
+        r.controller_params.contains("\"k\":30.0"),
+        "{}",
+        r.controller_params
+    );
+}
+
+#[test]
+fn bad_overrides_are_refused_by_name_and_change_nothing() {
+    let s0 = Scenario::preset("tracking").unwrap();
+    let mut s = s0.clone();
+    let e = apply_override(&mut s, ControllerKind::Arc, "gain", toml::Value::Float(1.0))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("gain") && e.contains("l1"), "{e}");
+    let e = apply_override(
+        &mut s,
+        ControllerKind::Arc,
+        "plant.mass",
+        toml::Value::Float(-1.0),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("plant.mass"), "{e}");
+    let e = apply_override(
+        &mut s,
+        ControllerKind::Arrc,
+        "decimation",
+        toml::Value::Float(0.5),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("decimation"), "{e}");
+    assert_eq!(s, s0);
+    // A value the controller refuses at build time names the parameter too.
+    apply_override(&mut s, ControllerKind::Arc, "k", toml::Value::Float(-2.0)).unwrap();
+    let e = run(
+        &s,
+        ControllerKind::Arc,
+        &RunOptions::default(),
+        Hooks::default(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("`k`") && e.contains("> 0"), "{e}");
+    let mut s = s0.clone();
+    apply_override(
+        &mut s,
+        ControllerKind::Arrc,
+        "decimation",
+        toml::Value::Integer(3),
+    )
+    .unwrap();
+    let e = run(
+        &s,
+        ControllerKind::Arrc,
+        &RunOptions::default(),
+        Hooks::default(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("decimation") && e.contains("10000"), "{e}");
+}
+
+#[test]
+fn progress_hook_sees_every_thousand_samples() {
+    let s = Scenario::preset("tracking").unwrap();
+    let mut seen = Vec::new();
+    let mut hook = |done: u64, total: u64| seen.push((done, total));
+    run(
+        &s,
+        ControllerKind::Pid,
+        &RunOptions {
+            duration_s: Some(0.35),
+            ..RunOptions::default()
+        },
+        Hooks {
+            progress: Some(&mut hook),
+        },
+    )
+    .unwrap();
+    assert_eq!(seen, vec![(1000, 3500), (2000, 3500), (3000, 3500)]);
+}
