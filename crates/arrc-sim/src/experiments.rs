@@ -5,6 +5,7 @@ use std::fmt::Write as _;
 use crate::closed_loop::{run, Hooks, RunOptions, RunResult};
 use crate::controllers::ControllerKind;
 use crate::error::Result;
+use crate::profile::Profile;
 use crate::scenario::Scenario;
 
 /// One run of the paper's comparison.
@@ -132,9 +133,9 @@ pub fn paper_experiments() -> Vec<Experiment> {
 }
 
 impl Experiment {
-    /// The scenario with this experiment's overrides applied.
-    pub fn scenario(&self) -> Result<Scenario> {
-        let mut s = Scenario::preset(self.scenario)?;
+    /// The preset with `profile` and this experiment's overrides applied.
+    pub fn scenario(&self, profile: Profile) -> Result<Scenario> {
+        let mut s = profile.apply(Scenario::preset(self.scenario)?);
         for &(k, v) in self.overrides {
             crate::overrides::apply_override(&mut s, self.controller, k, toml::Value::Integer(v))?;
         }
@@ -142,8 +143,13 @@ impl Experiment {
     }
 
     /// Runs it.
-    pub fn run(&self, options: &RunOptions, hooks: Hooks<'_>) -> Result<RunResult> {
-        run(&self.scenario()?, self.controller, options, hooks)
+    pub fn run(
+        &self,
+        profile: Profile,
+        options: &RunOptions,
+        hooks: Hooks<'_>,
+    ) -> Result<RunResult> {
+        run(&self.scenario(profile)?, self.controller, options, hooks)
     }
 
     /// File name of its log: `<scenario>-<label>.mcap` with `@` and `.` made file-safe.

@@ -6,7 +6,7 @@ use std::process::ExitCode;
 
 use arrc_sim::{
     apply_override, config_json, format_table, paper_experiments, run, ControllerKind, Hooks,
-    LogMetadata, LogWriter, RunOptions, RunResult, Scenario, SimError,
+    LogMetadata, LogWriter, Profile, RunOptions, RunResult, Scenario, SimError,
 };
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -42,12 +42,18 @@ enum Command {
         /// Override a scenario or controller parameter: KEY=VALUE (TOML value), repeatable.
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
+        /// Unmodelled parts: `ideal` (the preset as is) or `paper` (calibrated noise and cogging).
+        #[arg(long, default_value = "ideal", value_parser = ["ideal", "paper"])]
+        profile: String,
     },
     /// Run every experiment of the paper, print one table and write one MCAP per run.
     Paper {
         /// Folder for the MCAP logs.
         #[arg(long, default_value = "out/paper")]
         out_dir: PathBuf,
+        /// Unmodelled parts: `paper` (calibrated noise and cogging, default) or `ideal`.
+        #[arg(long, default_value = "paper", value_parser = ["ideal", "paper"])]
+        profile: String,
     },
     /// List the preset scenarios.
     Scenarios,
@@ -63,8 +69,17 @@ fn main() -> ExitCode {
             duration,
             out,
             set,
-        } => cmd_run(&scenario, &controller, seed, duration, out.as_deref(), &set),
-        Command::Paper { out_dir } => cmd_paper(&out_dir),
+            profile,
+        } => cmd_run(
+            &scenario,
+            &controller,
+            seed,
+            duration,
+            out.as_deref(),
+            &set,
+            profile_of(&profile),
+        ),
+        Command::Paper { out_dir, profile } => cmd_paper(&out_dir, profile_of(&profile)),
         Command::Scenarios => {
             for name in Scenario::preset_names() {
                 match Scenario::preset(name) {
@@ -82,6 +97,11 @@ fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+/// The profile clap already checked (`ideal` or `paper`).
+fn profile_of(name: &str) -> Profile {
+    Profile::from_name(name).unwrap_or_default()
 }
 
 /// A preset name, or else a TOML file.
@@ -165,6 +185,7 @@ fn run_logged(
     Ok(result)
 }
 
+#[allow(clippy::too_many_arguments)] // one per CLI option
 fn cmd_run(
     name: &str,
     controller: &str,
@@ -172,9 +193,10 @@ fn cmd_run(
     duration: Option<f64>,
     out: Option<&Path>,
     set: &[String],
+    profile: Profile,
 ) -> Result<(), SimError> {
     let kind: ControllerKind = controller.parse()?;
-    let mut scenario = load_scenario(name)?;
+    let mut scenario = profile.apply(load_scenario(name)?);
     for item in set {
         let (k, v) = parse_set(item)?;
         apply_override(&mut scenario, kind, &k, v)?;
@@ -234,7 +256,7 @@ fn cmd_run(
     Ok(())
 }
 
-fn cmd_paper(out_dir: &Path) -> Result<(), SimError> {
+fn cmd_paper(out_dir: &Path, profile: Profile) -> Result<(), SimError> {
     std::fs::create_dir_all(out_dir).map_err(|source| SimError::Io {
         action: "cannot create the output folder",
         path: out_dir.to_path_buf(),
@@ -242,13 +264,14 @@ fn cmd_paper(out_dir: &Path) -> Result<(), SimError> {
     })?;
     let mut rows = Vec::new();
     for e in paper_experiments() {
-        let scenario = arrc_sim::prepare(&e.scenario()?, &RunOptions::default())?;
+        let scenario = arrc_sim::prepare(&e.scenario(profile)?, &RunOptions::default())?;
         let path = out_dir.join(e.file_name());
         let writer = LogWriter::create(&path, &metadata(&scenario, e.controller)?)?;
         let label = format!("{} {}", e.scenario, e.label);
         let result = run_logged(&scenario, e.controller, &label, Some(writer))?;
         rows.push((e, result));
     }
+    println!("profile: {}", profile.name());
     print!("{}", format_table(&rows));
     println!("logs: {}/*.mcap ({} files)", out_dir.display(), rows.len());
     Ok(())
