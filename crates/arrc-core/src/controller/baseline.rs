@@ -16,6 +16,13 @@ use crate::real::{c, finite, Real};
 /// mapped to continuous time by `s = ln(z)/Ts`; `Default` is that design for the paper's A, B
 /// on SPEC §3's default plant (M = 0.025, B = 0.1, Ts = 100 µs), where it gives kp ≈ 2040.4,
 /// kd ≈ 9.897, kd_ref ≈ 3.797.
+///
+/// How close the nominal sampled loop (zero-order hold, 10 kHz) is to B/A, as measured by
+/// `cargo test -p arrc-core --test it dtrc -- --nocapture`: step responses differ by at most
+/// 1.95 % of the step (the final values are 1 and B(1)/A(1) = 0.9875, a gap no design removes);
+/// the frequency responses by 4.9 % at 100 Hz (the regulation disturbance), growing towards
+/// Nyquist; and the DTRC convergence condition `max_ω |Q (1 − H·A/B)| = 0.386 < 1` holds, so
+/// the repetitive loop converges on the nominal plant.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BaselineParams<T> {
     /// Proportional gain `kp > 0` (V/m).
