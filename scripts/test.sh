@@ -16,7 +16,7 @@ echo "== Python: build and install crates/arrc-py into a fresh venv"
 venv="${ARRC_VENV:-$root/target/test-venv}"
 rm -rf "$venv"
 python3 -m venv "$venv"
-"$venv/bin/python" -m pip install --quiet --disable-pip-version-check "$root/crates/arrc-py" pytest mcap
+"$venv/bin/python" -m pip install --quiet --disable-pip-version-check "$root/crates/arrc-py[test,plot]"
 
 echo "== Python: pytest against the installed module"
 cargo build --release -p arrc-sim --bin arrc-sim

@@ -1,0 +1,175 @@
+"""The paper's Figs 2-8 from fresh simulations: ``python -m arrc.figures OUT_DIR``.
+
+Needs matplotlib (``pip install 'arrc[plot]'``). Every run is ``arrc.simulate`` of a preset with
+seed 0 on the ``paper`` profile (``--profile ideal`` for the presets as they are), the runs of
+``arrc-sim paper``, so the figures show the samples of its logs. Prints the files written.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from typing import Any, Callable, Dict, List, Sequence, Tuple
+
+import arrc
+
+UM = 1e6  # m -> µm
+
+#: file name -> (title, what to draw)
+FIGURES: Tuple[str, ...] = (
+    "fig2_regulation_dtrc.png",
+    "fig3_regulation_arrc.png",
+    "fig4_regulation_arc.png",
+    "fig5_tracking.png",
+    "fig6_tracking_payload.png",
+    "fig7_tracking_step.png",
+    "fig8_estimates_step.png",
+)
+
+
+def _pyplot() -> Any:
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError as e:  # pragma: no cover - exercised by hand
+        raise SystemExit(
+            "arrc.figures needs matplotlib: pip install 'arrc[plot]' (or pip install matplotlib)"
+        ) from e
+    return plt
+
+
+class _Runs:
+    """Caches simulations so that Figs 7 and 8 share one run."""
+
+    def __init__(self, seed: int = 0, profile: str = "paper") -> None:
+        self.seed = seed
+        self.profile = profile
+        self._cache: Dict[Tuple[str, str], arrc.SimResult] = {}
+
+    def __call__(self, scenario: str, controller: str) -> arrc.SimResult:
+        key = (scenario, controller)
+        if key not in self._cache:
+            self._cache[key] = arrc.simulate(
+                scenario, controller, seed=self.seed, profile=self.profile
+            )
+        return self._cache[key]
+
+
+STEP_TIME = 4.0  # s, the step disturbance of the tracking-step preset
+
+
+def _error_plot(
+    plt: Any, title: str, runs: Sequence[Tuple[str, arrc.SimResult]], mark: float | None = None
+) -> Any:
+    fig, axes = plt.subplots(len(runs), 1, figsize=(8, 2.8 * len(runs)), squeeze=False)
+    for ax, (label, r) in zip(axes[:, 0], runs):
+        ax.plot(r.t, r.e * UM, lw=0.6)
+        if mark is not None:
+            ax.axvline(mark, color="tab:red", lw=0.8, ls="--", label="step disturbance")
+            ax.legend(loc="upper left", fontsize=8)
+        m = r.metrics
+        ax.set_title(
+            f"{label}: transient {m['transient'] * UM:.1f} µm, "
+            f"final {m['final_error'] * UM:.2f} µm",
+            fontsize=9,
+        )
+        ax.set_ylabel("tracking error e1 (µm)")
+        ax.grid(True, alpha=0.3)
+    axes[-1, 0].set_xlabel("time t (s)")
+    fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+def make_figures(out_dir: str, seed: int = 0, profile: str = "paper") -> List[str]:
+    """Writes the seven PNG files into ``out_dir`` (created if needed); returns their paths."""
+    plt = _pyplot()
+    os.makedirs(out_dir, exist_ok=True)
+    run = _Runs(seed, profile)
+    builders: Dict[str, Callable[[], Any]] = {
+        "fig2_regulation_dtrc.png": lambda: _error_plot(
+            plt,
+            "Fig. 2: set-point regulation with DTRC (d = 0.2 sin 200πt V)",
+            [("DTRC", run("regulation", "dtrc"))],
+        ),
+        "fig3_regulation_arrc.png": lambda: _error_plot(
+            plt,
+            "Fig. 3: set-point regulation with point-to-point ARRC",
+            [("ARRC", run("regulation", "arrc"))],
+        ),
+        "fig4_regulation_arc.png": lambda: _error_plot(
+            plt,
+            "Fig. 4: set-point regulation with smooth-basis ARC",
+            [("ARC", run("regulation", "arc"))],
+        ),
+        "fig5_tracking.png": lambda: _error_plot(
+            plt,
+            "Fig. 5: tracking y_d = 0.05(1 - cos 2πt) m, no load",
+            [("ARC", run("tracking", "arc")), ("ARRC", run("tracking", "arrc"))],
+        ),
+        "fig6_tracking_payload.png": lambda: _error_plot(
+            plt,
+            "Fig. 6: tracking with a 9.1 kg payload",
+            [
+                ("ARC", run("tracking-payload", "arc")),
+                ("ARRC", run("tracking-payload", "arrc")),
+            ],
+        ),
+        "fig7_tracking_step.png": lambda: _error_plot(
+            plt,
+            "Fig. 7: tracking with a 0.5 V step disturbance at t = 4 s",
+            [("ARC", run("tracking-step", "arc")), ("ARRC", run("tracking-step", "arrc"))],
+            mark=STEP_TIME,
+        ),
+        "fig8_estimates_step.png": lambda: _estimates(plt, run("tracking-step", "arc")),
+    }
+    written = []
+    for name in FIGURES:
+        fig = builders[name]()
+        fig.text(0.99, 0.005, f"simulated, {profile} profile, seed {seed}", ha="right", fontsize=7)
+        path = os.path.join(out_dir, name)
+        fig.savefig(path, dpi=120)
+        plt.close(fig)
+        written.append(path)
+    return written
+
+
+def _estimates(plt: Any, r: arrc.SimResult) -> Any:
+    th = r.theta_hat
+    labels = ["θ̂1 (offset, V)", "θ̂2 (cos ωt, V)", "θ̂3 (sin ωt, V)", "θ̂4 (Coulomb A_f, V)"]
+    n = th.shape[1]
+    fig, axes = plt.subplots(n, 1, figsize=(8, 1.9 * n), sharex=True, squeeze=False)
+    for i, ax in enumerate(axes[:, 0]):
+        ax.plot(r.t, th[:, i], lw=0.8)
+        ax.axvline(STEP_TIME, color="tab:red", lw=0.8, ls="--")
+        ax.set_ylabel(labels[i] if i < len(labels) else f"θ̂{i + 1}", fontsize=8)
+        ax.grid(True, alpha=0.3)
+    axes[-1, 0].set_xlabel("time t (s)")
+    fig.suptitle("Fig. 8: ARC parameter estimates, step disturbance at t = 4 s")
+    fig.tight_layout()
+    return fig
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="python -m arrc.figures", description="Draw the paper's Figs 2-8 as PNG files."
+    )
+    parser.add_argument("out_dir", help="directory for the PNG files (created if needed)")
+    parser.add_argument("--seed", type=int, default=0, help="noise seed (default 0)")
+    parser.add_argument(
+        "--profile",
+        choices=("paper", "ideal"),
+        default="paper",
+        help="unmodelled parts of the stage, as `arrc-sim paper --profile` (default paper)",
+    )
+    args = parser.parse_args(argv)
+    for path in make_figures(args.out_dir, seed=args.seed, profile=args.profile):
+        print(path)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
