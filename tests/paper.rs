@@ -238,3 +238,36 @@ fn first_order_bound_15_and_convergence() {
         }
     }
 }
+
+/// Why ARRC does not converge on our stage (README): the phase lag of the sampled loop. With a
+/// 1-sample velocity difference, no quantisation and full-rate learning, the per-period growth
+/// of its chattering almost stops; with the defaults it is several-fold.
+#[test]
+fn arrc_growth_comes_from_the_loop_lag() {
+    let run8 = |set: &[(&str, i64)]| {
+        let mut s = Scenario::preset("tracking").unwrap();
+        s.duration_s = 8.0;
+        for &(k, v) in set {
+            apply_override(&mut s, Arrc, k, toml::Value::Integer(v)).unwrap();
+        }
+        run(&s, Arrc, &RunOptions::default(), Hooks::default()).unwrap()
+    };
+    let low_lag = run8(&[
+        ("decimation", 1),
+        ("sensors.velocity_window", 1),
+        ("sensors.resolution", 0),
+    ]);
+    let default = run8(&[]);
+    let growth = |r: &RunResult| r.metrics.per_period[7].rms_du / r.metrics.per_period[0].rms_du;
+    let err = |r: &RunResult, i: usize| um(r.metrics.per_period[i].max_abs_e1);
+    println!(
+        "chattering growth over 8 periods: low lag {:.2}x, defaults {:.2}x; low-lag error per period {:.3?} um",
+        growth(&low_lag),
+        growth(&default),
+        (0..8).map(|i| err(&low_lag, i)).collect::<Vec<_>>()
+    );
+    assert!(growth(&low_lag) < 4.0);
+    assert!(growth(&default) > 8.0);
+    assert!(err(&low_lag, 5) < 1.0);
+    assert!(err(&default, 7) > 3.0 * err(&low_lag, 7));
+}

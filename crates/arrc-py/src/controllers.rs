@@ -169,10 +169,18 @@ fn list(xs: &[f64]) -> String {
 }
 
 /// A count parameter given as a Python int, `>= min`.
+/// A memory length or count in `min..=MAX_MEMORY` (the simulator's cap: larger memories are
+/// refused rather than exhausting the machine's memory).
 fn count(class: &str, name: &str, value: i64, min: i64) -> PyResult<usize> {
     if value < min {
         return Err(PyValueError::new_err(format!(
             "{class}: parameter `{name}` must be an integer >= {min}, got {value}"
+        )));
+    }
+    if value > arrc_sim::MAX_MEMORY as i64 {
+        return Err(PyValueError::new_err(format!(
+            "{class}: parameter `{name}` must be at most {}, got {value}",
+            arrc_sim::MAX_MEMORY
         )));
     }
     usize::try_from(value).map_err(|_| {

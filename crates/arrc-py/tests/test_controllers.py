@@ -188,6 +188,8 @@ def test_non_finite_input_is_held(cls) -> None:
         (lambda: arrc.ARRC(phi_min=3.0), ValueError, ["phi_min"]),
         (lambda: arrc.ARRC(gamma=0.0), ValueError, ["gamma", "> 0"]),
         (lambda: arrc.DTRC(n=2), ValueError, ["`n`", "3"]),
+        (lambda: arrc.DTRC(n=2**62), ValueError, ["`n`", "at most"]),
+        (lambda: arrc.ARRC(period_samples=2**62), ValueError, ["period_samples", "at most"]),
         (lambda: arrc.DTRC(b=[0.01, 0.02]), ValueError, ["`b`"]),
         (lambda: arrc.DTRC(a=[1, 2]), ValueError, ["`a`", "3 elements"]),
         (lambda: arrc.DTRC(mass=-1.0), ValueError, ["mass"]),

@@ -152,6 +152,9 @@ def test_scenario_file(tmp_path, tracking_arc) -> None:
         (lambda: arrc.simulate("tracking", "arc", profile="noisy"), ValueError,
          ["profile", "ideal", "paper"]),
         (lambda: arrc.simulate("tracking", "arc", profile=3), TypeError, ["profile"]),
+        (lambda: arrc.simulate("first-order", "arc", theta_min=[float("nan")] * 4,
+                               theta_max=[float("nan")] * 4), ValueError, ["theta_min"]),
+        (lambda: arrc.simulate("regulation", "dtrc", n=2**62), ValueError, ["controller.dtrc.n"]),
     ],
 )
 def test_bad_arguments(call, exc, words) -> None:

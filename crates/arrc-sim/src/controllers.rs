@@ -323,6 +323,22 @@ pub fn parameter_names(kind: ControllerKind) -> Vec<String> {
     }
 }
 
+/// Largest memory (ARRC slots, DTRC period) a simulated controller may ask for: 10⁷ samples
+/// (80 MB), far beyond any period of these experiments; larger requests are refused instead of
+/// exhausting memory.
+pub const MAX_MEMORY: usize = 10_000_000;
+
+/// A zeroed memory of `len` samples, refused above [`MAX_MEMORY`].
+fn memory(field: &str, len: usize) -> Result<Vec<f64>> {
+    if len > MAX_MEMORY {
+        return Err(SimError::Inconsistent {
+            field: field.into(),
+            reason: format!("a memory of {len} samples; allowed at most {MAX_MEMORY}"),
+        });
+    }
+    Ok(vec![0.0; len])
+}
+
 /// What the loop needs to know to size and tune a controller.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LoopInfo {
@@ -427,7 +443,8 @@ impl MotorController {
                 let params = arrc_params(&c);
                 let len = memory_len(info, c.decimation)?;
                 Ok(MotorController::Arrc(
-                    Arrc::new(params, vec![0.0; len]).map_err(|e| core_err("arrc", e))?,
+                    Arrc::new(params, memory("controller.arrc.decimation", len)?)
+                        .map_err(|e| core_err("arrc", e))?,
                 ))
             }
             ControllerKind::Dtrc => {
@@ -457,7 +474,7 @@ impl MotorController {
                     k_r: c.k_r,
                 };
                 Ok(MotorController::Dtrc(
-                    DtrcLoop::new(baseline, params, vec![0.0; n])
+                    DtrcLoop::new(baseline, params, memory("controller.dtrc.n", n)?)
                         .map_err(|e| core_err("dtrc", e))?,
                 ))
             }
@@ -500,14 +517,15 @@ impl MotorController {
             }
             MotorController::Arrc(c) => {
                 let out = c.step(input);
-                if let Some(e) = estimate.first_mut() {
+                // A held sample keeps the previous entry rather than logging a false φ̂ = 0.
+                if let (Some(e), Status::Ok) = (estimate.first_mut(), out.status) {
                     *e = -out.u_a;
                 }
                 out
             }
             MotorController::Dtrc(c) => {
                 let o = c.step(input);
-                if let Some(e) = estimate.first_mut() {
+                if let (Some(e), Status::Ok) = (estimate.first_mut(), o.status) {
                     *e = o.u_r;
                 }
                 ControlOutput {
@@ -609,7 +627,9 @@ fn fo_arc<const N: usize>(
         d_max: c.d_max,
         theta_min: SVector::repeat(lo),
         theta_max: SVector::repeat(hi),
-        theta_hat0: SVector::repeat(0.0_f64.clamp(lo.min(hi), hi.max(lo))),
+        // 0 when inside the bounds, else the lower bound; NaN or inverted bounds are left for
+        // `FirstOrderArc::new` to refuse by name.
+        theta_hat0: SVector::repeat(if lo <= 0.0 && 0.0 <= hi { 0.0 } else { lo }),
         gamma: SVector::repeat(c.gamma[0]),
         h: c.h,
         ts: info.ts,
@@ -662,7 +682,8 @@ impl FirstOrderController {
                 };
                 let len = memory_len(info, c.decimation)?;
                 Ok(FirstOrderController::Arrc(
-                    FirstOrderArrc::new(params, vec![0.0; len]).map_err(|e| core_err("arrc", e))?,
+                    FirstOrderArrc::new(params, memory("controller.arrc.decimation", len)?)
+                        .map_err(|e| core_err("arrc", e))?,
                 ))
             }
             other => Err(SimError::Inconsistent {

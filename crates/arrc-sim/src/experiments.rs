@@ -163,7 +163,15 @@ impl Experiment {
     }
 }
 
-/// The table of `arrc-sim paper`: one row per run, errors in µm, chattering in mV.
+/// `true` when the last full period's error is more than 1.5 times the first period's: the
+/// error grew, and SPEC's convergence time (0 whenever |e1| never exceeds twice the final value)
+/// would read as instant convergence.
+pub fn diverges(r: &RunResult) -> bool {
+    r.metrics.final_error > 1.5 * r.metrics.transient
+}
+
+/// The table of `arrc-sim paper`: one row per run, errors in µm, chattering in mV; the
+/// convergence column reads `n/c` (not converged) where [`diverges`] holds.
 pub fn format_table(rows: &[(Experiment, RunResult)]) -> String {
     let mut out = String::new();
     let _ = writeln!(
@@ -173,17 +181,26 @@ pub fn format_table(rows: &[(Experiment, RunResult)]) -> String {
     );
     for (e, r) in rows {
         let m = &r.metrics;
+        let conv = if diverges(r) {
+            "n/c".to_string()
+        } else {
+            format!("{:.3}", m.convergence_time)
+        };
         let _ = writeln!(
             out,
-            "{:<17} {:<12} {:>13.2} {:>10.2} {:>10.3} {:>14.3}  {}",
+            "{:<17} {:<12} {:>13.2} {:>10.2} {:>10} {:>14.3}  {}",
             e.scenario,
             e.label,
             m.transient * 1e6,
             m.final_error * 1e6,
-            m.convergence_time,
+            conv,
             m.chattering * 1e3,
             e.paper
         );
     }
+    let _ = writeln!(
+        out,
+        "n/c: not converged, the last period's error is over 1.5x the first period's"
+    );
     out
 }

@@ -66,8 +66,8 @@ fn describe(field: &str) -> &'static str {
         "v" => "estimated velocity, m/s",
         "x1" => "true position x1, m",
         "x2" => "true velocity x2, m/s",
-        "e1" => "tracking error e1 = y - y_d, m",
-        "xi" => "error metric xi = de1/dt + l1 e1 (44), m/s",
+        "e1" => "tracking error e1 = x1 - y_d on the true position, m",
+        "xi" => "the controller's error metric: xi = de1/dt + l1 e1 (44) in m/s for ARC and ARRC, z = x - x_d on system (1), e1 in m for DTRC and PID",
         "u" => "controller output u, V",
         "u_a" => "model compensation u_a, V",
         "u_s1" => "robust feedback u_s1, V",
@@ -112,9 +112,9 @@ pub struct LogSample<'a> {
     pub x1: f64,
     /// True velocity, m/s.
     pub x2: f64,
-    /// Tracking error e1 = y − y_d, m.
+    /// Tracking error e1 = x1 − y_d on the true position, m.
     pub e1: f64,
-    /// Error metric ξ (44), m/s.
+    /// The controller's error metric: ξ (44) for ARC/ARRC (m/s), z on system (1), e1 for DTRC/PID (m).
     pub xi: f64,
     /// Controller output, V.
     pub u: f64,
@@ -251,6 +251,15 @@ impl LogWriter {
             path: partial.clone(),
             source,
         })?;
+        // An older log at PATH would look like this run's if the run were interrupted: remove it
+        // now that the new file could be created.
+        if path.exists() {
+            std::fs::remove_file(&path).map_err(|source| SimError::Io {
+                action: "cannot replace the old log file",
+                path: path.clone(),
+                source,
+            })?;
+        }
         let mcap_err = |source| SimError::Mcap {
             path: partial.clone(),
             source,

@@ -80,15 +80,7 @@ fn main() -> ExitCode {
             profile_of(&profile),
         ),
         Command::Paper { out_dir, profile } => cmd_paper(&out_dir, profile_of(&profile)),
-        Command::Scenarios => {
-            for name in Scenario::preset_names() {
-                match Scenario::preset(name) {
-                    Ok(s) => println!("{name:<17} {}", s.description),
-                    Err(e) => println!("{name:<17} ({e})"),
-                }
-            }
-            Ok(())
-        }
+        Command::Scenarios => cmd_scenarios(),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -97,6 +89,36 @@ fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+/// Writes to stdout; a closed pipe (`arrc-sim run ... | head`) becomes an error, not a panic.
+fn emit(text: &str) -> Result<(), SimError> {
+    use std::io::Write;
+    let mut o = std::io::stdout().lock();
+    o.write_all(text.as_bytes())
+        .and_then(|()| o.flush())
+        .map_err(|source| SimError::Io {
+            action: "cannot write to standard output",
+            path: PathBuf::from("-"),
+            source,
+        })
+}
+
+/// `println!` through [`emit`], returning its error from the enclosing function.
+macro_rules! out {
+    ($($arg:tt)*) => {
+        emit(&format!("{}\n", format_args!($($arg)*)))?
+    };
+}
+
+fn cmd_scenarios() -> Result<(), SimError> {
+    for name in Scenario::preset_names() {
+        match Scenario::preset(name) {
+            Ok(s) => out!("{name:<17} {}", s.description),
+            Err(e) => out!("{name:<17} ({e})"),
+        }
+    }
+    Ok(())
 }
 
 /// The profile clap already checked (`ideal` or `paper`).
@@ -220,7 +242,7 @@ fn cmd_run(
         writer,
     )?;
     let m = &result.metrics;
-    println!(
+    out!(
         "scenario {} | controller {} | seed {} | {} samples | held {}",
         scenario.name,
         kind,
@@ -228,12 +250,16 @@ fn cmd_run(
         result.trace.len(),
         result.trace.held
     );
-    println!(
+    out!(
         "{:>6} {:>10} {:>13} {:>12} {:>17}",
-        "period", "start s", "max|e1| um", "rms e1 um", "rms du mV (chat.)"
+        "period",
+        "start s",
+        "max|e1| um",
+        "rms e1 um",
+        "rms du mV (chat.)"
     );
     for p in &m.per_period {
-        println!(
+        out!(
             "{:>6} {:>10.3} {:>13.3} {:>12.3} {:>17.4}{}",
             p.index,
             p.start_time,
@@ -243,7 +269,7 @@ fn cmd_run(
             if p.complete { "" } else { "  (partial)" }
         );
     }
-    println!(
+    out!(
         "transient {:.3} um | final {:.3} um | convergence {:.4} s | chattering {:.4} mV",
         m.transient * 1e6,
         m.final_error * 1e6,
@@ -251,7 +277,7 @@ fn cmd_run(
         m.chattering * 1e3
     );
     if let Some(p) = out {
-        println!("log: {}", p.display());
+        out!("log: {}", p.display());
     }
     Ok(())
 }
@@ -271,8 +297,8 @@ fn cmd_paper(out_dir: &Path, profile: Profile) -> Result<(), SimError> {
         let result = run_logged(&scenario, e.controller, &label, Some(writer))?;
         rows.push((e, result));
     }
-    println!("profile: {}", profile.name());
-    print!("{}", format_table(&rows));
-    println!("logs: {}/*.mcap ({} files)", out_dir.display(), rows.len());
+    out!("profile: {}", profile.name());
+    emit(&format_table(&rows))?;
+    out!("logs: {}/*.mcap ({} files)", out_dir.display(), rows.len());
     Ok(())
 }

@@ -20,8 +20,10 @@ use crate::plant::{Plant, PlantParams};
 use crate::reference::Reference;
 use crate::sensors::{SensorParams, Sensors};
 
-/// Largest number of samples a scenario may ask for (`duration_s · sample_rate_hz`).
-pub const MAX_SAMPLES: f64 = 1e9;
+/// Largest number of samples a scenario may ask for (`duration_s · sample_rate_hz`): 5·10⁷
+/// (5 000 s at 10 kHz). A run keeps its whole trace in memory, about 160 bytes a sample, so this
+/// is 8 GB, the most a 24 GB machine should be asked for.
+pub const MAX_SAMPLES: f64 = 5e7;
 
 /// The plant a scenario simulates; TOML `system = "motor" | "first-order"`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -289,7 +291,8 @@ impl Scenario {
             return Err(SimError::Inconsistent {
                 field: "duration_s".into(),
                 reason: format!(
-                    "duration_s * sample_rate_hz = {samples} samples; allowed 1..=1e9 samples"
+                    "duration_s * sample_rate_hz = {samples:e} samples; allowed 1..={MAX_SAMPLES:e} \
+                     samples (the trace is kept in memory)"
                 ),
             });
         }

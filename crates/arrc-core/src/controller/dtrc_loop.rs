@@ -50,32 +50,35 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> DtrcLoop<T, S> {
     }
 
     /// One sample. Non-finite input returns `u = 0` flagged [`Status::HeldNonFinite`]; the
-    /// DTRC memory then records a zero error.
+    /// DTRC memory then records a zero error (it must advance to stay aligned with its period)
+    /// and the baseline is not stepped, so its integral is not written.
     pub fn step(&mut self, input: &MotorInput<T>) -> DtrcOutput<T> {
+        let held = DtrcOutput {
+            u: T::zero(),
+            u_r: T::zero(),
+            u_p: T::zero(),
+            u_i: T::zero(),
+            u_d: T::zero(),
+            status: Status::HeldNonFinite,
+        };
         let ok = input.is_finite();
         let e = if ok { input.y_d - input.y } else { T::zero() };
         let u_r = self.dtrc.step(e);
         let r_dot = input.v_d + (u_r - self.u_r_prev) / self.baseline.params().ts;
         self.u_r_prev = u_r;
+        if !ok {
+            return held;
+        }
         let b = self
             .baseline
             .step_reference(input.y, input.v, input.y_d + u_r, r_dot);
-        let status = if ok && finite(b.u) {
+        let status = if finite(b.u) {
             b.status
         } else {
             Status::HeldNonFinite
         };
         if status == Status::HeldNonFinite {
-            // A non-finite field the baseline does not read (t, a_d) still holds the sample:
-            // report the documented safe output, not the baseline's u.
-            return DtrcOutput {
-                u: T::zero(),
-                u_r: T::zero(),
-                u_p: T::zero(),
-                u_i: T::zero(),
-                u_d: T::zero(),
-                status,
-            };
+            return held;
         }
         DtrcOutput {
             u: b.u,

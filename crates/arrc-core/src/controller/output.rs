@@ -9,8 +9,9 @@ pub enum Status {
     #[default]
     Ok,
     /// A measurement, reference or intermediate value was NaN or ±∞. The estimates and the
-    /// repetitive memory were left untouched (time still advances, so the memory stays aligned
-    /// with the period) and the documented safe output `u = 0` (every part 0) was returned.
+    /// ARRC memory were left untouched (time still advances, so the memory stays aligned with
+    /// the period; DTRC's internal model records a zero error instead of the non-finite one)
+    /// and the documented safe output `u = 0` (every part 0) was returned.
     /// The controller resumes normally at the next finite sample.
     HeldNonFinite,
 }

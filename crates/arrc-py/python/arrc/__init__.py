@@ -6,7 +6,7 @@ module ``arrc._arrc``); this package only re-exports them.
 * ``ARC``, ``ARRC``, ``DTRC``: the paper's controllers, built from keyword parameters whose
   defaults are the paper's, stepped sample by sample (``step``, ``step_parts``) or over whole
   numpy arrays (``step_array``).
-* ``simulate(scenario, controller, *, seed=0, duration=None, **overrides) -> SimResult``: one
+* ``simulate(scenario, controller, *, seed=None, duration=None, profile=None, **overrides)``: one
   run of the simulator (the same samples as ``arrc-sim run``), numpy arrays out.
 * ``read_mcap(path)`` / ``read_metadata(path)``: any MCAP file with JSON channels as numpy
   arrays (the logs this project writes, and others).

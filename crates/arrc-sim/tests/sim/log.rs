@@ -191,6 +191,23 @@ fn finish_replaces_an_old_log() {
 }
 
 #[test]
+fn an_interrupted_rerun_leaves_no_old_log_looking_current() {
+    let dir = temp_dir("rerun");
+    let path = dir.join("run.mcap");
+    write(&path, 10);
+    assert!(path.exists());
+    {
+        let mut w = LogWriter::create(&path, &metadata()).unwrap();
+        w.write(0, &sample(0, &[1.0])).unwrap();
+        // interrupted: dropped without finish()
+    }
+    assert!(
+        !path.exists(),
+        "the previous run's complete log is still at PATH"
+    );
+}
+
+#[test]
 fn reading_garbage_is_an_error() {
     let dir = temp_dir("garbage");
     let path = dir.join("bad.mcap");
