@@ -17,7 +17,8 @@ use crate::real::{c, finite, Real};
 /// on SPEC §3's default plant (M = 0.025, B = 0.1, Ts = 100 µs), where it gives kp ≈ 2040.4,
 /// kd ≈ 9.897, kd_ref ≈ 3.797.
 ///
-/// How close the nominal sampled loop (zero-order hold, 10 kHz) is to B/A, as measured by
+/// How close the nominal sampled loop (zero-order hold, 10 kHz) is to B/A, as printed (and
+/// asserted below 2.5 %, 6 % and 0.45) by
 /// `cargo test -p arrc-core --test it dtrc -- --nocapture`: step responses differ by at most
 /// 1.95 % of the step (the final values are 1 and B(1)/A(1) = 0.9875, a gap no design removes);
 /// the frequency responses by 4.9 % at 100 Hz (the regulation disturbance), growing towards

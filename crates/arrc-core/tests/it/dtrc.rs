@@ -164,7 +164,7 @@ fn baseline_step_response_is_close_to_b_over_a() {
         y_loop[n - 1] / step,
         y_model[n - 1] / step
     );
-    assert!(worst < 0.1, "normalised step difference {worst}");
+    assert!(worst < 0.025, "normalised step difference {worst}");
     assert!(
         (y_loop[n - 1] / step - 1.0).abs() < 1e-3,
         "the PD loop has unit static gain"
@@ -271,9 +271,9 @@ fn baseline_frequency_response_vs_model() {
         "baseline vs B/A frequency response: |H/(B/A) − 1| = {at_100hz:.4} at 100 Hz, max {worst_rel:.4} at {:.0} Hz; max |Q(1 − H·A/B)| = {worst_rc:.4}",
         worst_rel_w / (2.0 * PI * TS)
     );
-    assert!(at_100hz < 0.1);
+    assert!(at_100hz < 0.06);
     assert!(
-        worst_rc < 1.0,
+        worst_rc < 0.45,
         "DTRC convergence condition violated: {worst_rc}"
     );
 }
