@@ -62,13 +62,67 @@ pub fn project_step<T: Real, const N: usize>(
     min: &SVector<T, N>,
     max: &SVector<T, N>,
 ) {
-    // Iterators rather than indices: nothing here can panic.
-    let bounds = min.iter().zip(max.iter());
-    let rates = gamma.iter().zip(tau.iter());
-    for ((th, (&g, &ta)), (&lo, &hi)) in theta_hat.iter_mut().zip(rates).zip(bounds) {
+    // Iterators rather than indices: nothing here can panic. Slice iterators, not nalgebra's
+    // strided matrix iterators: the five-way zip of those cost ~50 instructions per component
+    // (benches/README.md); over contiguous slices the loop is a few instructions per component.
+    let bounds = min.as_slice().iter().zip(max.as_slice());
+    let rates = gamma.as_slice().iter().zip(tau.as_slice());
+    let estimates = theta_hat.as_mut_slice().iter_mut();
+    for ((th, (&g, &ta)), (&lo, &hi)) in estimates.zip(rates).zip(bounds) {
         let old = *th;
         let step = ts * g * ta;
         let new = if finite(step) { old + step } else { old };
-        *th = proj(new, lo, hi, old);
+        // `proj(new, lo, hi, old)` written as selects the compiler can vectorise: ±∞ clamp to
+        // their bound like any value, and only a NaN (which fails both comparisons) falls back
+        // to `old` — the same result as `proj` for every input, with `lo ≤ hi`.
+        let clamped = if new > hi { hi } else { new };
+        let clamped = if clamped < lo { lo } else { clamped };
+        #[allow(clippy::eq_op)] // `x == x` is false exactly for NaN
+        let is_number = clamped == clamped;
+        *th = if is_number { clamped } else { old };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The select form inside `project_step` gives exactly `proj(old + step, lo, hi, old)`,
+    /// including ±∞, NaN, signed zeros and values on the bounds.
+    #[test]
+    fn project_step_equals_proj_of_the_euler_step() {
+        let specials = [
+            0.0,
+            -0.0,
+            1e-300,
+            -2.0,
+            -1.0,
+            -0.5,
+            0.5,
+            1.0,
+            2.0,
+            1e300,
+            f64::MAX,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ];
+        let (lo, hi) = (-1.0, 1.0);
+        for &old in &[-1.0, -0.25, 0.0, -0.0, 0.75, 1.0] {
+            for &tau in &specials {
+                let mut th = SVector::<f64, 1>::new(old);
+                project_step(
+                    &mut th,
+                    &SVector::<f64, 1>::new(1.0),
+                    &SVector::<f64, 1>::new(tau),
+                    1.0,
+                    &SVector::<f64, 1>::new(lo),
+                    &SVector::<f64, 1>::new(hi),
+                );
+                let new = if tau.is_finite() { old + tau } else { old };
+                let want = proj(new, lo, hi, old);
+                assert_eq!(th[0].to_bits(), want.to_bits(), "old {old} tau {tau}");
+            }
+        }
     }
 }

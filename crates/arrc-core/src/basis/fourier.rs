@@ -40,7 +40,8 @@ impl<T: Real, const N: usize> Basis<T, N> for Fourier<T, N> {
         let () = Self::ODD;
         let (s1, c1) = (self.omega * input.t).sin_cos();
         let mut out = SVector::<T, N>::zeros();
-        let mut it = out.iter_mut();
+        // A slice iterator: nalgebra's strided one costs several instructions per entry.
+        let mut it = out.as_mut_slice().iter_mut();
         if let Some(o) = it.next() {
             *o = T::one();
         }

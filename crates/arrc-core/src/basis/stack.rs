@@ -42,7 +42,8 @@ where
         let () = SizeCheck::<NA, NB, N>::OK;
         let (pa, pb) = (self.a.eval(input), self.b.eval(input));
         let mut out = SVector::<T, N>::zeros();
-        for (o, &v) in out.iter_mut().zip(pa.iter().chain(pb.iter())) {
+        let parts = pa.as_slice().iter().chain(pb.as_slice());
+        for (o, &v) in out.as_mut_slice().iter_mut().zip(parts) {
             *o = v;
         }
         out

@@ -101,12 +101,15 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> Dtrc<T, S> {
         self.history.as_ref().len()
     }
 
+    /// `s` at `head + offset` (ring order), for `offset < N`.
+    #[inline]
     fn at(&self, offset: usize) -> T {
         let h = self.history.as_ref();
-        let n = h.len();
-        h.get((self.head + offset) % n.max(1))
-            .copied()
-            .unwrap_or_else(T::zero)
+        // One conditional subtraction instead of `%`: `head < N` and `offset ≤ 2 < N`, so the
+        // index is below 2N. (An integer division costs more than the rest of the step.)
+        let i = self.head + offset;
+        let i = if i >= h.len() { i - h.len() } else { i };
+        h.get(i).copied().unwrap_or_else(T::zero)
     }
 
     /// One sample: the repetitive output `u_r(k)` for the error `e(k) = y_d − y`.
