@@ -3,6 +3,7 @@
 use nalgebra::SVector;
 
 use super::{Basis, BasisInput};
+use crate::error::{check, ParamError};
 use crate::real::Real;
 
 /// `Φ = [1, cos ωt, sin ωt, …, cos mωt, sin mωt]ᵀ` (33), `N = 2m + 1`.
@@ -35,6 +36,10 @@ impl<T: Real, const N: usize> Fourier<T, N> {
 }
 
 impl<T: Real, const N: usize> Basis<T, N> for Fourier<T, N> {
+    fn validate(&self) -> Result<(), ParamError> {
+        check::finite_val("omega", self.omega)
+    }
+
     #[inline]
     fn eval(&self, input: &BasisInput<T>) -> SVector<T, N> {
         let () = Self::ODD;

@@ -15,6 +15,7 @@ pub use stack::Stack;
 
 use nalgebra::SVector;
 
+use crate::error::ParamError;
 use crate::real::{c, Real, SignFn};
 
 /// The signals of one sample a basis may depend on.
@@ -47,6 +48,12 @@ impl<T: Real> BasisInput<T> {
 pub trait Basis<T: Real, const N: usize> {
     /// Evaluates Φ for one sample.
     fn eval(&self, input: &BasisInput<T>) -> SVector<T, N>;
+
+    /// Checks the basis's own parameters (a finite ω, a positive sign scale, ...); the
+    /// controllers call it once in `new`. The default accepts everything.
+    fn validate(&self) -> Result<(), ParamError> {
+        Ok(())
+    }
 }
 
 /// The ready-made regressor of (51) for the linear motor:

@@ -8,6 +8,7 @@
 use nalgebra::SVector;
 
 use super::{Basis, BasisInput};
+use crate::error::{check, ParamError};
 use crate::real::{Real, SignFn};
 
 /// Which velocity a physical term reads.
@@ -53,6 +54,13 @@ impl<T: Real> Friction<T> {
 }
 
 impl<T: Real> Basis<T, 1> for Friction<T> {
+    fn validate(&self) -> Result<(), ParamError> {
+        if let SignFn::Smooth(vs) = self.sign {
+            check::positive("sign_velocity_scale", vs)?;
+        }
+        check::finite_val("scale", self.scale)
+    }
+
     #[inline]
     fn eval(&self, input: &BasisInput<T>) -> SVector<T, 1> {
         SVector::<T, 1>::new(self.scale * self.sign.eval(self.source.pick(input)))
@@ -67,6 +75,10 @@ pub struct Acceleration<T> {
 }
 
 impl<T: Real> Basis<T, 1> for Acceleration<T> {
+    fn validate(&self) -> Result<(), ParamError> {
+        check::finite_val("scale", self.scale)
+    }
+
     #[inline]
     fn eval(&self, input: &BasisInput<T>) -> SVector<T, 1> {
         SVector::<T, 1>::new(self.scale * input.a_d)
@@ -83,6 +95,10 @@ pub struct Velocity<T> {
 }
 
 impl<T: Real> Basis<T, 1> for Velocity<T> {
+    fn validate(&self) -> Result<(), ParamError> {
+        check::finite_val("scale", self.scale)
+    }
+
     #[inline]
     fn eval(&self, input: &BasisInput<T>) -> SVector<T, 1> {
         SVector::<T, 1>::new(self.scale * self.source.pick(input))

@@ -37,6 +37,11 @@ where
     A: Basis<T, NA>,
     B: Basis<T, NB>,
 {
+    fn validate(&self) -> Result<(), crate::ParamError> {
+        self.a.validate()?;
+        self.b.validate()
+    }
+
     #[inline]
     fn eval(&self, input: &BasisInput<T>) -> SVector<T, N> {
         let () = SizeCheck::<NA, NB, N>::OK;

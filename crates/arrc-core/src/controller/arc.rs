@@ -125,9 +125,10 @@ pub struct Arc<T: Real, B, const N: usize> {
 }
 
 impl<T: Real, B: Basis<T, N>, const N: usize> Arc<T, B, N> {
-    /// Builds the controller after validating `params`.
+    /// Builds the controller after validating `params` and the basis ([`Basis::validate`]).
     pub fn new(params: ArcParams<T, N>, basis: B) -> Result<Self, ParamError> {
         params.validate()?;
+        basis.validate()?;
         Ok(Self {
             range_norm: (params.theta_max - params.theta_min).norm(),
             theta_hat: params.theta_hat0,

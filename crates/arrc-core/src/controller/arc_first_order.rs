@@ -70,6 +70,7 @@ impl<T: Real, B: Basis<T, N>, const N: usize> FirstOrderArc<T, B, N> {
     /// Builds the controller after validating `params`.
     pub fn new(params: FirstOrderArcParams<T, N>, basis: B) -> Result<Self, ParamError> {
         params.validate()?;
+        basis.validate()?;
         Ok(Self {
             range_norm: (params.theta_max - params.theta_min).norm(),
             theta_hat: params.theta_hat0,

@@ -518,3 +518,44 @@ fn display_strings() {
         let _: &dyn core::error::Error = &e;
     }
 }
+
+/// The basis's own parameters are checked by the controllers' `new` too.
+#[test]
+fn basis_parameters_are_validated() {
+    use arrc_core::basis::{motor_regressor_with, VelocitySource};
+    use arrc_core::SignFn;
+    let p = ArcParams::<f64, 4>::default();
+    let basis = |omega, sign| motor_regressor_with(omega, sign, VelocitySource::Desired);
+    expect_err(
+        Arc::new(p, basis(NAN, SignFn::Exact)),
+        ParamError::NotFinite { name: "omega" },
+    );
+    for vs in [0.0, -1e-3, NAN] {
+        let want = if vs.is_nan() {
+            ParamError::NotFinite {
+                name: "sign_velocity_scale",
+            }
+        } else {
+            ParamError::NotPositive {
+                name: "sign_velocity_scale",
+            }
+        };
+        expect_err(Arc::new(p, basis(1.0, SignFn::Smooth(vs))), want);
+    }
+    assert!(Arc::new(p, basis(1.0, SignFn::Smooth(1e-3))).is_ok());
+    let fo = FirstOrderArcParams::<f64, 3> {
+        k_s1: 1.0,
+        epsilon: 1.0,
+        d_max: 0.0,
+        theta_min: SVector::repeat(-1.0),
+        theta_max: SVector::repeat(1.0),
+        theta_hat0: SVector::zeros(),
+        gamma: SVector::repeat(1.0),
+        h: None,
+        ts: 1e-3,
+    };
+    expect_err(
+        FirstOrderArc::new(fo, Fourier::<f64, 3>::new(INF)),
+        ParamError::NotFinite { name: "omega" },
+    );
+}
