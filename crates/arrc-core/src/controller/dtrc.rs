@@ -117,9 +117,10 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> Dtrc<T, S> {
         let e = if finite(e) { e } else { T::zero() };
         let p = &self.params;
         // m(k+1) = q₊ s(k−N+2) + q₀ s(k−N+1) + q₋ s(k−N).
-        let m_next = p.q[0] * self.at(2) + p.q[1] * self.at(1) + p.q[2] * self.at(0);
-        let a_m = p.a[0] * m_next + p.a[1] * self.m_k + p.a[2] * self.m_km1;
-        let w = (a_m - p.b[1] * self.w_km1) / p.b[0];
+        let ([q_p, q_0, q_m], [a0, a1, a2], [b1, b2]) = (p.q, p.a, p.b);
+        let m_next = q_p * self.at(2) + q_0 * self.at(1) + q_m * self.at(0);
+        let a_m = a0 * m_next + a1 * self.m_k + a2 * self.m_km1;
+        let w = (a_m - b2 * self.w_km1) / b1;
         let s_k = self.m_k + e;
         let n = self.period();
         if let Some(slot) = self.history.as_mut().get_mut(self.head) {
