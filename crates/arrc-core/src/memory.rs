@@ -82,14 +82,25 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> PeriodMemory<T, S> {
             .unwrap_or_else(T::zero)
     }
 
+    /// The value [`PeriodMemory::learn`] would give the current slot, without writing it: at a
+    /// learning instant `Proj(slot + increment)` (5) with bounds `[min, max]`, otherwise (or for
+    /// a non-finite increment) the slot as it is. Lets a controller check a sample before the
+    /// memory changes.
+    pub fn next_value(&self, increment: T, min: T, max: T) -> T {
+        let now = self.current();
+        if self.phase == 0 && finite(increment) {
+            proj(now + increment, min, max, now)
+        } else {
+            now
+        }
+    }
+
     /// At a learning instant, applies (5): `slot ← Proj(slot + increment)` with bounds
     /// `[min, max]`; does nothing between learning instants or for a non-finite increment.
     pub fn learn(&mut self, increment: T, min: T, max: T) {
-        if self.phase != 0 || !finite(increment) {
-            return;
-        }
+        let next = self.next_value(increment, min, max);
         if let Some(slot) = self.storage.as_mut().get_mut(self.index) {
-            *slot = proj(*slot + increment, min, max, *slot);
+            *slot = next;
         }
     }
 
@@ -120,5 +131,28 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> PeriodMemory<T, S> {
     /// The slot of the current sample.
     pub fn index(&self) -> usize {
         self.index
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `next_value` predicts exactly what `learn` writes, at and between learning instants,
+    /// including clamping and non-finite increments.
+    #[test]
+    fn next_value_predicts_learn() {
+        let Ok(mut m) = PeriodMemory::new([0.0_f64; 3], 2, 0.5) else {
+            panic!("memory refused")
+        };
+        for (k, inc) in [0.3, 1.0, -0.2, f64::NAN, -5.0, f64::INFINITY, 0.1, 0.0]
+            .into_iter()
+            .enumerate()
+        {
+            let predicted = m.next_value(inc, -1.0, 1.0);
+            m.learn(inc, -1.0, 1.0);
+            assert_eq!(m.current(), predicted, "sample {k}");
+            m.advance();
+        }
     }
 }

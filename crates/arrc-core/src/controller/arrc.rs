@@ -4,7 +4,6 @@
 use super::{ControlOutput, MotorInput, Status};
 use crate::error::{check, ParamError};
 use crate::memory::PeriodMemory;
-use crate::projection::proj;
 use crate::real::{c, finite, Real};
 use crate::robust::{u_s1_motor, u_s2, xi};
 
@@ -109,22 +108,6 @@ impl<T: Real> ArrcParams<T> {
     }
 }
 
-/// The value [`PeriodMemory::learn`] will give the current slot for `increment` (without
-/// writing it), so that a sample can be checked before the memory changes.
-pub(crate) fn next_phi_hat<T: Real, S: AsRef<[T]> + AsMut<[T]>>(
-    memory: &PeriodMemory<T, S>,
-    increment: T,
-    min: T,
-    max: T,
-) -> T {
-    let now = memory.current();
-    if memory.is_learning_sample() && finite(increment) {
-        proj(now + increment, min, max, now)
-    } else {
-        now
-    }
-}
-
 /// Adaptive robust repetitive controller for the linear motor:
 ///
 /// ```text
@@ -178,7 +161,7 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> Arrc<T, S> {
         }
         // The sum of finite parts can still overflow: check `u` with the value the slot is
         // about to take, before the memory is written (a held sample must leave it untouched).
-        let u_a = -next_phi_hat(&self.memory, p.gamma * xi, p.phi_min, p.phi_max);
+        let u_a = -self.memory.next_value(p.gamma * xi, p.phi_min, p.phi_max);
         let u = u_a + u_s1 + u_s2;
         if !finite(u) {
             return ControlOutput::held();
@@ -212,28 +195,5 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> Arrc<T, S> {
     /// The validated parameters.
     pub fn params(&self) -> &ArrcParams<T> {
         &self.params
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// `next_phi_hat` predicts exactly what `learn` writes, at and between learning instants,
-    /// including clamping and non-finite increments.
-    #[test]
-    fn next_phi_hat_predicts_learn() {
-        let Ok(mut m) = PeriodMemory::new([0.0_f64; 3], 2, 0.5) else {
-            panic!("memory refused")
-        };
-        for (k, inc) in [0.3, 1.0, -0.2, f64::NAN, -5.0, f64::INFINITY, 0.1, 0.0]
-            .into_iter()
-            .enumerate()
-        {
-            let predicted = next_phi_hat(&m, inc, -1.0, 1.0);
-            m.learn(inc, -1.0, 1.0);
-            assert_eq!(m.current(), predicted, "sample {k}");
-            m.advance();
-        }
     }
 }

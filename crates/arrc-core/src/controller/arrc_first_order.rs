@@ -1,6 +1,6 @@
 //! Point-to-point ARRC for the first-order system (1): learning law (5) and control law (9).
 
-use super::arrc::{check_learning, next_phi_hat};
+use super::arrc::check_learning;
 use super::{ControlOutput, FirstOrderInput, Status};
 use crate::error::{check, ParamError};
 use crate::memory::PeriodMemory;
@@ -31,6 +31,11 @@ pub struct FirstOrderArrcParams<T> {
 }
 
 impl<T: Real> FirstOrderArrcParams<T> {
+    /// `h` in use: the override, or `(φmax − φmin) + d_max` (the bound of |φ̃_d| + |d|).
+    pub fn h_value(&self) -> T {
+        self.h.unwrap_or((self.phi_max - self.phi_min) + self.d_max)
+    }
+
     /// Checks every field; the error names the first offending one.
     pub fn validate(&self) -> Result<(), ParamError> {
         check::positive("k_s1", self.k_s1)?;
@@ -65,11 +70,8 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> FirstOrderArrc<T, S> {
     pub fn new(params: FirstOrderArrcParams<T>, storage: S) -> Result<Self, ParamError> {
         params.validate()?;
         let memory = PeriodMemory::new(storage, params.decimation, params.phi_hat0)?;
-        let h = params
-            .h
-            .unwrap_or((params.phi_max - params.phi_min) + params.d_max);
         Ok(Self {
-            gain_s2: u_s2(h, params.epsilon, T::one()),
+            gain_s2: u_s2(params.h_value(), params.epsilon, T::one()),
             params,
             memory,
         })
@@ -95,7 +97,7 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> FirstOrderArrc<T, S> {
             return ControlOutput::held();
         }
         // Check the (possibly overflowing) sum before the memory is written.
-        let u_a = -next_phi_hat(&self.memory, p.gamma * z, p.phi_min, p.phi_max) + input.x_d_dot;
+        let u_a = -self.memory.next_value(p.gamma * z, p.phi_min, p.phi_max) + input.x_d_dot;
         let u = u_a + u_s1 + u_s2;
         if !finite(u) {
             return ControlOutput::held();
