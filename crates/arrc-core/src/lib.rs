@@ -60,6 +60,12 @@
 //! ## Features
 //!
 //! - `std` (off by default): conveniences for host builds only; nothing in `step` uses it.
+//! - `serde` (off by default): `Serialize`/`Deserialize` for every parameter struct
+//!   ([`ArcParams`], [`FirstOrderArcParams`], [`ArrcParams`], [`FirstOrderArrcParams`],
+//!   [`DtrcParams`], [`BaselineParams`]) and the motor basis settings
+//!   ([`basis::MotorBasisParams`]), still `no_std` and heap-free. Missing fields take the
+//!   `Default` (the paper's values), unknown fields are refused, vectors are flat lists of `N`
+//!   numbers, and the sample period `ts` is not serialized (it belongs to the loop).
 #![cfg_attr(not(any(test, feature = "std")), no_std)]
 #![deny(missing_docs)]
 
@@ -70,6 +76,8 @@ pub mod memory;
 pub mod projection;
 mod real;
 pub mod robust;
+#[cfg(feature = "serde")]
+mod serde_vec;
 
 pub use controller::*;
 pub use error::ParamError;

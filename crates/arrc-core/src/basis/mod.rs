@@ -6,17 +6,21 @@
 //! [`Stack`] joins two bases into one whose total size is checked when the program is compiled.
 
 mod fourier;
+mod motor;
 mod physical;
 mod stack;
 
 pub use fourier::Fourier;
+pub use motor::{
+    motor_regressor, motor_regressor_with, MotorBasisParams, MotorRegressor, SignKind,
+};
 pub use physical::{Acceleration, Friction, Velocity, VelocitySource};
 pub use stack::Stack;
 
 use nalgebra::SVector;
 
 use crate::error::ParamError;
-use crate::real::{c, Real, SignFn};
+use crate::real::Real;
 
 /// The signals of one sample a basis may depend on.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -54,32 +58,4 @@ pub trait Basis<T: Real, const N: usize> {
     fn validate(&self) -> Result<(), ParamError> {
         Ok(())
     }
-}
-
-/// The ready-made regressor of (51) for the linear motor:
-/// `Φ = [1, cos ωt, sin ωt, −sgn(v)]ᵀ`, i.e. a one-harmonic [`Fourier`] basis stacked with a
-/// [`Friction`] term.
-///
-/// The friction entry is `−sgn(·)` (SPEC reading 3) so that θ4 ∈ [0, 0.15] is the Coulomb
-/// amplitude A_f and `u_a = −Φᵀθ̂` compensates friction with the right sign.
-pub type MotorRegressor<T> = Stack<Fourier<T, 3>, Friction<T>, 3, 1>;
-
-/// Builds the regressor of (51) for the fundamental `omega` (rad/s): 2π for the tracking
-/// experiments (T = 1 s), 200π for set-point regulation (SPEC reading 4).
-///
-/// The friction sign defaults to the smooth sign `tanh(v_d / 1 mm/s)` of the **desired**
-/// velocity: (46) defines φ_d(t) on the desired trajectory (`F_fn(ẏ_d)`), and the measured
-/// velocity — differences of a 1 µm encoder — is too coarse near reversals for an exact sign.
-/// The paper prints `sgn(ẋ2)`; [`motor_regressor_with`] gives that reading too.
-pub fn motor_regressor<T: Real>(omega: T) -> MotorRegressor<T> {
-    motor_regressor_with(omega, SignFn::Smooth(c(1e-3)), VelocitySource::Desired)
-}
-
-/// [`motor_regressor`] with the friction sign function and its velocity chosen by the caller.
-pub fn motor_regressor_with<T: Real>(
-    omega: T,
-    sign: SignFn<T>,
-    source: VelocitySource,
-) -> MotorRegressor<T> {
-    Stack::new(Fourier::new(omega), Friction::new(sign, source, -T::one()))
 }

@@ -11,12 +11,16 @@ use super::{Basis, BasisInput};
 use crate::error::{check, ParamError};
 use crate::real::{Real, SignFn};
 
-/// Which velocity a physical term reads.
+/// Which velocity a physical term reads. With the `serde` feature: the lowercase strings
+/// `"measured"` and `"desired"`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
 pub enum VelocitySource {
-    /// The measured velocity `v` (the paper's `sgn(ẋ2)` in (51)).
+    /// `"measured"`: the measured velocity `v` (the paper's `sgn(ẋ2)` in (51)).
     Measured,
-    /// The desired velocity `v_d = ẏ_d` (noise free; what φ_d(t) of (46) is defined on).
+    /// `"desired"`: the desired velocity `v_d = ẏ_d` (noise free; what φ_d(t) of (46) is
+    /// defined on).
     #[default]
     Desired,
 }

@@ -9,36 +9,67 @@ use crate::projection::project_step;
 use crate::real::{c, finite, Real};
 use crate::robust::{h_bound, u_s1_motor, u_s2, xi};
 
-/// Parameters of the motor-form ARC (49) with the adaptation law `θ̂̇ = Proj(ΓΦξ)`.
+/// Parameters of the motor-form ARC (49) with the adaptation law `θ̂̇ = Proj(ΓΦξ)` (39).
 ///
 /// `Default` (for `N = 4`) is the paper's (51) as read in SPEC: θmin = [−2, −2, −2, 0] (the
 /// printed `[−2, 2, 2, 0]` is a typo, reading 1), `Ts = 100 µs` (10 kHz).
+///
+/// Units are those of the motor loop: `u` in V, `y` in m, ξ in m/s. With the `serde` feature
+/// the struct reads from and writes to any serde format; a missing field takes its `Default`
+/// value, an unknown one is refused, the vectors are lists of `N` numbers, and `ts` is not
+/// serialized (see its doc).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(
+        default,
+        deny_unknown_fields,
+        bound(
+            serialize = "T: Real + serde::Serialize",
+            deserialize = "T: Real + serde::Deserialize<'de>, ArcParams<T, N>: Default"
+        )
+    )
+)]
 pub struct ArcParams<T, const N: usize> {
-    /// `l1 > 0` of the error metric ξ = ė1 + l1 e1 (44).
+    /// `l1 > 0` (1/s) of the error metric ξ = ė1 + l1 e1 (44). Paper (51): 400.
     pub l1: T,
-    /// `k > 0` of u_s1 (49), bounded below by (50).
+    /// `k > 0` (V·s/m), the gain on ξ in u_s1 = −kξ − k_e e1 − k_a e1² ξ (49), bounded below
+    /// by (50). Paper (51): 25.
     pub k: T,
-    /// `k_e > 0` of u_s1 (49).
+    /// `k_e > 0` (V/m), the gain on e1 in u_s1 (49). Paper (51): 25.
     pub k_e: T,
-    /// `k_a > 0` of u_s1 (49).
+    /// `k_a > 0` (V·s/m³), the gain on e1² ξ in u_s1 (49). Paper (51): 25.
     pub k_a: T,
-    /// `ε > 0` of u_s2 (49): the attenuation level of condition i (42).
+    /// `ε > 0` (V·m/s) of u_s2 = −(h²/4ε) ξ (49): the attenuation level of condition i (42),
+    /// `ξ (Δ + u_s2) ≤ ε`. Paper (51): 500.
     pub epsilon: T,
-    /// `d_max ≥ 0`: bound of the non-periodic disturbance (3), used in `h`.
+    /// `d_max ≥ 0` (V): bound of the non-periodic disturbance |d| (3), used in `h` (49).
+    /// Paper (51): 1.
     pub d_max: T,
-    /// θmin (37).
+    /// θmin (37), one entry per basis function (V for the regressor of (51)): the lower
+    /// bounds of the projection (40). Paper (51): [−2, −2, −2, 0].
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_vec"))]
     pub theta_min: SVector<T, N>,
-    /// θmax (37).
+    /// θmax (37), one entry per basis function (V for (51)). Paper (51): [2, 2, 2, 0.15].
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_vec"))]
     pub theta_max: SVector<T, N>,
-    /// Initial estimate θ̂(0), inside [θmin, θmax].
+    /// Initial estimate θ̂(0) (V for (51)), inside [θmin, θmax]. Paper (51): [0, 0, 0, 0.1].
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_vec"))]
     pub theta_hat0: SVector<T, N>,
-    /// Diagonal of the adaptation rate Γ ≥ 0 (a zero entry freezes that component).
+    /// Diagonal of the adaptation rate Γ ≥ 0 of θ̂̇ = Proj(ΓΦξ) (39) (V/m for (51)); a zero
+    /// entry freezes that component. Paper (51): [1000, 1000, 1000, 0].
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_vec"))]
     pub gamma: SVector<T, N>,
-    /// Override of the bound `h` of (49); `None` evaluates `‖θmax−θmin‖·‖Φ‖ + d_max` every
-    /// sample (SPEC reading 2).
+    /// Override of the bound `h ≥ 0` (V) of u_s2 (49); `None` (the default) evaluates
+    /// `‖θmax−θmin‖·‖Φ‖ + d_max` every sample (SPEC reading 2).
     pub h: Option<T>,
-    /// Sample period `Ts > 0` (s) of the Euler step of the adaptation law.
+    /// Sample period `Ts > 0` (s) of the Euler step of the adaptation law (39). Default 100 µs.
+    ///
+    /// Not serialized (`#[serde(skip)]`): the sample time is a property of the loop the
+    /// controller runs in, not a tuning parameter, so a configuration file cannot disagree with
+    /// the loop; a deserialized struct carries the default and the caller sets the loop's `Ts`.
+    #[cfg_attr(feature = "serde", serde(skip))]
     pub ts: T,
 }
 

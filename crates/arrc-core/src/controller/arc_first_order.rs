@@ -7,30 +7,75 @@ use super::{ControlOutput, FirstOrderInput, Status};
 use crate::basis::Basis;
 use crate::error::{check, ParamError};
 use crate::projection::project_step;
-use crate::real::{finite, Real};
+use crate::real::{c, finite, Real};
 use crate::robust::{h_bound, u_s1_first_order, u_s2};
 
 /// Parameters of the first-order ARC (38)-(39).
+///
+/// Units follow the state `x` of system (1): z = x − x_d, u and φ in units of x per second.
+/// The paper gives no numbers for system (1); `Default` (any `N`) is the simulator's
+/// `first-order` preset: k_s1 = 20, ε = 0.05, every amplitude bounded by ±2 and adapted at
+/// Γ = 5000, d_max = 1, `Ts = 100 µs`. With the `serde` feature: missing fields take the
+/// default, unknown ones are refused, vectors are lists of `N` numbers, `ts` is not serialized.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(
+        default,
+        deny_unknown_fields,
+        bound(
+            serialize = "T: Real + serde::Serialize",
+            deserialize = "T: Real + serde::Deserialize<'de>"
+        )
+    )
+)]
 pub struct FirstOrderArcParams<T, const N: usize> {
-    /// `k_s1 > 0` of (12), chosen `≥ k + p_φ` (13).
+    /// `k_s1 > 0` (1/s) of u_s1 = −k_s1 z (12), chosen `≥ k + p_φ` (13). Default 20.
     pub k_s1: T,
-    /// `ε > 0` of condition i (42).
+    /// `ε > 0` (x²/s) of condition i (42) and u_s2 = −(h²/4ε) z (14). Default 0.05.
     pub epsilon: T,
-    /// `d_max ≥ 0` of (3).
+    /// `d_max ≥ 0` (x/s): bound of the non-periodic disturbance |d| (3), used in `h`. Default 1.
     pub d_max: T,
-    /// θmin (37).
+    /// θmin (37), one entry per basis function (x/s): lower bounds of the projection (40).
+    /// Default −2 for every entry.
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_vec"))]
     pub theta_min: SVector<T, N>,
-    /// θmax (37).
+    /// θmax (37), one entry per basis function (x/s). Default 2 for every entry.
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_vec"))]
     pub theta_max: SVector<T, N>,
-    /// θ̂(0) inside the bounds.
+    /// Initial estimate θ̂(0) (x/s), inside the bounds. Default 0 for every entry.
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_vec"))]
     pub theta_hat0: SVector<T, N>,
-    /// Diagonal of Γ ≥ 0.
+    /// Diagonal of the adaptation rate Γ ≥ 0 of θ̂̇ = Proj(ΓΦz) (39) (1/s²).
+    /// Default 5000 for every entry.
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_vec"))]
     pub gamma: SVector<T, N>,
-    /// Override of `h`; `None` uses `‖θmax−θmin‖·‖Φ‖ + d_max` each sample.
+    /// Override of the bound `h ≥ 0` (x/s) of u_s2 (14); `None` (the default) uses
+    /// `‖θmax−θmin‖·‖Φ‖ + d_max` each sample.
     pub h: Option<T>,
-    /// Sample period `Ts > 0` (s).
+    /// Sample period `Ts > 0` (s) of the Euler step of (39). Default 100 µs.
+    ///
+    /// Not serialized (`#[serde(skip)]`): the sample time belongs to the loop, not to the
+    /// tuning; a deserialized struct carries the default and the caller sets the loop's `Ts`.
+    #[cfg_attr(feature = "serde", serde(skip))]
     pub ts: T,
+}
+
+impl<T: Real, const N: usize> Default for FirstOrderArcParams<T, N> {
+    fn default() -> Self {
+        Self {
+            k_s1: c(20.0),
+            epsilon: c(0.05),
+            d_max: T::one(),
+            theta_min: SVector::repeat(c(-2.0)),
+            theta_max: SVector::repeat(c(2.0)),
+            theta_hat0: SVector::zeros(),
+            gamma: SVector::repeat(c(5000.0)),
+            h: None,
+            ts: c(1e-4),
+        }
+    }
 }
 
 impl<T: Real, const N: usize> FirstOrderArcParams<T, N> {

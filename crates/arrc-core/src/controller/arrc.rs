@@ -9,31 +9,39 @@ use crate::robust::{u_s1_motor, u_s2, xi};
 
 /// Parameters of the motor-form ARRC. `Default` is the paper's (52), learning every 4th sample
 /// (2.5 kHz learning in a 10 kHz loop).
+///
+/// Units of the motor loop: `u` in V, `y` in m, ξ in m/s. With the `serde` feature: missing
+/// fields take the default, unknown ones are refused.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct ArrcParams<T> {
-    /// `l1 > 0` of ξ (44).
+    /// `l1 > 0` (1/s) of the error metric ξ = ė1 + l1 e1 (44). Paper (52): 200.
     pub l1: T,
-    /// `k > 0` of u_s1 (49).
+    /// `k > 0` (V·s/m), the gain on ξ in u_s1 = −kξ − k_e e1 − k_a e1² ξ (49). Paper (52): 20.
     pub k: T,
-    /// `k_e > 0` of u_s1 (49).
+    /// `k_e > 0` (V/m), the gain on e1 in u_s1 (49). Paper (52): 20.
     pub k_e: T,
-    /// `k_a > 0` of u_s1 (49).
+    /// `k_a > 0` (V·s/m³), the gain on e1² ξ in u_s1 (49). Paper (52): 20.
     pub k_a: T,
-    /// `ε > 0` of u_s2 (49).
+    /// `ε > 0` (V·m/s) of u_s2 = −(h²/4ε) ξ (49), the attenuation level of (42). Paper (52): 1.
     pub epsilon: T,
-    /// Learning gain `Γ > 0` of (5) (per learning instant, not per second).
+    /// Learning gain `Γ > 0` (V·s/m) of φ̂_d(t) = Proj(φ̂_d(t − T) + Γ ξ) (5), applied once per
+    /// learning instant (not per second). Paper (52): 50.
     pub gamma: T,
-    /// φmin of (2), (6).
+    /// φmin (V) of (2), the lower bound of the projection (6). Paper (52): −2.
     pub phi_min: T,
-    /// φmax of (2), (6).
+    /// φmax (V) of (2), the upper bound of the projection (6). Paper (52): 2.
     pub phi_max: T,
-    /// φ̂_d(0) over the first period, inside [φmin, φmax].
+    /// φ̂_d(0) (V) over the first period, inside [φmin, φmax]. Default 0.
     pub phi_hat0: T,
-    /// `d_max ≥ 0` of (3).
+    /// `d_max ≥ 0` (V): bound of the non-periodic disturbance |d| (3). Default 1.
     pub d_max: T,
-    /// Override of `h`; `None` uses `(φmax − φmin) + d_max` (the bound of |φ̃_d| + |d|).
+    /// Override of the bound `h ≥ 0` (V) of u_s2 (49); `None` (the default) uses
+    /// `(φmax − φmin) + d_max`, the bound of |φ̃_d| + |d|.
     pub h: Option<T>,
-    /// Learn every `decimation`-th sample (`≥ 1`; 1 = learning at the loop rate).
+    /// Learn every `decimation`-th sample (`≥ 1`; 1 = learning at the loop rate). The period
+    /// is `T = L · decimation · Ts` for a memory of `L` slots. Default 4.
     pub decimation: usize,
 }
 

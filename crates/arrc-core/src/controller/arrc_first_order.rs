@@ -4,30 +4,55 @@ use super::arrc::check_learning;
 use super::{ControlOutput, FirstOrderInput, Status};
 use crate::error::{check, ParamError};
 use crate::memory::PeriodMemory;
-use crate::real::{finite, Real};
+use crate::real::{c, finite, Real};
 use crate::robust::{u_s1_first_order, u_s2};
 
 /// Parameters of the first-order ARRC (5), (9), (12)-(14).
+///
+/// Units follow the state `x` of system (1): z = x − x_d, u and φ in units of x per second.
+/// The paper gives no numbers for system (1); `Default` is the simulator's `first-order`
+/// preset: k_s1 = 20, ε = 0.05, Γ = 1000, learning at every sample, φ within ±2, d_max = 1.
+/// With the `serde` feature: missing fields take the default, unknown ones are refused.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct FirstOrderArrcParams<T> {
-    /// `k_s1 > 0` of (12), chosen `≥ k + p_φ` (13).
+    /// `k_s1 > 0` (1/s) of u_s1 = −k_s1 z (12), chosen `≥ k + p_φ` (13). Default 20.
     pub k_s1: T,
-    /// `ε > 0` of (14).
+    /// `ε > 0` (x²/s) of u_s2 = −(h²/4ε) z (14). Default 0.05.
     pub epsilon: T,
-    /// Learning gain `Γ > 0` of (5).
+    /// Learning gain `Γ > 0` (1/s) of φ̂_d(t) = Proj(φ̂_d(t − T) + Γ z) (5), applied once per
+    /// learning instant. Default 1000.
     pub gamma: T,
-    /// φmin of (2).
+    /// φmin (x/s) of (2), the lower bound of the projection (6). Default −2.
     pub phi_min: T,
-    /// φmax of (2).
+    /// φmax (x/s) of (2), the upper bound of the projection (6). Default 2.
     pub phi_max: T,
-    /// φ̂_d(τ), τ ∈ [−T, 0], inside the bounds.
+    /// φ̂_d(τ), τ ∈ [−T, 0] (x/s), inside the bounds. Default 0.
     pub phi_hat0: T,
-    /// `d_max ≥ 0` of (3).
+    /// `d_max ≥ 0` (x/s): bound of the non-periodic disturbance |d| (3). Default 1.
     pub d_max: T,
-    /// Override of `h`; `None` uses `(φmax − φmin) + d_max`.
+    /// Override of the bound `h ≥ 0` (x/s) of u_s2 (14); `None` (the default) uses
+    /// `(φmax − φmin) + d_max`.
     pub h: Option<T>,
-    /// Learn every `decimation`-th sample (`≥ 1`).
+    /// Learn every `decimation`-th sample (`≥ 1`). Default 1.
     pub decimation: usize,
+}
+
+impl<T: Real> Default for FirstOrderArrcParams<T> {
+    fn default() -> Self {
+        Self {
+            k_s1: c(20.0),
+            epsilon: c(0.05),
+            gamma: c(1000.0),
+            phi_min: c(-2.0),
+            phi_max: c(2.0),
+            phi_hat0: T::zero(),
+            d_max: T::one(),
+            h: None,
+            decimation: 1,
+        }
+    }
 }
 
 impl<T: Real> FirstOrderArrcParams<T> {

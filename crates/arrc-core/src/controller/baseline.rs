@@ -24,19 +24,29 @@ use crate::real::{c, finite, Real};
 /// the frequency responses by 4.9 % at 100 Hz (the regulation disturbance), growing towards
 /// Nyquist; and the DTRC convergence condition `max_ω |Q (1 − H·A/B)| = 0.386 < 1` holds, so
 /// the repetitive loop converges on the nominal plant.
+///
+/// With the `serde` feature: missing fields take the default, unknown ones are refused, `ts`
+/// is not serialized.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct BaselineParams<T> {
-    /// Proportional gain `kp > 0` (V/m).
+    /// Proportional gain `kp > 0` (V/m) on `r − y`. Default ≈ 2040.4 (matched to B/A of (53)).
     pub kp: T,
-    /// Integral gain `ki ≥ 0` (V/(m·s)).
+    /// Integral gain `ki ≥ 0` (V/(m·s)) on `∫(r − y) dt`. Default 0 (a PD).
     pub ki: T,
-    /// Derivative gain on the measured velocity `kd ≥ 0` (V·s/m).
+    /// Derivative gain `kd ≥ 0` (V·s/m) on the measured velocity `v`. Default ≈ 9.897.
     pub kd: T,
-    /// Derivative gain on the reference velocity `kd_ref ≥ 0` (V·s/m).
+    /// Derivative gain `kd_ref ≥ 0` (V·s/m) on the reference velocity `ṙ`. Default ≈ 3.797.
     pub kd_ref: T,
-    /// Limit `≥ 0` of the integral term's contribution |ki ∫e| (V), an anti-windup clamp.
+    /// Limit `≥ 0` (V) of the integral term's contribution |ki ∫e|, an anti-windup clamp.
+    /// Default 10.
     pub integral_limit: T,
-    /// Sample period `Ts > 0` (s).
+    /// Sample period `Ts > 0` (s) of the integral and of DTRC's `ṙ`. Default 100 µs.
+    ///
+    /// Not serialized (`#[serde(skip)]`): the sample time belongs to the loop, not to the
+    /// tuning; a deserialized struct carries the default and the caller sets the loop's `Ts`.
+    #[cfg_attr(feature = "serde", serde(skip))]
     pub ts: T,
 }
 

@@ -7,17 +7,24 @@ use crate::real::{c, finite, Real};
 /// Coefficients of (53). `Default` is the paper's:
 /// `A = 1 − 1.96 q⁻¹ + 0.9608 q⁻²`, `B = 0.0151 q⁻¹ − 0.01431 q⁻²`, `Q = (q + 2 + q⁻¹)/4`,
 /// `k_r = 1`. The period `N` is the length of the storage given to [`Dtrc::new`] (the paper's
-/// N = 100 samples = the 10 ms period of the 100 Hz disturbance at 10 kHz).
+/// N = 100 samples = the 10 ms period of the 100 Hz disturbance at 10 kHz). All coefficients
+/// are dimensionless. With the `serde` feature: missing fields take the default, unknown ones
+/// are refused, each array is a list of its fixed length.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct DtrcParams<T> {
-    /// `[1, a1, a2]` of `A(q⁻¹) = a0 + a1 q⁻¹ + a2 q⁻²` (the closed-loop model's denominator).
+    /// `[a0, a1, a2]` of the closed-loop model's denominator `A(q⁻¹) = a0 + a1 q⁻¹ + a2 q⁻²`
+    /// (53). Paper: `[1, −1.96, 0.9608]`.
     pub a: [T; 3],
-    /// `[b1, b2]` of `B(q⁻¹) = b1 q⁻¹ + b2 q⁻²` (its numerator; its zero `−b2/b1` must be
-    /// stable, `|b2| < |b1|`, since `1/B` is realised).
+    /// `[b1, b2]` of the closed-loop model's numerator `B(q⁻¹) = b1 q⁻¹ + b2 q⁻²` (53); its zero
+    /// `−b2/b1` must be stable, `|b2| < |b1|`, since `1/B` is realised. Paper:
+    /// `[0.0151, −0.01431]`.
     pub b: [T; 2],
-    /// `[q₊₁, q₀, q₋₁]` of the zero-phase filter `Q = q₊₁ q + q₀ + q₋₁ q⁻¹`.
+    /// `[q₊₁, q₀, q₋₁]` of the zero-phase filter `Q = q₊₁ q + q₀ + q₋₁ q⁻¹` (53). Paper:
+    /// `[0.25, 0.5, 0.25]`.
     pub q: [T; 3],
-    /// Repetitive gain `k_r > 0` multiplying Gr (1 in the paper).
+    /// Repetitive gain `k_r > 0` multiplying Gr (53). Paper: 1.
     pub k_r: T,
 }
 

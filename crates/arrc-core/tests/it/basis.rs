@@ -220,3 +220,90 @@ fn motor_regressor_values() {
         (phi32[1]).abs() < 1e-6 && (phi32[2] - 1.0).abs() < 1e-6 && (phi32[3] + 1.0).abs() < 1e-6
     );
 }
+
+/// `MotorBasisParams::default().regressor(ω)` is `motor_regressor(ω)`, and every sign/velocity
+/// choice gives what `motor_regressor_with` gives (same struct, same values at sample inputs).
+#[test]
+fn motor_basis_params_build_the_same_regressor() {
+    use arrc_core::basis::{MotorBasisParams, SignKind};
+    let omega = 2.0 * PI;
+    let d = MotorBasisParams::<f64>::default();
+    assert_eq!(d.regressor(omega), Ok(motor_regressor(omega)));
+    let inputs = [
+        BasisInput {
+            t: 0.1,
+            v: 2e-3,
+            v_d: -1e-3,
+            a_d: 0.5,
+        },
+        BasisInput {
+            t: 0.7,
+            v: -5e-4,
+            v_d: 0.0,
+            a_d: -0.2,
+        },
+    ];
+    for sign in [SignKind::Smooth, SignKind::Exact] {
+        for source in [VelocitySource::Desired, VelocitySource::Measured] {
+            for given in [None, Some(200.0 * PI)] {
+                let p = MotorBasisParams {
+                    omega: given,
+                    sign,
+                    sign_velocity: source,
+                    sign_velocity_scale: 2e-3,
+                };
+                let sign_fn = match sign {
+                    SignKind::Smooth => SignFn::Smooth(2e-3),
+                    SignKind::Exact => SignFn::Exact,
+                };
+                let want = motor_regressor_with(given.unwrap_or(omega), sign_fn, source);
+                let got = p.regressor(omega).unwrap();
+                assert_eq!(got, want, "{sign:?} {source:?} {given:?}");
+                for i in &inputs {
+                    let (g, w): (SVector<f64, 4>, SVector<f64, 4>) = (got.eval(i), want.eval(i));
+                    assert_eq!(g, w);
+                }
+            }
+        }
+    }
+}
+
+/// The basis settings are checked by name: ω > 0 (given or defaulted), the smooth sign's scale
+/// > 0 (ignored by the exact sign).
+#[test]
+fn motor_basis_params_validation() {
+    use arrc_core::basis::{MotorBasisParams, SignKind};
+    use arrc_core::ParamError;
+    let d = MotorBasisParams::<f64>::default();
+    let bad_omega = MotorBasisParams {
+        omega: Some(-1.0),
+        ..d
+    };
+    assert_eq!(
+        bad_omega.validate(),
+        Err(ParamError::NotPositive { name: "omega" })
+    );
+    assert_eq!(
+        d.regressor(f64::NAN),
+        Err(ParamError::NotFinite { name: "omega" })
+    );
+    assert_eq!(
+        d.regressor(0.0),
+        Err(ParamError::NotPositive { name: "omega" })
+    );
+    let bad_scale = MotorBasisParams {
+        sign_velocity_scale: 0.0,
+        ..d
+    };
+    assert_eq!(
+        bad_scale.regressor(1.0),
+        Err(ParamError::NotPositive {
+            name: "sign_velocity_scale"
+        })
+    );
+    let exact = MotorBasisParams {
+        sign: SignKind::Exact,
+        ..bad_scale
+    };
+    assert!(exact.regressor(1.0).is_ok());
+}

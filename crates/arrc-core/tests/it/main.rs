@@ -14,5 +14,7 @@ mod f32_vs_f64;
 mod memory;
 mod projection;
 mod robustness;
+#[cfg(feature = "serde")]
+mod serde_params;
 mod sim;
 mod validation;
