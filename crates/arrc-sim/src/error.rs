@@ -88,6 +88,18 @@ pub enum SimError {
         #[source]
         source: mcap::McapError,
     },
+    /// The caller stopped the run (its progress callback returned `false`, e.g. on Ctrl-C).
+    #[error("interrupted after {at_sample} samples")]
+    Interrupted {
+        /// Samples run before the stop.
+        at_sample: u64,
+    },
+    /// Memory for something the caller asked to keep (a trace) could not be had.
+    #[error("out of memory: cannot allocate {what}")]
+    OutOfMemory {
+        /// What could not be allocated.
+        what: String,
+    },
     /// A JSON message of a log could not be encoded or decoded.
     #[error("JSON message on topic `{topic}`: {source}")]
     Json {
@@ -147,4 +159,16 @@ pub(crate) fn finite(field: impl Into<String>, value: f64) -> Result<()> {
             allowed: "a finite number",
         })
     }
+}
+
+/// `text` on one line: line breaks and runs of white space folded to one space, and anything
+/// past 300 characters elided (a parser's message may quote a whole input line).
+pub fn one_line(text: &str) -> String {
+    const MAX: usize = 300;
+    let folded = text.split_whitespace().collect::<Vec<_>>().join(" ");
+    if folded.chars().count() <= MAX {
+        return folded;
+    }
+    let head: String = folded.chars().take(MAX).collect();
+    format!("{head}... ({} more characters)", folded.chars().count() - MAX)
 }

@@ -64,7 +64,8 @@ pub struct Metrics {
     pub chattering: f64,
 }
 
-/// Computes the metrics (see the module docs for the exact definitions).
+/// Computes the metrics of whole slices (see the module docs for the exact definitions): the
+/// slices fed one sample at a time to a [`MetricsAccumulator`].
 pub fn compute_metrics(t: &[f64], e1: &[f64], u: &[f64], period_s: f64) -> Result<Metrics> {
     if t.len() != e1.len() || t.len() != u.len() {
         return Err(SimError::LengthMismatch {
@@ -73,47 +74,91 @@ pub fn compute_metrics(t: &[f64], e1: &[f64], u: &[f64], period_s: f64) -> Resul
             u: u.len(),
         });
     }
-    positive("period_s", period_s)?;
-    let n = t.len();
-    let (Some(&t0), Some(&t_last)) = (t.first(), t.last()) else {
-        return Err(SimError::EmptyInput);
-    };
-    let dt = if n > 1 {
-        (t_last - t0) / (n - 1) as f64
-    } else {
-        0.0
-    };
-
-    let mut per_period: Vec<PeriodMetrics> = Vec::new();
-    // Accumulators of the current period.
-    let mut sum_e2 = 0.0;
-    let mut sum_du2 = 0.0;
-    let mut n_du = 0usize;
-    let mut total_du2 = 0.0;
-    let mut prev_u: Option<f64> = None;
-    let close = |pm: &mut PeriodMetrics, sum_e2: f64, sum_du2: f64, n_du: usize| {
-        pm.rms_e1 = (sum_e2 / pm.samples as f64).sqrt();
-        pm.rms_du = if n_du > 0 {
-            (sum_du2 / n_du as f64).sqrt()
-        } else {
-            0.0
-        };
-    };
+    let mut acc = MetricsAccumulator::new(period_s)?;
     for ((&ti, &ei), &ui) in t.iter().zip(e1).zip(u) {
-        let j = ((ti - t0) / period_s * (1.0 + 1e-9) + 1e-9)
+        acc.push(ti, ei, ui);
+    }
+    acc.finish()
+}
+
+/// The metrics computed online, one sample at a time, in memory that does not grow with the
+/// run (one entry per period, plus the few samples that can still decide the convergence
+/// time), with the same definitions and the same floating-point operations as a pass over the
+/// whole trace.
+#[derive(Debug, Clone)]
+pub struct MetricsAccumulator {
+    period_s: f64,
+    t0: Option<f64>,
+    t_last: f64,
+    n: usize,
+    per_period: Vec<PeriodMetrics>,
+    sum_e2: f64,
+    sum_du2: f64,
+    n_du: usize,
+    total_du2: f64,
+    prev_u: Option<f64>,
+    /// max |e1| over every sample so far (the final error when no period is complete).
+    max_all: f64,
+    /// Candidates for the last sample with |e1| above the convergence bound, oldest first,
+    /// none dominated by a later sample (see `push`).
+    suffix_max: Vec<Candidate>,
+}
+
+impl MetricsAccumulator {
+    /// An empty accumulator for metrics over periods of `period_s` (finite, > 0).
+    pub fn new(period_s: f64) -> Result<Self> {
+        positive("period_s", period_s)?;
+        Ok(Self {
+            period_s,
+            t0: None,
+            t_last: 0.0,
+            n: 0,
+            per_period: Vec::new(),
+            sum_e2: 0.0,
+            sum_du2: 0.0,
+            n_du: 0,
+            total_du2: 0.0,
+            prev_u: None,
+            max_all: 0.0,
+            suffix_max: Vec::new(),
+        })
+    }
+
+    fn close(&mut self) {
+        if let Some(pm) = self.per_period.last_mut() {
+            pm.rms_e1 = (self.sum_e2 / pm.samples as f64).sqrt();
+            pm.rms_du = if self.n_du > 0 {
+                (self.sum_du2 / self.n_du as f64).sqrt()
+            } else {
+                0.0
+            };
+        }
+    }
+
+    /// One sample: time `t` (s, increasing), tracking error `e1` (m) and control `u` (V).
+    pub fn push(&mut self, t: f64, e1: f64, u: f64) {
+        let t0 = *self.t0.get_or_insert(t);
+        let k = self.n;
+        // The newest candidate is the previous sample: this is the sample after it.
+        if let Some(last) = self.suffix_max.last_mut() {
+            if last.index + 1 == k {
+                last.t_after = Some(t);
+            }
+        }
+        self.n += 1;
+        self.t_last = t;
+        let j = ((t - t0) / self.period_s * (1.0 + 1e-9) + 1e-9)
             .floor()
             .max(0.0) as usize;
-        let new_period = per_period.last().is_none_or(|p| p.index != j);
+        let new_period = self.per_period.last().is_none_or(|p| p.index != j);
         if new_period {
-            if let Some(last) = per_period.last_mut() {
-                close(last, sum_e2, sum_du2, n_du);
-            }
-            sum_e2 = 0.0;
-            sum_du2 = 0.0;
-            n_du = 0;
-            per_period.push(PeriodMetrics {
+            self.close();
+            self.sum_e2 = 0.0;
+            self.sum_du2 = 0.0;
+            self.n_du = 0;
+            self.per_period.push(PeriodMetrics {
                 index: j,
-                start_time: t0 + j as f64 * period_s,
+                start_time: t0 + j as f64 * self.period_s,
                 samples: 0,
                 complete: false,
                 max_abs_e1: 0.0,
@@ -121,48 +166,102 @@ pub fn compute_metrics(t: &[f64], e1: &[f64], u: &[f64], period_s: f64) -> Resul
                 rms_du: 0.0,
             });
         }
-        if let Some(pm) = per_period.last_mut() {
+        if let Some(pm) = self.per_period.last_mut() {
             pm.samples += 1;
-            pm.max_abs_e1 = pm.max_abs_e1.max(ei.abs());
-            sum_e2 += ei * ei;
-            if let Some(p) = prev_u {
-                let du = ui - p;
-                sum_du2 += du * du;
-                total_du2 += du * du;
-                n_du += 1;
+            pm.max_abs_e1 = pm.max_abs_e1.max(e1.abs());
+            self.sum_e2 += e1 * e1;
+            if let Some(p) = self.prev_u {
+                let du = u - p;
+                self.sum_du2 += du * du;
+                self.total_du2 += du * du;
+                self.n_du += 1;
             }
         }
-        prev_u = Some(ui);
-    }
-    if let Some(last) = per_period.last_mut() {
-        close(last, sum_e2, sum_du2, n_du);
-    }
-    for pm in &mut per_period {
-        let end = t0 + (pm.index as f64 + 1.0) * period_s;
-        pm.complete = dt > 0.0 && t_last + dt >= end - 0.5 * dt;
+        self.prev_u = Some(u);
+        self.max_all = self.max_all.max(e1.abs());
+        // A candidate is dropped when a later sample is at least as large (a NaN only by a
+        // NaN): whatever the bound, the later one exceeds it whenever the earlier one does.
+        let (v, nan) = if e1.is_nan() {
+            (f64::INFINITY, true)
+        } else {
+            (e1.abs(), false)
+        };
+        while self
+            .suffix_max
+            .last()
+            .is_some_and(|c| c.abs_e1 <= v && (nan || !c.nan))
+        {
+            self.suffix_max.pop();
+        }
+        self.suffix_max.push(Candidate {
+            index: k,
+            abs_e1: v,
+            nan,
+            t_after: None,
+        });
     }
 
-    let transient = per_period.first().map_or(0.0, |p| p.max_abs_e1);
-    let final_error = match per_period.iter().rev().find(|p| p.complete) {
-        Some(p) => p.max_abs_e1,
-        None => e1.iter().fold(0.0_f64, |m, e| m.max(e.abs())),
-    };
-    let bound = 2.0 * final_error;
-    let convergence_time = match e1.iter().rposition(|e| e.abs() > bound || e.is_nan()) {
-        None => t0,
-        Some(k) => t.get(k + 1).copied().unwrap_or(t_last),
-    };
-    let chattering = if n > 1 {
-        (total_du2 / (n - 1) as f64).sqrt()
-    } else {
-        0.0
-    };
-    Ok(Metrics {
-        period_s,
-        per_period,
-        transient,
-        final_error,
-        convergence_time,
-        chattering,
-    })
+    /// Number of samples pushed.
+    pub fn samples(&self) -> usize {
+        self.n
+    }
+
+    /// The metrics of every sample pushed; an error when there was none.
+    pub fn finish(mut self) -> Result<Metrics> {
+        let Some(t0) = self.t0 else {
+            return Err(SimError::EmptyInput);
+        };
+        self.close();
+        let (n, t_last, period_s) = (self.n, self.t_last, self.period_s);
+        let dt = if n > 1 {
+            (t_last - t0) / (n - 1) as f64
+        } else {
+            0.0
+        };
+        for pm in &mut self.per_period {
+            let end = t0 + (pm.index as f64 + 1.0) * period_s;
+            pm.complete = dt > 0.0 && t_last + dt >= end - 0.5 * dt;
+        }
+        let transient = self.per_period.first().map_or(0.0, |p| p.max_abs_e1);
+        let final_error = match self.per_period.iter().rev().find(|p| p.complete) {
+            Some(p) => p.max_abs_e1,
+            None => self.max_all,
+        };
+        let bound = 2.0 * final_error;
+        // The latest sample above the bound is a candidate: only a later sample at least as
+        // large (so also above the bound) removes one.
+        let last_above = self
+            .suffix_max
+            .iter()
+            .rev()
+            .find(|c| c.nan || c.abs_e1 > bound);
+        let convergence_time = match last_above {
+            None => t0,
+            Some(c) => c.t_after.unwrap_or(t_last),
+        };
+        let chattering = if n > 1 {
+            (self.total_du2 / (n - 1) as f64).sqrt()
+        } else {
+            0.0
+        };
+        Ok(Metrics {
+            period_s,
+            per_period: self.per_period,
+            transient,
+            final_error,
+            convergence_time,
+            chattering,
+        })
+    }
+}
+
+/// A sample that may still turn out to be the last one above the convergence bound.
+#[derive(Debug, Clone, Copy)]
+struct Candidate {
+    index: usize,
+    /// |e1|, +∞ for NaN.
+    abs_e1: f64,
+    nan: bool,
+    /// Time of the next sample, once it has come.
+    t_after: Option<f64>,
 }

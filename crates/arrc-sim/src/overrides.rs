@@ -3,42 +3,35 @@
 
 use serde::Deserialize;
 
-use crate::controllers::{config_from_table, parameter_names, ControllerKind};
-use crate::controllers::{ArcConfig, ArrcConfig, DtrcConfig, PidConfig};
+use crate::controllers::{parameter_names, ControllerKind};
 use crate::error::{Result, SimError};
 use crate::scenario::Scenario;
 
 /// Sets `key = value` on `scenario` for a run of `controller`.
 ///
-/// A `key` that names a parameter of `controller` (`k`, `gamma`, `decimation`, ...) goes to the
-/// scenario's `[controller.<name>]` table; any other key is a scenario path whose levels are
-/// separated by `.` or `__` (`duration_s`, `plant.mass`, `sensors__position_noise_std`). The
-/// changed scenario is parsed and validated again, so an unknown name or a bad value is refused
-/// with a message naming it, and `scenario` is left unchanged on error.
+/// A `key` that names a parameter of `controller` on the scenario's system (`k`, `gamma`,
+/// `decimation`, ...: a field of its arrc-core parameter struct) goes to the scenario's
+/// `[controller.<name>]` table; any other key is a scenario path whose levels are separated by
+/// `.` or `__` (`duration_s`, `plant.mass`, `sensors__position_noise_std`,
+/// `controller.arc.k`). The changed scenario is parsed and validated again (the same path as a
+/// scenario file), so an unknown name or a bad value is refused with a message naming it, and
+/// `scenario` is left unchanged on error.
 pub fn apply_override(
     scenario: &mut Scenario,
     controller: ControllerKind,
     key: &str,
     value: toml::Value,
 ) -> Result<()> {
-    let names = parameter_names(controller);
+    let names = parameter_names(controller, scenario.system)?;
     if names.iter().any(|n| n == key) {
-        let mut tables = scenario.controller.clone();
-        let table = match controller {
-            ControllerKind::Arc => &mut tables.arc,
-            ControllerKind::Arrc => &mut tables.arrc,
-            ControllerKind::Dtrc => &mut tables.dtrc,
-            ControllerKind::Pid => &mut tables.pid,
-        };
-        table.insert(key.to_string(), value);
-        let name = controller.name();
-        match controller {
-            ControllerKind::Arc => config_from_table::<ArcConfig>(name, table).map(drop)?,
-            ControllerKind::Arrc => config_from_table::<ArrcConfig>(name, table).map(drop)?,
-            ControllerKind::Dtrc => config_from_table::<DtrcConfig>(name, table).map(drop)?,
-            ControllerKind::Pid => config_from_table::<PidConfig>(name, table).map(drop)?,
-        }
-        scenario.controller = tables;
+        let mut changed = scenario.clone();
+        changed
+            .controller
+            .entry(controller)
+            .or_default()
+            .insert(key.to_string(), value);
+        changed.validate_controllers()?;
+        *scenario = changed;
         return Ok(());
     }
     let path: Vec<&str> = key.split("__").flat_map(|p| p.split('.')).collect();
@@ -63,7 +56,7 @@ pub fn apply_override(
         field: key.to_string(),
         reason: format!(
             "{}; controller `{controller}` parameters are: {}",
-            e.to_string().trim(),
+            crate::error::one_line(&e.to_string()),
             names.join(", ")
         ),
     })?;

@@ -26,8 +26,11 @@ use crate::plant::CoggingHarmonic;
 use crate::scenario::{Scenario, System};
 
 /// Which unmodelled parts a run has.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum,
+)]
 #[serde(rename_all = "lowercase")]
+#[value(rename_all = "lowercase")]
 pub enum Profile {
     /// The preset as it is: SPEC §3's plant, 1 µm quantisation, no added noise.
     #[default]

@@ -9,10 +9,12 @@
 //! Sample times are `t_k = k / sample_rate_hz` ([`Scenario::time`]), computed from the integer
 //! sample index so that long runs do not drift and a step at `t = 4.0` lands on sample 40 000.
 
+use std::collections::BTreeMap;
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
+use crate::controllers::{form, ControllerKind};
 use crate::disturbance::{Disturbance, DisturbanceSet};
 use crate::error::{positive, Result, SimError};
 use crate::first_order::{FirstOrderParams, FirstOrderPlant};
@@ -20,10 +22,11 @@ use crate::plant::{Plant, PlantParams};
 use crate::reference::Reference;
 use crate::sensors::{SensorParams, Sensors};
 
-/// Largest number of samples a scenario may ask for (`duration_s · sample_rate_hz`): 5·10⁷
-/// (5 000 s at 10 kHz). A run keeps its whole trace in memory, about 160 bytes a sample, so this
-/// is 8 GB, the most a 24 GB machine should be asked for.
-pub const MAX_SAMPLES: f64 = 5e7;
+/// Largest number of samples a scenario may ask for (`duration_s · sample_rate_hz`): 10¹⁰
+/// (about 11.6 days at 10 kHz). A run streams its samples, so its memory does not depend on its
+/// length; a run that keeps a trace in memory is limited further by
+/// [`MAX_TRACE_SAMPLES`](crate::MAX_TRACE_SAMPLES).
+pub const MAX_SAMPLES: f64 = 1e10;
 
 /// The plant a scenario simulates; TOML `system = "motor" | "first-order"`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -36,21 +39,13 @@ pub enum System {
     FirstOrder,
 }
 
-/// Per-controller parameter overrides, kept as raw TOML tables until the controllers' parameter
-/// types read them (`[controller.arc]`, `[controller.arrc]`, `[controller.dtrc]`,
-/// `[controller.pid]`).
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct ControllerOverrides {
-    /// Overrides for the smooth-basis ARC.
-    pub arc: toml::Table,
-    /// Overrides for the point-to-point ARRC.
-    pub arrc: toml::Table,
-    /// Overrides for DTRC.
-    pub dtrc: toml::Table,
-    /// Overrides for the baseline PD/PID loop.
-    pub pid: toml::Table,
-}
+/// The scenario's `[controller.<name>]` tables, as written (sparse: a missing field is the
+/// default of the controller's arrc-core parameter struct).
+///
+/// Every table is read into its controller's typed settings and checked by
+/// [`Scenario::validate`], whichever controller runs, so a bad value is refused when the
+/// scenario is loaded, with its path (`controller.arc.k`).
+pub type ControllerTables = BTreeMap<ControllerKind, toml::Table>;
 
 fn default_sample_rate() -> f64 {
     10_000.0
@@ -94,9 +89,9 @@ pub struct Scenario {
     /// Sensor parameters.
     #[serde(default)]
     pub sensors: SensorParams,
-    /// Controller parameter overrides.
-    #[serde(default)]
-    pub controller: ControllerOverrides,
+    /// Controller settings, `[controller.<name>]` (see [`ControllerTables`]).
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub controller: ControllerTables,
 }
 
 const PRESETS: [&str; 6] = [
@@ -110,27 +105,27 @@ const PRESETS: [&str; 6] = [
 
 /// Controller settings of the `first-order` preset. The motor gains of (51)/(52) are meaningless
 /// on system (1), so the preset sets the first-order forms' own: k_s1 = 20 (13), ε = 0.05, a
-/// Fourier basis of m = 5 harmonics for ARC (φ_d(t) = φ(sin 2πt) has little content above 5ω)
-/// with Γ = 5000, and ARRC learning at the full rate with Γ = 1000.
-fn first_order_controllers() -> ControllerOverrides {
-    let mut arc = toml::Table::new();
-    arc.insert("k_s1".into(), toml::Value::Float(20.0));
-    arc.insert("epsilon".into(), toml::Value::Float(0.05));
-    arc.insert("harmonics".into(), toml::Value::Integer(5));
-    arc.insert(
-        "gamma".into(),
-        toml::Value::Array(vec![toml::Value::Float(5000.0); 4]),
-    );
-    let mut arrc = toml::Table::new();
-    arrc.insert("k_s1".into(), toml::Value::Float(20.0));
-    arrc.insert("epsilon".into(), toml::Value::Float(0.05));
-    arrc.insert("gamma".into(), toml::Value::Float(1000.0));
-    arrc.insert("decimation".into(), toml::Value::Integer(1));
-    ControllerOverrides {
-        arc,
-        arrc,
-        ..ControllerOverrides::default()
+/// Fourier basis of m = 5 harmonics (N = 11) for ARC (φ_d(t) = φ(sin 2πt) has little content
+/// above 5ω) with every amplitude in [−2, 2], starting at 0, Γ = 5000, d_max = 1; and ARRC
+/// learning at the full rate with Γ = 1000, φ̂ in [−2, 2] from 0, d_max = 1.
+fn first_order_controllers() -> ControllerTables {
+    fn table(text: &str) -> toml::Table {
+        text.parse().unwrap_or_default()
     }
+    let n = 11;
+    let arc = table(&format!(
+        "k_s1 = 20.0\nepsilon = 0.05\nd_max = 1.0\nharmonics = 5\n\
+         gamma = {g:?}\ntheta_min = {lo:?}\ntheta_max = {hi:?}\ntheta_hat0 = {z:?}\n",
+        g = vec![5000.0; n],
+        lo = vec![-2.0; n],
+        hi = vec![2.0; n],
+        z = vec![0.0; n],
+    ));
+    let arrc = table(
+        "k_s1 = 20.0\nepsilon = 0.05\ngamma = 1000.0\ndecimation = 1\n\
+         phi_min = -2.0\nphi_max = 2.0\nphi_hat0 = 0.0\nd_max = 1.0\n",
+    );
+    BTreeMap::from([(ControllerKind::Arc, arc), (ControllerKind::Arrc, arrc)])
 }
 
 impl Scenario {
@@ -170,7 +165,7 @@ impl Scenario {
             plant: PlantParams::default(),
             first_order: FirstOrderParams::default(),
             sensors: SensorParams::default(),
-            controller: ControllerOverrides::default(),
+            controller: ControllerTables::new(),
         };
         let scenario = match name {
             "regulation" => Scenario {
@@ -292,7 +287,7 @@ impl Scenario {
                 field: "duration_s".into(),
                 reason: format!(
                     "duration_s * sample_rate_hz = {samples:e} samples; allowed 1..={MAX_SAMPLES:e} \
-                     samples (the trace is kept in memory)"
+                     samples"
                 ),
             });
         }
@@ -317,7 +312,16 @@ impl Scenario {
             }
             System::FirstOrder => self.first_order.validate()?,
         }
-        self.sensors.validate()
+        self.sensors.validate()?;
+        self.validate_controllers()
+    }
+
+    /// Reads and checks every `[controller.<name>]` table for this scenario's system.
+    pub fn validate_controllers(&self) -> Result<()> {
+        for (kind, table) in &self.controller {
+            (form(*kind, self.system)?.check)(kind.name(), table)?;
+        }
+        Ok(())
     }
 
     /// Sample time `1 / sample_rate_hz`, s.

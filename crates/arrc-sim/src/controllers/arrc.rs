@@ -1,0 +1,124 @@
+//! Point-to-point ARRC in the simulator: the motor form (5), (52) and the first-order form
+//! (5), (9), each with a heap memory of one period.
+
+use arrc_core::{
+    Arrc, ArrcParams, FirstOrderArrc, FirstOrderArrcParams, MotorInput, ParamError, Status,
+};
+
+use super::arc::{core_err, first_order_input, write_parts, ARC_SIGNALS, FIRST_ORDER_SIGNALS};
+use super::{memory, write_estimate, LoopInfo, Settings, SimController};
+use crate::error::{Result, SimError};
+use crate::signals::{Estimate, Signal};
+
+/// The motor ARRC's settings (`[controller.arrc]`): [`ArrcParams`] (52).
+pub type ArrcSettings = ArrcParams<f64>;
+
+/// The first-order ARRC's settings (`[controller.arrc]` on system (1)):
+/// [`FirstOrderArrcParams`].
+pub type FirstOrderArrcSettings = FirstOrderArrcParams<f64>;
+
+const PHI_HAT: Estimate = Estimate {
+    name: "phi_hat",
+    len: 1,
+    unit: "V",
+    description: "the learned phi_hat_d(t) of the current slot (5), (52)",
+};
+
+/// Learning slots per period: period samples / decimation, which must divide evenly.
+fn slots(name: &str, info: &LoopInfo, decimation: usize) -> Result<usize> {
+    let n = info.period_samples()?;
+    if decimation == 0 || n % decimation != 0 {
+        return Err(SimError::Inconsistent {
+            field: format!("controller.{name}.decimation"),
+            reason: format!(
+                "must be >= 1 and divide the {n} samples of one period (got {decimation})"
+            ),
+        });
+    }
+    Ok(n / decimation)
+}
+
+impl Settings for ArrcSettings {
+    fn defaults() -> Self {
+        ArrcParams::default()
+    }
+    fn check(&self) -> std::result::Result<(), ParamError> {
+        self.validate()
+    }
+    fn build(&self, name: &str, info: &LoopInfo) -> Result<Box<dyn SimController>> {
+        let len = slots(name, info, self.decimation)?;
+        let storage = memory(&format!("controller.{name}.decimation"), len)?;
+        let c = Arrc::new(*self, storage).map_err(|e| core_err(name, e))?;
+        Ok(Box::new(MotorArrc(c)))
+    }
+}
+
+/// The motor ARRC (52).
+#[derive(Debug, Clone)]
+struct MotorArrc(Arrc<f64, Vec<f64>>);
+
+impl SimController for MotorArrc {
+    fn signals(&self) -> &'static [Signal] {
+        &ARC_SIGNALS
+    }
+    fn estimate(&self) -> Option<Estimate> {
+        Some(PHI_HAT)
+    }
+    fn step(&mut self, input: &MotorInput<f64>, out: &mut [f64]) -> Status {
+        let o = self.0.step(input);
+        write_parts(out, &o);
+        write_estimate(out, ARC_SIGNALS.len(), o.status, &[-o.u_a]);
+        o.status
+    }
+    fn reset(&mut self) {
+        self.0.reset();
+    }
+    fn memory(&self) -> &[f64] {
+        self.0.memory().values()
+    }
+}
+
+impl Settings for FirstOrderArrcSettings {
+    fn defaults() -> Self {
+        FirstOrderArrcParams::default()
+    }
+    fn check(&self) -> std::result::Result<(), ParamError> {
+        self.validate()
+    }
+    fn build(&self, name: &str, info: &LoopInfo) -> Result<Box<dyn SimController>> {
+        let len = slots(name, info, self.decimation)?;
+        let storage = memory(&format!("controller.{name}.decimation"), len)?;
+        let c = FirstOrderArrc::new(*self, storage).map_err(|e| core_err(name, e))?;
+        Ok(Box::new(FoArrc(c)))
+    }
+}
+
+/// The first-order ARRC (5), (9).
+#[derive(Debug, Clone)]
+struct FoArrc(FirstOrderArrc<f64, Vec<f64>>);
+
+impl SimController for FoArrc {
+    fn signals(&self) -> &'static [Signal] {
+        &FIRST_ORDER_SIGNALS
+    }
+    fn estimate(&self) -> Option<Estimate> {
+        Some(Estimate {
+            unit: "1",
+            description: "the learned phi_hat_d(t) of the current slot (5)",
+            ..PHI_HAT
+        })
+    }
+    fn step(&mut self, input: &MotorInput<f64>, out: &mut [f64]) -> Status {
+        let fo = first_order_input(input);
+        let o = self.0.step(&fo);
+        write_parts(out, &o);
+        write_estimate(out, FIRST_ORDER_SIGNALS.len(), o.status, &[fo.x_d_dot - o.u_a]);
+        o.status
+    }
+    fn reset(&mut self) {
+        self.0.reset();
+    }
+    fn memory(&self) -> &[f64] {
+        self.0.memory().values()
+    }
+}

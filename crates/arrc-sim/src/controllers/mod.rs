@@ -1,0 +1,335 @@
+//! The controllers a run can use: one [`SimController`] trait, and one registration per
+//! controller and plant form in [`FORMS`].
+//!
+//! A controller's settings are read from the scenario's `[controller.<name>]` table over the
+//! defaults of its arrc-core parameter struct (serde; see [`settings`]), so a parameter is
+//! declared once, in arrc-core, with its default and its doc comment. Adding a controller means
+//! one arrc-core type, one file here implementing [`Settings`] and [`SimController`] for it, and
+//! one line in [`FORMS`] (plus its [`ControllerKind`] variant).
+//!
+//! The simulator runs everything in `f64`, with heap storage for the repetitive memories sized
+//! from the scenario's period.
+
+mod arc;
+mod arrc;
+mod dtrc;
+mod pid;
+pub mod settings;
+
+use std::fmt;
+use std::str::FromStr;
+
+use arrc_core::{MotorInput, Status};
+use serde::{de::DeserializeOwned, Deserialize, Serialize};
+use serde_json::Value;
+
+pub use arc::{ArcSettings, FirstOrderArcSettings, FourierSettings};
+pub use arrc::{ArrcSettings, FirstOrderArrcSettings};
+pub use dtrc::{DtrcLoopSettings, DtrcSettings};
+pub use pid::PidSettings;
+pub use settings::Flat;
+
+use crate::error::{Result, SimError};
+use crate::scenario::System;
+use crate::signals::{Estimate, Signal};
+
+/// Which controller runs the loop (the name used by the CLI, TOML and Python).
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize, clap::ValueEnum,
+)]
+#[serde(rename_all = "kebab-case")]
+#[value(rename_all = "kebab-case")]
+pub enum ControllerKind {
+    /// Smooth-basis ARC (48)-(51) (first-order form (38)-(39) on system (1)).
+    Arc,
+    /// Point-to-point ARRC (5), (52) (first-order form (5), (9) on system (1)).
+    Arrc,
+    /// DTRC (53) on its baseline PD loop.
+    Dtrc,
+    /// The baseline PD/PID alone.
+    Pid,
+}
+
+impl ControllerKind {
+    /// Every controller, in table order.
+    pub const ALL: [ControllerKind; 4] = [
+        ControllerKind::Dtrc,
+        ControllerKind::Arrc,
+        ControllerKind::Arc,
+        ControllerKind::Pid,
+    ];
+
+    /// The name used by the CLI, TOML and Python.
+    pub fn name(self) -> &'static str {
+        match self {
+            ControllerKind::Arc => "arc",
+            ControllerKind::Arrc => "arrc",
+            ControllerKind::Dtrc => "dtrc",
+            ControllerKind::Pid => "pid",
+        }
+    }
+}
+
+impl fmt::Display for ControllerKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for ControllerKind {
+    type Err = SimError;
+    fn from_str(s: &str) -> Result<Self> {
+        Self::ALL
+            .into_iter()
+            .find(|k| k.name() == s)
+            .ok_or_else(|| SimError::Inconsistent {
+                field: "controller".into(),
+                reason: format!(
+                    "unknown controller `{s}`; allowed: {}",
+                    Self::ALL.map(|k| k.name()).join(", ")
+                ),
+            })
+    }
+}
+
+/// What the loop tells a controller so that it can size and tune itself.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LoopInfo {
+    /// Sample period Ts, s.
+    pub ts: f64,
+    /// Period of the repetitive task, s.
+    pub period_s: f64,
+    /// Nominal mass (no payload) and damping, for the DTRC baseline design.
+    pub nominal_mass: f64,
+    /// Nominal viscous damping.
+    pub nominal_damping: f64,
+}
+
+impl LoopInfo {
+    /// Samples per period, refused unless it is a whole number ≥ 1.
+    pub fn period_samples(&self) -> Result<usize> {
+        let n = self.period_s / self.ts;
+        let r = n.round();
+        if !(r >= 1.0 && (n - r).abs() < 1e-6 * r.max(1.0) && r < 1e9) {
+            return Err(SimError::Inconsistent {
+                field: "period_s".into(),
+                reason: format!(
+                    "the period {} s must be a whole number (>= 1) of samples of {} s",
+                    self.period_s, self.ts
+                ),
+            });
+        }
+        Ok(r as usize)
+    }
+}
+
+/// Largest memory (ARRC slots, DTRC period) a simulated controller may ask for: 10⁷ samples
+/// (80 MB), far beyond any period of these experiments; larger requests are refused instead of
+/// exhausting memory.
+pub const MAX_MEMORY: usize = 10_000_000;
+
+/// A zeroed memory of `len` samples, refused above [`MAX_MEMORY`] or when it cannot be had.
+pub(crate) fn memory(field: &str, len: usize) -> Result<Vec<f64>> {
+    let refuse = |why: String| SimError::Inconsistent {
+        field: field.into(),
+        reason: why,
+    };
+    if len > MAX_MEMORY {
+        return Err(refuse(format!(
+            "a memory of {len} samples; allowed at most {MAX_MEMORY}"
+        )));
+    }
+    let mut v = Vec::new();
+    v.try_reserve_exact(len)
+        .map_err(|_| refuse(format!("cannot allocate a memory of {len} samples")))?;
+    v.resize(len, 0.0);
+    Ok(v)
+}
+
+/// A controller as the simulator (and Python) runs it: f64, one sample per call, reporting its
+/// own signals by name.
+pub trait SimController: Send + fmt::Debug {
+    /// Its signals, `u` first, then its terms in the order [`SimController::step`] writes them.
+    fn signals(&self) -> &'static [Signal];
+
+    /// Its estimate vector, if it has one.
+    fn estimate(&self) -> Option<Estimate>;
+
+    /// Number of values [`SimController::step`] writes: the signals, then the estimate entries.
+    fn width(&self) -> usize {
+        self.signals().len() + self.estimate().map_or(0, |e| e.len)
+    }
+
+    /// One sample. `out` (length [`SimController::width`], kept by the caller between samples)
+    /// receives the signals and then the estimate; `out[0]` is `u`. A held sample writes the
+    /// controller's safe output and leaves the estimate entries as they were.
+    fn step(&mut self, input: &MotorInput<f64>, out: &mut [f64]) -> Status;
+
+    /// Back to the initial state.
+    fn reset(&mut self);
+
+    /// The repetitive memory (ARRC's φ̂_d slots, DTRC's history), empty when there is none.
+    fn memory(&self) -> &[f64] {
+        &[]
+    }
+}
+
+/// The settings of one controller form: the arrc-core parameters read from a table.
+pub trait Settings: Serialize + DeserializeOwned + Clone + Send + 'static {
+    /// The defaults (the paper's values).
+    fn defaults() -> Self;
+
+    /// Checks the parameters that do not depend on the loop.
+    fn check(&self) -> std::result::Result<(), arrc_core::ParamError>;
+
+    /// Builds the controller for `info`'s loop. `name` is for error messages.
+    fn build(&self, name: &str, info: &LoopInfo) -> Result<Box<dyn SimController>>;
+}
+
+/// One registered controller form: a [`ControllerKind`] on a [`System`], with its settings
+/// type erased to functions of a `[controller.<name>]` table.
+#[derive(Clone, Copy)]
+pub struct Form {
+    /// The controller.
+    pub kind: ControllerKind,
+    /// The plant it runs on.
+    pub system: System,
+    /// Its defaults as JSON (`{field: value}`).
+    pub defaults: fn(&str) -> Result<Value>,
+    /// Reads and checks a table; `Ok` with the settings as JSON (defaults filled in).
+    pub check: fn(&str, &toml::Table) -> Result<Value>,
+    /// Reads, checks and builds.
+    pub build: fn(&str, &toml::Table, &LoopInfo) -> Result<Box<dyn SimController>>,
+    /// The field names a table may hold.
+    pub names: fn() -> Vec<String>,
+}
+
+fn defaults_of<S: Settings>(name: &str) -> Result<Value> {
+    settings::to_json(name, &S::defaults())
+}
+
+fn read<S: Settings>(name: &str, table: &toml::Table) -> Result<S> {
+    let s: S = settings::from_table(name, table, &S::defaults())?;
+    s.check()
+        .map_err(|e| settings::param_error(name, table, e))?;
+    Ok(s)
+}
+
+fn check_of<S: Settings>(name: &str, table: &toml::Table) -> Result<Value> {
+    settings::to_json(name, &read::<S>(name, table)?)
+}
+
+fn build_of<S: Settings>(
+    name: &str,
+    table: &toml::Table,
+    info: &LoopInfo,
+) -> Result<Box<dyn SimController>> {
+    read::<S>(name, table)?.build(name, info)
+}
+
+fn names_of<S: Settings>() -> Vec<String> {
+    match serde_json::to_value(S::defaults()) {
+        Ok(Value::Object(m)) => m.keys().cloned().collect(),
+        _ => Vec::new(),
+    }
+}
+
+impl Form {
+    const fn of<S: Settings>(kind: ControllerKind, system: System) -> Form {
+        Form {
+            kind,
+            system,
+            defaults: defaults_of::<S>,
+            check: check_of::<S>,
+            build: build_of::<S>,
+            names: names_of::<S>,
+        }
+    }
+}
+
+/// Every controller form the simulator runs: the one registration of each.
+pub const FORMS: [Form; 6] = [
+    Form::of::<ArcSettings>(ControllerKind::Arc, System::Motor),
+    Form::of::<ArrcSettings>(ControllerKind::Arrc, System::Motor),
+    Form::of::<DtrcSettings>(ControllerKind::Dtrc, System::Motor),
+    Form::of::<PidSettings>(ControllerKind::Pid, System::Motor),
+    Form::of::<FirstOrderArcSettings>(ControllerKind::Arc, System::FirstOrder),
+    Form::of::<FirstOrderArrcSettings>(ControllerKind::Arrc, System::FirstOrder),
+];
+
+/// The form of `kind` on `system`, or an error naming the controller.
+pub fn form(kind: ControllerKind, system: System) -> Result<&'static Form> {
+    FORMS
+        .iter()
+        .find(|f| f.kind == kind && f.system == system)
+        .ok_or_else(|| SimError::Inconsistent {
+            field: "controller".into(),
+            reason: match system {
+                System::FirstOrder => format!(
+                    "`{kind}` is a motor-loop design; the first-order system (1) runs {}",
+                    kinds_on(system).join(", ")
+                ),
+                System::Motor => format!("`{kind}` does not run on the motor"),
+            },
+        })
+}
+
+/// The controllers that run on `system`.
+pub fn kinds_on(system: System) -> Vec<&'static str> {
+    FORMS
+        .iter()
+        .filter(|f| f.system == system)
+        .map(|f| f.kind.name())
+        .collect()
+}
+
+/// Builds `kind` for `system` from its `[controller.<name>]` table (empty: the defaults).
+pub fn build_controller(
+    kind: ControllerKind,
+    system: System,
+    table: Option<&toml::Table>,
+    info: &LoopInfo,
+) -> Result<Box<dyn SimController>> {
+    let empty = toml::Table::new();
+    (form(kind, system)?.build)(kind.name(), table.unwrap_or(&empty), info)
+}
+
+/// The parameter names `kind` accepts on `system` (its settings' fields).
+pub fn parameter_names(kind: ControllerKind, system: System) -> Result<Vec<String>> {
+    Ok((form(kind, system)?.names)())
+}
+
+/// Copies `status`-aware outputs: the estimate entries are written only for a normal sample, so
+/// that a held sample keeps the previous row rather than logging a false estimate.
+pub(crate) fn write_estimate(out: &mut [f64], from: usize, status: Status, values: &[f64]) {
+    if status == Status::HeldNonFinite {
+        return;
+    }
+    if let Some(dst) = out.get_mut(from..from + values.len()) {
+        dst.copy_from_slice(values);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every form reads its own defaults back and builds on a 10 kHz, 1 s loop.
+    #[test]
+    fn every_form_builds_from_defaults() {
+        let info = LoopInfo {
+            ts: 1e-4,
+            period_s: 1.0,
+            nominal_mass: 0.025,
+            nominal_damping: 0.1,
+        };
+        for f in FORMS {
+            let name = f.kind.name();
+            let d = (f.defaults)(name).unwrap();
+            assert!(d.as_object().is_some_and(|m| !m.is_empty()), "{name}");
+            let c = (f.build)(name, &toml::Table::new(), &info).unwrap();
+            assert_eq!(c.signals()[0].name, "u");
+            assert!(!(f.names)().is_empty());
+        }
+    }
+}

@@ -1,0 +1,151 @@
+//! Reading a controller's settings from a `[controller.<name>]` table, over its defaults.
+//!
+//! A controller's settings are the arrc-core parameter struct itself (serde, behind arrc-core's
+//! `serde` feature), or [`Flat`] of two such structs when a controller needs more than one (ARC:
+//! `ArcParams` and `MotorBasisParams`). Nothing here names a parameter: the names, their
+//! defaults and their documentation are the core structs', and every view (TOML, `--set`,
+//! Python keywords, `defaults()`) is derived from them through serde.
+
+use std::collections::BTreeSet;
+
+use serde::de::{DeserializeOwned, Error as _};
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+use serde_json::{Map, Value};
+
+use crate::error::{Result, SimError};
+
+/// The field names of `T` (the keys of `T::default()` serialised; `None` fields included).
+pub fn field_names<T: Serialize + Default>() -> Vec<String> {
+    match serde_json::to_value(T::default()) {
+        Ok(Value::Object(m)) => m.keys().cloned().collect(),
+        _ => Vec::new(),
+    }
+}
+
+/// Two settings structs read from one flat table: each key goes to the struct that has a field
+/// of that name (`A` first); a key neither has is refused with every allowed name.
+///
+/// (serde's `#[serde(flatten)]` cannot be combined with `deny_unknown_fields`, which is why this
+/// exists.)
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Flat<A, B>(pub A, pub B);
+
+impl<A: Serialize, B: Serialize> Serialize for Flat<A, B> {
+    fn serialize<S: Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        use serde::ser::Error as _;
+        let mut out = Map::new();
+        for part in [serde_json::to_value(&self.0), serde_json::to_value(&self.1)] {
+            match part.map_err(S::Error::custom)? {
+                Value::Object(m) => out.extend(m),
+                _ => return Err(S::Error::custom("settings must be structs")),
+            }
+        }
+        Value::Object(out).serialize(s)
+    }
+}
+
+impl<'de, A, B> Deserialize<'de> for Flat<A, B>
+where
+    A: DeserializeOwned + Serialize + Default,
+    B: DeserializeOwned + Serialize + Default,
+{
+    fn deserialize<D: Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        let map = Map::<String, Value>::deserialize(d)?;
+        let a_names: BTreeSet<String> = field_names::<A>().into_iter().collect();
+        let b_names: BTreeSet<String> = field_names::<B>().into_iter().collect();
+        let (mut a, mut b) = (Map::new(), Map::new());
+        for (k, v) in map {
+            if a_names.contains(&k) {
+                a.insert(k, v);
+            } else if b_names.contains(&k) {
+                b.insert(k, v);
+            } else {
+                let all: Vec<String> = a_names
+                    .iter()
+                    .chain(&b_names)
+                    .map(|n| format!("`{n}`"))
+                    .collect();
+                return Err(D::Error::custom(format!(
+                    "unknown field `{k}`, expected one of {}",
+                    all.join(", ")
+                )));
+            }
+        }
+        let a = A::deserialize(Value::Object(a)).map_err(D::Error::custom)?;
+        let b = B::deserialize(Value::Object(b)).map_err(D::Error::custom)?;
+        Ok(Flat(a, b))
+    }
+}
+
+/// Reads `T` from `table` (missing fields from `defaults`, unknown ones refused); the error
+/// names `controller.<name>.<field>`.
+pub fn from_table<T: DeserializeOwned + Serialize>(
+    name: &str,
+    table: &toml::Table,
+    defaults: &T,
+) -> Result<T> {
+    let mut merged = match serde_json::to_value(defaults) {
+        Ok(Value::Object(m)) => m,
+        _ => Map::new(),
+    };
+    let given = serde_json::to_value(table).map_err(|e| SimError::Inconsistent {
+        field: format!("controller.{name}"),
+        reason: e.to_string(),
+    })?;
+    if let Value::Object(g) = given {
+        merged.extend(g);
+    }
+    let mut track = serde_path_to_error::Track::new();
+    let de = serde_path_to_error::Deserializer::new(Value::Object(merged), &mut track);
+    T::deserialize(de).map_err(|e| {
+        let path = track.path().to_string();
+        let field = if path.is_empty() || path == "." {
+            format!("controller.{name}")
+        } else {
+            format!("controller.{name}.{path}")
+        };
+        SimError::Inconsistent {
+            field,
+            reason: e.to_string().trim().to_string(),
+        }
+    })
+}
+
+/// `value` as JSON (the parameters recorded in a log's metadata, and Python's `defaults()`).
+pub fn to_json<T: Serialize>(name: &str, value: &T) -> Result<Value> {
+    serde_json::to_value(value).map_err(|e| SimError::Inconsistent {
+        field: format!("controller.{name}"),
+        reason: e.to_string(),
+    })
+}
+
+/// A core parameter error as a simulator error naming `controller.<name>.<parameter>`, with
+/// the value given when the table has it.
+pub fn param_error(name: &str, table: &toml::Table, e: arrc_core::ParamError) -> SimError {
+    let param = param_name(&e);
+    let base = param.split('[').next().unwrap_or(param);
+    let got = table
+        .get(base)
+        .map(|v| format!(", got {v}"))
+        .unwrap_or_default();
+    SimError::Inconsistent {
+        field: format!("controller.{name}.{param}"),
+        reason: format!("{e}{got}"),
+    }
+}
+
+/// The parameter a core error names.
+fn param_name(e: &arrc_core::ParamError) -> &'static str {
+    use arrc_core::ParamError as P;
+    match *e {
+        P::NotFinite { name }
+        | P::NotPositive { name }
+        | P::Negative { name }
+        | P::BoundsInverted { name, .. }
+        | P::InitialOutsideBounds { name, .. }
+        | P::TooSmall { name, .. }
+        | P::Invalid { name, .. } => name,
+        #[allow(unreachable_patterns)]
+        _ => "",
+    }
+}

@@ -1,0 +1,207 @@
+//! The MCAP log of a run as a [`Sink`]: two protobuf topics whose fields are the signal table's.
+//!
+//! * [`LOOP_TOPIC`] (`arrc.Loop`): every signal of [`LOOP_SIGNALS`] except `t`, which is the
+//!   message's log time.
+//! * [`CONTROL_TOPIC`] (`arrc.Control`): the controller's own signals (`u` first) and its
+//!   estimate as a repeated field (`theta_hat`, `phi_hat`), with the controller's names and units.
+//!
+//! Messages are stamped with simulated time (`log_time = publish_time = round(k·1e9/fs)` ns);
+//! `every` > 1 logs samples 0, every, 2·every, ... A metadata record `"arrc"` holds the scenario
+//! (TOML), the controller, its parameters (JSON), the seed, the sample rate and this crate's
+//! version. The log is written to a temporary file beside the target and only persisted by
+//! [`LogSink::finish`]; a failed write stops the log (the run goes on, so its metrics are not
+//! lost) and is returned by `finish`.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use crate::error::{Result, SimError};
+use crate::mcap_log::{FieldShape, FieldSpec, LogWriter, TopicSpec, WriteOptions};
+use crate::signals::{Signal, CONTROL_TOPIC, LOOP_MESSAGE, LOOP_SIGNALS, LOOP_TOPIC};
+use crate::sink::{Layout, Sink};
+
+/// Name of the metadata record of a run's log.
+pub const METADATA_NAME: &str = "arrc";
+
+/// How a run is logged.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct LogOptions {
+    /// Log every n-th sample (0 and 1: every sample).
+    pub every: u64,
+    /// Compression, precision and protected paths.
+    pub write: WriteOptions,
+}
+
+/// A run's MCAP log, written as the samples come.
+#[derive(Debug)]
+pub struct LogSink {
+    path: PathBuf,
+    options: LogOptions,
+    writer: Option<LogWriter>,
+    error: Option<SimError>,
+    rate: f64,
+    control_width: usize,
+    loop_buf: Vec<f64>,
+}
+
+fn field(s: &Signal) -> FieldSpec {
+    FieldSpec {
+        name: s.name.to_string(),
+        unit: s.unit.to_string(),
+        description: s.description.to_string(),
+        shape: FieldShape::Scalar,
+    }
+}
+
+/// The two topics of a run's log for a controller with `layout`'s signals.
+pub fn log_topics(layout: &Layout<'_>) -> Vec<TopicSpec> {
+    let loop_fields = LOOP_SIGNALS.iter().skip(1).map(field).collect();
+    let mut control: Vec<FieldSpec> = layout.signals.iter().map(field).collect();
+    if let Some(e) = layout.estimate {
+        control.push(FieldSpec {
+            name: e.name.to_string(),
+            unit: e.unit.to_string(),
+            description: e.description.to_string(),
+            shape: FieldShape::Vector(e.len),
+        });
+    }
+    vec![
+        TopicSpec {
+            topic: LOOP_TOPIC.to_string(),
+            message: LOOP_MESSAGE.to_string(),
+            fields: loop_fields,
+        },
+        TopicSpec {
+            topic: CONTROL_TOPIC.to_string(),
+            message: "arrc.Control".to_string(),
+            fields: control,
+        },
+    ]
+}
+
+/// Log time in ns of sample `k` at `rate` Hz: `round(k·1e9/rate)`, in integer arithmetic when
+/// the rate is a whole number of hertz (no drift over long runs).
+pub fn sample_time_ns(k: u64, rate: f64) -> u64 {
+    if rate.fract() == 0.0 && rate >= 1.0 && rate <= u64::MAX as f64 {
+        let r = rate as u128;
+        let ns = (u128::from(k) * 1_000_000_000 + r / 2) / r;
+        u64::try_from(ns).unwrap_or(u64::MAX)
+    } else {
+        (k as f64 * 1e9 / rate).round() as u64
+    }
+}
+
+impl LogSink {
+    /// A log to be written at `path` (created when the run begins, before its first sample).
+    pub fn new(path: impl AsRef<Path>, options: LogOptions) -> Self {
+        Self {
+            path: path.as_ref().to_path_buf(),
+            options,
+            writer: None,
+            error: None,
+            rate: 1.0,
+            control_width: 0,
+            loop_buf: Vec::with_capacity(LOOP_SIGNALS.len()),
+        }
+    }
+
+    /// The target path.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Completes the log (atomically, see the module docs) and returns its path; the first
+    /// write error of the run, if there was one (the temporary file is then removed).
+    pub fn finish(mut self) -> Result<PathBuf> {
+        if let Some(e) = self.error.take() {
+            return Err(e);
+        }
+        match self.writer.take() {
+            Some(w) => w.finish(),
+            None => Err(SimError::Inconsistent {
+                field: "log".into(),
+                reason: format!("the run never started, nothing written to {}", self.path.display()),
+            }),
+        }
+    }
+
+    fn fail(&mut self, e: SimError) {
+        // Dropping the writer removes its temporary file.
+        self.writer = None;
+        if self.error.is_none() {
+            self.error = Some(e);
+        }
+    }
+}
+
+impl Sink for LogSink {
+    fn begin(&mut self, layout: &Layout<'_>) -> Result<()> {
+        let s = layout.scenario;
+        let metadata = BTreeMap::from([
+            ("scenario".to_string(), s.to_toml_string()?),
+            ("controller".to_string(), layout.controller.name().to_string()),
+            (
+                "controller_params".to_string(),
+                layout.controller_params.to_string(),
+            ),
+            ("seed".to_string(), s.seed.to_string()),
+            ("sample_rate_hz".to_string(), s.sample_rate_hz.to_string()),
+            ("version".to_string(), env!("CARGO_PKG_VERSION").to_string()),
+        ]);
+        self.rate = s.sample_rate_hz;
+        self.control_width = layout.signals.len() + layout.estimate.map_or(0, |e| e.len);
+        self.writer = Some(LogWriter::create(
+            &self.path,
+            &log_topics(layout),
+            &metadata,
+            &self.options.write,
+        )?);
+        Ok(())
+    }
+
+    fn sample(&mut self, k: u64, loop_values: &[f64], control: &[f64]) -> Result<()> {
+        let every = self.options.every.max(1);
+        if k % every != 0 {
+            return Ok(());
+        }
+        let Some(w) = self.writer.as_mut() else {
+            return Ok(());
+        };
+        let time = sample_time_ns(k, self.rate);
+        self.loop_buf.clear();
+        self.loop_buf.extend_from_slice(loop_values.get(1..).unwrap_or(&[]));
+        let control = control.get(..self.control_width).unwrap_or(control);
+        let r = w
+            .write(0, time, &self.loop_buf)
+            .and_then(|()| w.write(1, time, control));
+        if let Err(e) = r {
+            self.fail(e);
+        }
+        Ok(())
+    }
+}
+
+impl crate::closed_loop::RunResult {
+    /// Writes the run's kept trace as its MCAP log at `path` (the file `arrc-sim run --out`
+    /// writes when the trace holds every sample; every n-th sample when it holds those).
+    pub fn write_mcap(&self, path: impl AsRef<Path>, options: &WriteOptions) -> Result<PathBuf> {
+        let (signals, estimate) = self.control_layout();
+        let layout = Layout {
+            scenario: &self.scenario,
+            controller: self.controller,
+            controller_params: &self.controller_params,
+            signals,
+            estimate,
+            samples: self.samples,
+        };
+        let mut sink = LogSink::new(
+            path,
+            LogOptions {
+                every: 1,
+                write: options.clone(),
+            },
+        );
+        self.trace.replay(&mut sink, &layout)?;
+        sink.finish()
+    }
+}

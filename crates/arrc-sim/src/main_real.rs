@@ -1,0 +1,331 @@
+//! `arrc-sim`: run the paper's experiments and single scenarios from the command line.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use arrc_sim::mcap_log::{Compression, Precision, WriteOptions};
+use arrc_sim::{
+    apply_override, format_table, paper_experiments, run_with, ControllerKind, LogOptions,
+    LogSink, Profile, Recording, RunOptions, RunResult, Scenario, SimError,
+};
+use clap::{Args, Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
+
+/// Simulator of the linear-motor stage of Xu & Yao, "On the design of adaptive robust
+/// repetitive controllers", with the paper's controllers.
+#[derive(Parser)]
+#[command(name = "arrc-sim", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+/// How logs are written.
+#[derive(Args, Clone)]
+struct LogArgs {
+    /// Chunk compression of the MCAP log.
+    #[arg(long, value_enum, default_value_t = Compression::default())]
+    compression: Compression,
+    /// Precision of the logged values.
+    #[arg(long = "log-precision", value_enum, default_value_t = Precision::F64)]
+    precision: Precision,
+    /// Log every N-th sample (1: every sample).
+    #[arg(long = "log-every", default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+    every: u64,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run one scenario with one controller and print its metrics per period.
+    Run {
+        /// A preset name (see `arrc-sim scenarios`) or a TOML file.
+        #[arg(long)]
+        scenario: String,
+        /// The controller.
+        #[arg(long, value_enum)]
+        controller: ControllerKind,
+        /// Noise seed (replaces the scenario's).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Duration in seconds (replaces the scenario's).
+        #[arg(long)]
+        duration: Option<f64>,
+        /// Write the run to this MCAP file.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Override a scenario or controller parameter: KEY=VALUE (TOML value), repeatable.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Unmodelled parts: `ideal` (the preset as is) or `paper` (calibrated noise and cogging).
+        #[arg(long, value_enum, default_value_t = Profile::Ideal)]
+        profile: Profile,
+        #[command(flatten)]
+        log: LogArgs,
+    },
+    /// Run every experiment of the paper, print one table and write one MCAP per run.
+    Paper {
+        /// Folder for the MCAP logs.
+        #[arg(long, default_value = "out/paper")]
+        out_dir: PathBuf,
+        /// Unmodelled parts: `paper` (calibrated noise and cogging, default) or `ideal`.
+        #[arg(long, value_enum, default_value_t = Profile::Paper)]
+        profile: Profile,
+        #[command(flatten)]
+        log: LogArgs,
+    },
+    /// List the preset scenarios.
+    Scenarios,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Run {
+            scenario,
+            controller,
+            seed,
+            duration,
+            out,
+            set,
+            profile,
+            log,
+        } => cmd_run(
+            &scenario,
+            controller,
+            RunOptions {
+                seed,
+                duration_s: duration,
+            },
+            out.as_deref(),
+            &set,
+            profile,
+            &log,
+        ),
+        Command::Paper {
+            out_dir,
+            profile,
+            log,
+        } => cmd_paper(&out_dir, profile, &log),
+        Command::Scenarios => cmd_scenarios(),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("arrc-sim: error: {}", arrc_sim::one_line(&e.to_string()));
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// Writes to stdout; a closed pipe (`arrc-sim run ... | head`) becomes an error, not a panic.
+fn emit(text: &str) -> Result<(), SimError> {
+    use std::io::Write;
+    let mut o = std::io::stdout().lock();
+    o.write_all(text.as_bytes())
+        .and_then(|()| o.flush())
+        .map_err(|source| SimError::Io {
+            action: "cannot write to standard output",
+            path: PathBuf::from("-"),
+            source,
+        })
+}
+
+/// `println!` through [`emit`], returning its error from the enclosing function.
+macro_rules! out {
+    ($($arg:tt)*) => {
+        emit(&format!("{}\n", format_args!($($arg)*)))?
+    };
+}
+
+fn cmd_scenarios() -> Result<(), SimError> {
+    for name in Scenario::preset_names() {
+        match Scenario::preset(name) {
+            Ok(s) => out!("{name:<17} {}", s.description),
+            Err(e) => out!("{name:<17} ({e})"),
+        }
+    }
+    Ok(())
+}
+
+/// A preset name, or else a TOML file (and its path, which a log must never replace).
+fn load_scenario(name: &str) -> Result<(Scenario, Option<PathBuf>), SimError> {
+    if Scenario::preset_names().contains(&name) {
+        return Ok((Scenario::preset(name)?, None));
+    }
+    if Path::new(name).exists() || name.ends_with(".toml") {
+        return Ok((Scenario::from_file(name)?, Some(PathBuf::from(name))));
+    }
+    Ok((Scenario::preset(name)?, None))
+}
+
+fn parse_set(item: &str) -> Result<(String, toml::Value), SimError> {
+    let bad = |reason: String| SimError::Inconsistent {
+        field: "--set".into(),
+        reason,
+    };
+    let (k, v) = item
+        .split_once('=')
+        .ok_or_else(|| bad(format!("`{}` is not KEY=VALUE", arrc_sim::one_line(item))))?;
+    let doc = format!("v = {v}");
+    let value = doc
+        .parse::<toml::Table>()
+        .ok()
+        .and_then(|mut t| t.remove("v"))
+        .unwrap_or_else(|| toml::Value::String(v.to_string()));
+    Ok((k.trim().to_string(), value))
+}
+
+fn progress_bar(total: u64, label: &str) -> Option<ProgressBar> {
+    if !std::io::stderr().is_terminal() {
+        return None;
+    }
+    let pb = ProgressBar::new(total);
+    if let Ok(style) = ProgressStyle::with_template("{msg:24} [{bar:40}] {pos}/{len} samples") {
+        pb.set_style(style);
+    }
+    pb.set_message(label.to_string());
+    Some(pb)
+}
+
+fn log_options(log: &LogArgs, protect: Option<PathBuf>) -> LogOptions {
+    LogOptions {
+        every: log.every,
+        write: WriteOptions {
+            compression: log.compression,
+            precision: log.precision,
+            protect: protect.into_iter().collect(),
+            ..WriteOptions::default()
+        },
+    }
+}
+
+/// Runs with a progress bar, streaming to `log` if given; keeps no trace. The run's result
+/// comes back even when its log failed, with the log's error beside it.
+fn run_logged(
+    scenario: &Scenario,
+    kind: ControllerKind,
+    label: &str,
+    log: Option<LogSink>,
+) -> Result<(RunResult, Option<Result<PathBuf, SimError>>), SimError> {
+    let pb = progress_bar(scenario.samples(), label);
+    let mut tick = |done: u64, _total: u64| {
+        if let Some(pb) = &pb {
+            pb.set_position(done);
+        }
+        true
+    };
+    let mut log = log;
+    let mut recording = Recording {
+        trace_every: None,
+        sinks: Vec::new(),
+        progress: Some(&mut tick),
+    };
+    if let Some(l) = log.as_mut() {
+        recording.sinks.push(l);
+    }
+    let result = run_with(scenario, kind, &RunOptions::default(), recording)?;
+    if let Some(pb) = &pb {
+        pb.finish_and_clear();
+    }
+    Ok((result, log.map(LogSink::finish)))
+}
+
+fn cmd_run(
+    name: &str,
+    kind: ControllerKind,
+    options: RunOptions,
+    out: Option<&Path>,
+    set: &[String],
+    profile: Profile,
+    log: &LogArgs,
+) -> Result<(), SimError> {
+    let (scenario, origin) = load_scenario(name)?;
+    let mut scenario = profile.apply(scenario);
+    for item in set {
+        let (k, v) = parse_set(item)?;
+        apply_override(&mut scenario, kind, &k, v)?;
+    }
+    let scenario = arrc_sim::prepare(&scenario, &options)?;
+    let sink = out.map(|p| LogSink::new(p, log_options(log, origin)));
+    let (result, logged) = run_logged(
+        &scenario,
+        kind,
+        &format!("{} {}", scenario.name, kind),
+        sink,
+    )?;
+    let m = &result.metrics;
+    out!(
+        "scenario {} | controller {} | seed {} | {} samples | held {} | saturated {}",
+        scenario.name,
+        kind,
+        scenario.seed,
+        result.samples,
+        result.held,
+        result.saturated
+    );
+    out!(
+        "{:>6} {:>10} {:>13} {:>12} {:>17}",
+        "period",
+        "start s",
+        "max|e1| um",
+        "rms e1 um",
+        "rms du mV (chat.)"
+    );
+    for p in &m.per_period {
+        out!(
+            "{:>6} {:>10.3} {:>13.3} {:>12.3} {:>17.4}{}",
+            p.index,
+            p.start_time,
+            p.max_abs_e1 * 1e6,
+            p.rms_e1 * 1e6,
+            p.rms_du * 1e3,
+            if p.complete { "" } else { "  (partial)" }
+        );
+    }
+    let conv = if arrc_sim::diverges(&result) {
+        "n/c (not converged: the last period's error is over 1.5x the first's)".to_string()
+    } else {
+        format!("{:.4} s", m.convergence_time)
+    };
+    out!(
+        "transient {:.3} um | final {:.3} um | convergence {} | chattering {:.4} mV",
+        m.transient * 1e6,
+        m.final_error * 1e6,
+        conv,
+        m.chattering * 1e3
+    );
+    match logged {
+        Some(Ok(p)) => out!("log: {}", p.display()),
+        Some(Err(e)) => return Err(e),
+        None => {}
+    }
+    Ok(())
+}
+
+fn cmd_paper(out_dir: &Path, profile: Profile, log: &LogArgs) -> Result<(), SimError> {
+    std::fs::create_dir_all(out_dir).map_err(|source| SimError::Io {
+        action: "cannot create the output folder",
+        path: out_dir.to_path_buf(),
+        source,
+    })?;
+    let mut rows = Vec::new();
+    let mut log_error = None;
+    for e in paper_experiments() {
+        let scenario = arrc_sim::prepare(&e.scenario(profile)?, &RunOptions::default())?;
+        let sink = LogSink::new(out_dir.join(e.file_name()), log_options(log, None));
+        let label = format!("{} {}", e.scenario, e.label);
+        let (result, logged) = run_logged(&scenario, e.controller, &label, Some(sink))?;
+        if let Some(Err(err)) = logged {
+            log_error.get_or_insert(err);
+        }
+        rows.push((e, result));
+    }
+    out!("profile: {}", profile.name());
+    emit(&format_table(&rows))?;
+    if let Some(err) = log_error {
+        return Err(err);
+    }
+    out!("logs: {}/*.mcap ({} files)", out_dir.display(), rows.len());
+    Ok(())
+}

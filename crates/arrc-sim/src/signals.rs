@@ -1,0 +1,134 @@
+//! The one table of recorded signals: name, unit, topic and description.
+//!
+//! Every view of a run follows from these tables and nothing else: the columns of a
+//! [`Trace`](crate::Trace), the protobuf schemas and field names of the MCAP log, the arrays of a
+//! Python `SimResult`, and the signal table in ARCHITECTURE.md.
+//!
+//! * [`LOOP_SIGNALS`]: what the closed loop records at every sample, whatever the controller
+//!   (reference, measurement, true state, tracking error, disturbance, applied input). Logged on
+//!   the topic [`LOOP_TOPIC`].
+//! * Each controller's own table ([`SimController::signals`](crate::SimController::signals)):
+//!   its output `u` first, then the terms it computes, with its own names and units (ARC/ARRC:
+//!   `u_a`, `u_s1`, `u_s2`, `xi`; DTRC: `u_r`, `u_p`, `u_i`, `u_d`; PID: `u_p`, `u_i`, `u_d`), and
+//!   its estimate vector ([`Estimate`]: `theta_hat` for ARC, `phi_hat` for ARRC, none for DTRC
+//!   and PID). Logged on the topic [`CONTROL_TOPIC`].
+
+/// Topic of [`LOOP_SIGNALS`] in the MCAP log.
+pub const LOOP_TOPIC: &str = "/loop";
+/// Protobuf message of [`LOOP_TOPIC`].
+pub const LOOP_MESSAGE: &str = "arrc.Loop";
+/// Topic of the controller's signals and estimate in the MCAP log.
+pub const CONTROL_TOPIC: &str = "/control";
+/// Topic of the fault flags in the MCAP log (written only when the scenario has faults).
+pub const FAULT_TOPIC: &str = "/fault";
+
+/// One recorded scalar signal.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Signal {
+    /// Field name (a valid Python identifier and protobuf field name).
+    pub name: &'static str,
+    /// SI unit (`m`, `m/s`, `V`, ...), `1` when dimensionless.
+    pub unit: &'static str,
+    /// What it is, citing the paper's equation where there is one.
+    pub description: &'static str,
+}
+
+/// A controller's estimate vector (one row of `len` entries per sample).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Estimate {
+    /// Field name (`theta_hat`, `phi_hat`).
+    pub name: &'static str,
+    /// Number of entries.
+    pub len: usize,
+    /// Unit of the entries.
+    pub unit: &'static str,
+    /// What it is.
+    pub description: &'static str,
+}
+
+/// `Signal { name, unit, description }` in one line.
+pub(crate) const fn sig(name: &'static str, unit: &'static str, d: &'static str) -> Signal {
+    Signal {
+        name,
+        unit,
+        description: d,
+    }
+}
+
+/// Index of each signal of [`LOOP_SIGNALS`], in table order.
+#[allow(missing_docs)]
+pub mod loop_index {
+    pub const T: usize = 0;
+    pub const Y_D: usize = 1;
+    pub const V_D: usize = 2;
+    pub const A_D: usize = 3;
+    pub const Y: usize = 4;
+    pub const V: usize = 5;
+    pub const X1: usize = 6;
+    pub const X2: usize = 7;
+    pub const E1: usize = 8;
+    pub const D: usize = 9;
+    pub const U_APPLIED: usize = 10;
+}
+
+/// The signals the closed loop records at every sample `t_k`, before the plant moves (the
+/// order is [`loop_index`]'s).
+pub const LOOP_SIGNALS: [Signal; 11] = [
+    sig("t", "s", "sample time t_k = k / sample_rate_hz"),
+    sig("y_d", "m", "desired position y_d (x_d on system (1))"),
+    sig("v_d", "m/s", "desired velocity"),
+    sig("a_d", "m/s^2", "desired acceleration"),
+    sig(
+        "y",
+        "m",
+        "measured position: 1 um encoder, plus noise when the scenario has it",
+    ),
+    sig(
+        "v",
+        "m/s",
+        "estimated velocity: mean of the last backward differences of y (0 on system (1))",
+    ),
+    sig("x1", "m", "true position x1 (x on system (1))"),
+    sig("x2", "m/s", "true velocity x2 (0 on system (1))"),
+    sig(
+        "e1",
+        "m",
+        "tracking error e1 = x1 - y_d on the true position (what the metrics use)",
+    ),
+    sig("d", "V", "disturbance d(x, t) of (43)"),
+    sig(
+        "u_applied",
+        "V",
+        "input applied to the plant after saturation, held over the sample",
+    ),
+];
+
+/// The position of `name` in `signals`.
+pub fn position(signals: &[Signal], name: &str) -> Option<usize> {
+    signals.iter().position(|s| s.name == name)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn loop_index_matches_the_table() {
+        let names = [
+            (loop_index::T, "t"),
+            (loop_index::Y_D, "y_d"),
+            (loop_index::V_D, "v_d"),
+            (loop_index::A_D, "a_d"),
+            (loop_index::Y, "y"),
+            (loop_index::V, "v"),
+            (loop_index::X1, "x1"),
+            (loop_index::X2, "x2"),
+            (loop_index::E1, "e1"),
+            (loop_index::D, "d"),
+            (loop_index::U_APPLIED, "u_applied"),
+        ];
+        for (i, n) in names {
+            assert_eq!(LOOP_SIGNALS[i].name, n);
+        }
+    }
+}

@@ -1,0 +1,42 @@
+//! Where the samples of a run go: each sample is handed once to every [`Sink`] of the run (the
+//! online metrics, the MCAP log, an optional in-memory trace), so that a run keeps nothing it
+//! does not need and its memory does not grow with its length.
+
+use crate::controllers::ControllerKind;
+use crate::error::Result;
+use crate::scenario::Scenario;
+use crate::signals::{Estimate, Signal};
+
+/// What a sink is told before the first sample.
+#[derive(Debug, Clone, Copy)]
+pub struct Layout<'a> {
+    /// The scenario as run.
+    pub scenario: &'a Scenario,
+    /// The controller.
+    pub controller: ControllerKind,
+    /// Its settings as run, as JSON.
+    pub controller_params: &'a str,
+    /// The controller's signals (`u` first), the layout of `control` in [`Sink::sample`].
+    pub signals: &'static [Signal],
+    /// The controller's estimate, written after its signals in `control`.
+    pub estimate: Option<Estimate>,
+    /// Number of samples the run will have.
+    pub samples: u64,
+}
+
+/// A consumer of a run's samples.
+pub trait Sink {
+    /// Called once before the first sample.
+    fn begin(&mut self, _layout: &Layout<'_>) -> Result<()> {
+        Ok(())
+    }
+
+    /// Sample `k`: the [`LOOP_SIGNALS`](crate::LOOP_SIGNALS) values and the controller's
+    /// signals followed by its estimate.
+    fn sample(&mut self, k: u64, loop_values: &[f64], control: &[f64]) -> Result<()>;
+
+    /// Called once after the last sample (not after an error).
+    fn end(&mut self) -> Result<()> {
+        Ok(())
+    }
+}
