@@ -16,13 +16,11 @@
 use core::cell::RefCell;
 
 use arrc_core::MotorInput;
-#[allow(unused_imports)]
 use arrc_firmware::config::{self, TS};
 use cortex_m::interrupt::Mutex;
 use cortex_m::peripheral::syst::SystClkSource;
 use cortex_m_rt::{entry, exception};
 use cortex_m_semihosting::{debug, hprintln};
-#[allow(unused_imports)]
 use nalgebra::ComplexField;
 
 /// Core clock of the board: 25 MHz on mps2-an386 (168 MHz on an STM32F407).
@@ -131,15 +129,57 @@ impl<C> Loop<C> {
     }
 }
 
+// Each controller is a cargo feature; without it its axis still runs (u = 0), so that the size
+// difference of the image is the controller alone, not the bench around it.
+#[cfg(feature = "arc")]
+type ArcCtl = config::MotorArc;
+#[cfg(not(feature = "arc"))]
+type ArcCtl = ();
+#[cfg(feature = "arrc")]
+type ArrcCtl = arrc_core::Arrc<f32, &'static mut [f32; config::ARRC_TRACKING_SLOTS]>;
+#[cfg(not(feature = "arrc"))]
+type ArrcCtl = ();
+#[cfg(feature = "dtrc")]
+type DtrcCtl = arrc_core::DtrcLoop<f32, &'static mut [f32; config::REGULATION_PERIOD]>;
+#[cfg(not(feature = "dtrc"))]
+type DtrcCtl = ();
+
+#[cfg(feature = "arc")]
+fn arc() -> Option<ArcCtl> {
+    config::arc(config::TRACKING_PERIOD).ok()
+}
+#[cfg(feature = "arrc")]
+fn arrc() -> Option<ArrcCtl> {
+    // The one-period memory: 2 500 f32 slots (10 kB) in a static buffer (.bss).
+    let memory = cortex_m::singleton!(: [f32; config::ARRC_TRACKING_SLOTS] =
+        [0.0; config::ARRC_TRACKING_SLOTS])?;
+    config::arrc(memory).ok()
+}
+#[cfg(feature = "dtrc")]
+fn dtrc() -> Option<DtrcCtl> {
+    let memory = cortex_m::singleton!(: [f32; config::REGULATION_PERIOD] =
+        [0.0; config::REGULATION_PERIOD])?;
+    config::dtrc(memory).ok()
+}
+#[cfg(not(feature = "arc"))]
+fn arc() -> Option<()> {
+    Some(())
+}
+#[cfg(not(feature = "arrc"))]
+fn arrc() -> Option<()> {
+    Some(())
+}
+#[cfg(not(feature = "dtrc"))]
+fn dtrc() -> Option<()> {
+    Some(())
+}
+
 /// Everything the SysTick handler owns.
 struct App {
     k: u32,
-    #[cfg(feature = "arc")]
-    arc: Loop<config::MotorArc>,
-    #[cfg(feature = "arrc")]
-    arrc: Loop<arrc_core::Arrc<f32, &'static mut [f32; config::ARRC_TRACKING_SLOTS]>>,
-    #[cfg(feature = "dtrc")]
-    dtrc: Loop<arrc_core::DtrcLoop<f32, &'static mut [f32; config::REGULATION_PERIOD]>>,
+    arc: Loop<ArcCtl>,
+    arrc: Loop<ArrcCtl>,
+    dtrc: Loop<DtrcCtl>,
 }
 
 impl App {
@@ -148,29 +188,9 @@ impl App {
     fn new() -> Option<Self> {
         Some(Self {
             k: 0,
-            #[cfg(feature = "arc")]
-            arc: Loop::new(
-                config::arc(config::TRACKING_PERIOD).ok()?,
-                config::TRACKING_PERIOD,
-                true,
-            ),
-            // The one-period memory: 2 500 f32 slots (10 kB) in .bss.
-            #[cfg(feature = "arrc")]
-            arrc: Loop::new(
-                config::arrc(cortex_m::singleton!(: [f32; config::ARRC_TRACKING_SLOTS] =
-                    [0.0; config::ARRC_TRACKING_SLOTS])?)
-                .ok()?,
-                config::TRACKING_PERIOD,
-                true,
-            ),
-            #[cfg(feature = "dtrc")]
-            dtrc: Loop::new(
-                config::dtrc(cortex_m::singleton!(: [f32; config::REGULATION_PERIOD] =
-                    [0.0; config::REGULATION_PERIOD])?)
-                .ok()?,
-                config::REGULATION_PERIOD,
-                false,
-            ),
+            arc: Loop::new(arc()?, config::TRACKING_PERIOD, true),
+            arrc: Loop::new(arrc()?, config::TRACKING_PERIOD, true),
+            dtrc: Loop::new(dtrc()?, config::REGULATION_PERIOD, false),
         })
     }
 
@@ -183,6 +203,12 @@ impl App {
         self.arrc.tick(k, |c, i| c.step(i).u);
         #[cfg(feature = "dtrc")]
         self.dtrc.tick(k, |c, i| c.step(i).u);
+        #[cfg(not(feature = "arc"))]
+        self.arc.tick(k, |_, _| 0.0);
+        #[cfg(not(feature = "arrc"))]
+        self.arrc.tick(k, |_, _| 0.0);
+        #[cfg(not(feature = "dtrc"))]
+        self.dtrc.tick(k, |_, _| 0.0);
         self.k = k.wrapping_add(1);
     }
 }
@@ -230,12 +256,21 @@ fn main() -> ! {
     cortex_m::interrupt::free(|cs| {
         if let Some(a) = APP.borrow(cs).borrow().as_ref() {
             hprintln!("samples {}", a.k);
-            #[cfg(feature = "arc")]
-            hprintln!("arc  max |e| last period {:e} m", a.arc.worst_last_period);
-            #[cfg(feature = "arrc")]
-            hprintln!("arrc max |e| last period {:e} m", a.arrc.worst_last_period);
-            #[cfg(feature = "dtrc")]
-            hprintln!("dtrc max |e| last period {:e} m", a.dtrc.worst_last_period);
+            hprintln!(
+                "arc  (enabled={}) max |e| last period {:e} m",
+                cfg!(feature = "arc"),
+                a.arc.worst_last_period
+            );
+            hprintln!(
+                "arrc (enabled={}) max |e| last period {:e} m",
+                cfg!(feature = "arrc"),
+                a.arrc.worst_last_period
+            );
+            hprintln!(
+                "dtrc (enabled={}) max |e| last period {:e} m",
+                cfg!(feature = "dtrc"),
+                a.dtrc.worst_last_period
+            );
         }
     });
     debug::exit(debug::EXIT_SUCCESS);

@@ -1,0 +1,77 @@
+#!/usr/bin/env bash
+# Prints the firmware figures of README.md (and of benches/README.md, section "Firmware"):
+#   1. flash and static RAM of the demo image without any controller and with each one
+#      (llvm-size, Berkeley format; SIZE=arm-none-eabi-size or rust-size work as well);
+#   2. the stack one `step` call uses, by painting the stack (the `measure` image);
+#   3. the instructions one `step` call executes, counted in QEMU's execution log
+#      (-singlestep -d exec,nochain: one line per executed instruction).
+# Needs: rustup target thumbv7em-none-eabihf, qemu-system-arm, llvm-size, llvm-readelf, llvm-objdump.
+# Usage: bash examples/firmware/measure.sh        (from anywhere; about a minute warm)
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+root="$(cd "$here/../.." && pwd)"
+tdir="$root/target/firmware"
+elf="$tdir/thumbv7em-none-eabihf/release"
+size="${SIZE:-llvm-size}"
+
+build() {
+  cargo build --quiet --release --manifest-path "$here/Cargo.toml" \
+    --target thumbv7em-none-eabihf --target-dir "$tdir" "$@"
+}
+qemu() {
+  timeout 300 qemu-system-arm -machine mps2-an386 -cpu cortex-m4 -display none -monitor none \
+    -serial none -semihosting-config enable=on,target=native "$@"
+}
+
+echo "== 1. demo image (bytes): flash = text + data, static RAM = data + bss (stack not included)"
+printf '%-16s %7s %6s %6s %7s %7s %11s %9s\n' features text data bss flash ram "+flash" "+ram"
+base_flash=0
+base_ram=0
+for f in none arc arrc dtrc arc,arrc,dtrc; do
+  if [ "$f" = none ]; then build --bin demo --no-default-features
+  else build --bin demo --no-default-features --features "$f"; fi
+  read -r text data bss _ < <("$size" "$elf/demo" | tail -n 1)
+  flash=$((text + data))
+  ram=$((data + bss))
+  if [ "$f" = none ]; then base_flash=$flash; base_ram=$ram; fi
+  printf '%-16s %7d %6d %6d %7d %7d %11s %9s\n' "$f" "$text" "$data" "$bss" "$flash" "$ram" \
+    "+$((flash - base_flash))" "+$((ram - base_ram))"
+done
+echo "-- hard float: FP build attributes and single-precision FPU instructions of the full demo"
+llvm-readelf -A "$elf/demo" | awk '/TagName:/ { t = $2 } /Description:/ && t ~ /^(FP_arch|ABI_HardFP_use|ABI_VFP_args|ABI_FP_denormal)$/ { sub(/^ *Description: /, ""); print "  " t ": " $0; t = "" }'
+echo "f32 FPU instructions (vadd/vsub/vmul/vdiv/vsqrt/vfma/vmla/vcmp .f32): $(
+  llvm-objdump -d --no-show-raw-insn "$elf/demo" | grep -cE $'\tv(add|sub|mul|div|sqrt|fma|fms|mla|mls|neg|abs|cmp|cmpe)\\.f32')"
+
+echo "== 2. stack of one step (bytes below the caller's SP written by the call, painted 8 KiB)"
+build --bin measure
+qemu -kernel "$elf/measure" | grep -E '^(measure|stack)'
+
+echo "== 3. instructions per step (QEMU TCG, one instruction per block, exec log; includes the"
+echo "      ~5 instructions of the call through a function pointer between the probes)"
+fifo="$(mktemp -u)"
+mkfifo "$fifo"
+trap 'rm -f "$fifo"' EXIT
+qemu -singlestep -d exec,nochain -D "$fifo" -kernel "$elf/measure" >/dev/null &
+awk '
+  /^Trace/ {
+    sym = $NF
+    if (sym ~ /^arrc_probe_(arc|arrc|dtrc)$/) { cur = substr(sym, 12); n = 0; on = 1; next }
+    if (sym == "arrc_probe_end") {
+      if (on) {
+        c[cur]++; s[cur] += n
+        if (!(cur in lo) || n < lo[cur]) lo[cur] = n
+        if (n > hi[cur]) hi[cur] = n
+      }
+      on = 0; next
+    }
+    if (on) n++
+  }
+  END {
+    printf "%-6s %6s %8s %8s %8s %22s\n", "ctrl", "steps", "min", "mean", "max", "max / 16 800 budget"
+    split("arc arrc dtrc", k, " ")
+    for (i = 1; i <= 3; i++) {
+      x = k[i]
+      if (c[x] > 0) printf "%-6s %6d %8d %8.0f %8d %21.1f%%\n", x, c[x], lo[x], s[x] / c[x], hi[x], 100 * hi[x] / 16800
+    }
+  }' "$fifo"
+wait
