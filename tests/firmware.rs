@@ -176,6 +176,13 @@ fn f32_replay_follows_the_f64_simulator() {
     }
 }
 
+/// Writes a line straight to stderr, past libtest's output capture, so that it shows in a
+/// plain `cargo test` run (a skip must be visible).
+fn visible(line: &str) {
+    use std::io::Write;
+    let _ = writeln!(std::io::stderr().lock(), "{line}");
+}
+
 /// Why the QEMU test cannot run here, if it cannot.
 fn missing_tools() -> Option<String> {
     let qemu = Command::new("qemu-system-arm")
@@ -293,17 +300,22 @@ fn parse(out: &str, name: &str) -> (Vec<u32>, Option<u32>) {
 #[test]
 fn firmware_in_qemu_equals_host() {
     if let Some(why) = missing_tools() {
-        println!("SKIPPED: firmware_in_qemu_equals_host: {why}");
-        eprintln!("SKIPPED: firmware_in_qemu_equals_host: {why}");
+        visible(&format!("SKIPPED: firmware_in_qemu_equals_host: {why}"));
         return;
     }
     let elf = build_firmware();
     let out = run_qemu(&elf);
+    // CP10/CP11 full access (the FPU is on: without it the first f32 instruction faults), and
+    // FPSCR with flush-to-zero (bit 24) and default-NaN (bit 25) off.
+    let fpu = out.lines().find(|l| l.starts_with("fpu ")).unwrap_or("");
+    let fpscr = fpu
+        .split_whitespace()
+        .find_map(|f| f.strip_prefix("fpscr=0x"))
+        .and_then(|h| u32::from_str_radix(h, 16).ok());
     assert!(
-        out.lines()
-            .any(|l| l == "fpu cpacr=0x00f00000 enabled=true"),
-        "the FPU (CP10/CP11) was not enabled:\n{}",
-        out.lines().next().unwrap_or("")
+        fpu.starts_with("fpu cpacr=0x00f00000 enabled=true ")
+            && fpscr.is_some_and(|f| f & (0b11 << 24) == 0),
+        "FPU not enabled or not IEEE mode: {fpu}"
     );
     assert!(
         out.lines().any(|l| l == "done ok=true"),
@@ -318,10 +330,6 @@ fn firmware_in_qemu_equals_host() {
             .collect();
         let (target, hash) = parse(&out, which.name());
         assert_eq!(target.len(), host.len(), "{}: samples", which.name());
-        let host_hash = host.iter().fold(config::FNV_OFFSET, |h, &b| {
-            config::fnv1a(h, f32::from_bits(b))
-        });
-        assert_eq!(hash, Some(host_hash), "{}: FNV-1a of u", which.name());
         // Bit equality: IEEE-754 single precision, the same code (arrc-core, nalgebra, the
         // pure-Rust libm on both sides), no fused multiply-add on either side, and the M4F FPU
         // with denormals on (FPSCR.FZ = 0 after reset), as x86-64 SSE.
@@ -335,6 +343,10 @@ fn firmware_in_qemu_equals_host() {
                 host[k]
             );
         }
+        let host_hash = host.iter().fold(config::FNV_OFFSET, |h, &b| {
+            config::fnv1a(h, f32::from_bits(b))
+        });
+        assert_eq!(hash, Some(host_hash), "{}: FNV-1a of u", which.name());
         println!(
             "{}: {} samples bit-equal (FNV-1a {host_hash:08x})",
             which.name(),
@@ -342,5 +354,8 @@ fn firmware_in_qemu_equals_host() {
         );
         compared += host.len();
     }
-    println!("firmware in QEMU equals the host: {compared} samples compared, all bit-equal");
+    visible(&format!(
+        "firmware_in_qemu_equals_host: {compared} samples compared (QEMU mps2-an386 vs host), \
+         all bit-equal"
+    ));
 }

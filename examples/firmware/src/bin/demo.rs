@@ -121,7 +121,7 @@ impl<C> Loop<C> {
         };
         let u = step(&mut self.controller, &input);
         self.worst = self.worst.max((self.axis.x1 - y_d).abs());
-        if (k as usize + 1) % self.period == 0 {
+        if (k as usize + 1).is_multiple_of(self.period) {
             self.worst_last_period = self.worst;
             self.worst = 0.0;
         }

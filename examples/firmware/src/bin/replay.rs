@@ -4,7 +4,7 @@
 //! same controllers on the host.
 //!
 //! Output lines:
-//! `fpu cpacr=0x00f00000 enabled=true`, then per controller `begin <name> <samples>`,
+//! `fpu cpacr=0x00f00000 enabled=true fpscr=0x00000000`, then per controller `begin <name> <samples>`,
 //! `u <name> <first index> <hex bits> …` (16 values a line) and
 //! `end <name> <samples> fnv1a=<hex> u0=<u[0]> ulast=<u[n-1]>`, and finally `done`.
 #![no_std]
@@ -23,10 +23,12 @@ const PER_LINE: usize = 16;
 
 #[entry]
 fn main() -> ! {
+    // FPSCR: FZ (bit 24) = 0, denormals computed as IEEE-754 says, as on the host.
     hprintln!(
-        "fpu cpacr={:#010x} enabled={}",
+        "fpu cpacr={:#010x} enabled={} fpscr={:#010x}",
         arrc_firmware::cpacr(),
-        arrc_firmware::fpu_enabled()
+        arrc_firmware::fpu_enabled(),
+        cortex_m::register::fpscr::read().bits()
     );
     let mut ok = true;
 
