@@ -176,6 +176,30 @@ fn f32_replay_follows_the_f64_simulator() {
     }
 }
 
+/// f32 time handling: over one hour at 10 kHz, `t` wrapped to the period from the integer
+/// sample counter (what the firmware does, `config::wrapped_time`) keeps the phase of ARC's
+/// Fourier terms `cos ωt` to f32 rounding, while an absolute f32 `t = k·Ts` drifts by more than
+/// 100 times as much (its spacing at 1 h is 0.24 ms).
+#[test]
+fn wrapped_time_keeps_phase_for_an_hour() {
+    let n = config::TRACKING_PERIOD;
+    let w = config::omega(n);
+    let hour = 3_600 * config::SAMPLE_RATE_HZ;
+    let (mut wrapped, mut absolute) = (0.0_f64, 0.0_f64);
+    for k in (0..hour).step_by(7) {
+        let exact = (std::f64::consts::TAU * f64::from(k % n as u32) / n as f64).cos();
+        let t_w = config::wrapped_time(k, n);
+        let t_a = k as f32 * config::TS;
+        wrapped = wrapped.max((f64::from((w * t_w).cos()) - exact).abs());
+        absolute = absolute.max((f64::from((w * t_a).cos()) - exact).abs());
+    }
+    println!(
+        "max |cos wt - exact| over 1 h: wrapped t {wrapped:.2e}, absolute f32 t {absolute:.2e}"
+    );
+    assert!(wrapped < 2e-6, "wrapped t lost phase: {wrapped:e}");
+    assert!(absolute > 100.0 * wrapped, "absolute t: {absolute:e}");
+}
+
 /// Writes a line straight to stderr, past libtest's output capture, so that it shows in a
 /// plain `cargo test` run (a skip must be visible).
 fn visible(line: &str) {

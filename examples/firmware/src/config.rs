@@ -180,3 +180,6 @@ pub fn fnv1a(hash: u32, u: f32) -> u32 {
 
 /// FNV-1a offset basis.
 pub const FNV_OFFSET: u32 = 0x811c_9dc5;
+
+// The demo wraps one sample counter at the tracking period for every task.
+const _: () = assert!(TRACKING_PERIOD % REGULATION_PERIOD == 0);

@@ -176,7 +176,12 @@ fn dtrc() -> Option<()> {
 
 /// Everything the SysTick handler owns.
 struct App {
+    /// Sample index inside the tracking period, `< TRACKING_PERIOD` (a multiple of
+    /// `REGULATION_PERIOD`, so it wraps every task's period at once): the integer phase
+    /// counter from which each axis computes its wrapped `t`. It never overflows.
     k: u32,
+    /// Samples since start (saturating), for the run length only.
+    samples: u32,
     arc: Loop<ArcCtl>,
     arrc: Loop<ArrcCtl>,
     dtrc: Loop<DtrcCtl>,
@@ -188,6 +193,7 @@ impl App {
     fn new() -> Option<Self> {
         Some(Self {
             k: 0,
+            samples: 0,
             arc: Loop::new(arc()?, config::TRACKING_PERIOD, true),
             arrc: Loop::new(arrc()?, config::TRACKING_PERIOD, true),
             dtrc: Loop::new(dtrc()?, config::REGULATION_PERIOD, false),
@@ -209,7 +215,12 @@ impl App {
         self.arrc.tick(k, |_, _| 0.0);
         #[cfg(not(feature = "dtrc"))]
         self.dtrc.tick(k, |_, _| 0.0);
-        self.k = k.wrapping_add(1);
+        self.k = if k as usize + 1 >= config::TRACKING_PERIOD {
+            0
+        } else {
+            k + 1
+        };
+        self.samples = self.samples.saturating_add(1);
     }
 }
 
@@ -245,7 +256,7 @@ fn main() -> ! {
             APP.borrow(cs)
                 .borrow()
                 .as_ref()
-                .is_some_and(|a| a.k >= RUN_TICKS)
+                .is_some_and(|a| a.samples >= RUN_TICKS)
         });
         if done {
             break;
@@ -255,7 +266,7 @@ fn main() -> ! {
     core.SYST.disable_counter();
     cortex_m::interrupt::free(|cs| {
         if let Some(a) = APP.borrow(cs).borrow().as_ref() {
-            hprintln!("samples {}", a.k);
+            hprintln!("samples {}", a.samples);
             hprintln!(
                 "arc  (enabled={}) max |e| last period {:e} m",
                 cfg!(feature = "arc"),
