@@ -5,7 +5,8 @@
 #   2. the stack one `step` call uses, by painting the stack (the `measure` image);
 #   3. the instructions one `step` call executes, counted in QEMU's execution log
 #      (-singlestep -d exec,nochain: one line per executed instruction).
-# Needs: rustup target thumbv7em-none-eabihf, qemu-system-arm, llvm-size, llvm-readelf, llvm-objdump.
+# Needs: rustup target thumbv7em-none-eabihf, qemu-system-arm, and llvm-size, llvm-readelf,
+# llvm-objdump (Debian package `llvm`).
 # Usage: bash examples/firmware/measure.sh        (from anywhere; about a minute warm)
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
