@@ -7,7 +7,7 @@
 #      (-singlestep -d exec,nochain: one line per executed instruction).
 # Needs: rustup target thumbv7em-none-eabihf, qemu-system-arm, and llvm-size, llvm-readelf,
 # llvm-objdump (Debian package `llvm`).
-# Usage: bash examples/firmware/measure.sh        (from anywhere; about a minute warm)
+# Usage: bash examples/firmware/measure.sh        (from anywhere; about 15 s warm)
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
