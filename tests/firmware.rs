@@ -69,14 +69,16 @@ fn generate() -> Vec<u8> {
     out.extend_from_slice(&(Which::ALL.len() as u32).to_le_bytes());
     for which in Which::ALL {
         let tr = simulate(which);
+        let c = |name: &str| tr.signal(name).unwrap_or_else(|e| panic!("{e}"));
+        let (tt, y, v, y_d, v_d, a_d) = (c("t"), c("y"), c("v"), c("y_d"), c("v_d"), c("a_d"));
         out.extend_from_slice(&(tr.len() as u32).to_le_bytes());
         for k in 0..tr.len() {
             // The trace's t is k Ts; the firmware's is (k mod period) Ts in f32.
-            assert!((tr.t[k] - k as f64 * 1e-4).abs() < 1e-12, "t of sample {k}");
+            assert!((tt[k] - k as f64 * 1e-4).abs() < 1e-12, "t of sample {k}");
             let t = config::wrapped_time(k as u32, which.period());
-            for x in [t, tr.y[k] as f32, tr.v[k] as f32, tr.y_d[k] as f32]
+            for x in [t, y[k] as f32, v[k] as f32, y_d[k] as f32]
                 .into_iter()
-                .chain([tr.v_d[k] as f32, tr.a_d[k] as f32])
+                .chain([v_d[k] as f32, a_d[k] as f32])
             {
                 out.extend_from_slice(&x.to_le_bytes());
             }
@@ -156,11 +158,12 @@ fn f32_replay_follows_the_f64_simulator() {
     let file = committed();
     for which in Which::ALL {
         let sim = simulate(which);
+        let sim_u = sim.signal("u").unwrap_or_else(|e| panic!("{e}"));
         let host = host_outputs(&file, which);
-        let scale = sim.u.iter().fold(0.0_f64, |m, u| m.max(u.abs()));
+        let scale = sim_u.iter().fold(0.0_f64, |m, u| m.max(u.abs()));
         let worst = host
             .iter()
-            .zip(&sim.u)
+            .zip(sim_u)
             .map(|(&a, &b)| (f64::from(a) - b).abs())
             .fold(0.0, f64::max);
         println!(
