@@ -10,10 +10,9 @@
 use std::hint::black_box;
 
 use allocation_counter::{measure, AllocationInfo};
-use arrc::core::FirstOrderInput;
+use arrc::core::MotorInput;
 use arrc::sim::{
-    run, ControllerKind, FirstOrderController, Hooks, LoopInfo, MotorController, RunOptions,
-    Scenario,
+    build_controller, loop_info, run, ControllerKind, Hooks, RunOptions, Scenario, System,
 };
 
 #[path = "../benches/common/mod.rs"]
@@ -85,15 +84,6 @@ fn dtrc_steps_do_not_allocate() {
     }
 }
 
-fn loop_info(scenario: &Scenario) -> LoopInfo {
-    LoopInfo {
-        ts: scenario.sample_time(),
-        period_s: scenario.metrics_period(),
-        nominal_mass: scenario.plant.mass,
-        nominal_damping: scenario.plant.viscous_friction,
-    }
-}
-
 fn preset(name: &str) -> Scenario {
     match Scenario::preset(name) {
         Ok(s) => s,
@@ -109,14 +99,14 @@ fn simulator_controllers_do_not_allocate() {
     let info = loop_info(&scenario);
     let inputs = motor_inputs::<f64>(11);
     for kind in ControllerKind::ALL {
-        let mut ctrl = match MotorController::build(kind, &scenario.controller, &info) {
+        let mut ctrl = match build_controller(kind, System::Motor, None, &info) {
             Ok(c) => c,
             Err(e) => panic!("{kind}: {e}"),
         };
-        let mut est = [0.0_f64; 4];
+        let mut out = vec![0.0_f64; ctrl.width()];
         let counted = measure(|| {
             for k in 0..STEPS {
-                black_box(ctrl.step(black_box(&inputs[k & (INPUTS - 1)]), &mut est));
+                black_box(ctrl.step(black_box(&inputs[k & (INPUTS - 1)]), &mut out));
             }
         });
         assert_none(&format!("sim motor {kind}"), counted);
@@ -127,28 +117,28 @@ fn simulator_controllers_do_not_allocate() {
         .into_iter()
         .chain([1, 3, 5, 10, 20].map(|m| (ControllerKind::Arc, m)));
     for (kind, harmonics) in cases {
-        let mut overrides = first_order.controller.clone();
+        let mut table = toml::Table::new();
         if harmonics > 0 {
-            overrides
-                .arc
-                .insert("harmonics".into(), toml::Value::Integer(harmonics));
+            table.insert("harmonics".into(), toml::Value::Integer(harmonics));
         }
-        let mut ctrl = match FirstOrderController::build(kind, &overrides, &info) {
+        let mut ctrl = match build_controller(kind, System::FirstOrder, Some(&table), &info) {
             Ok(c) => c,
             Err(e) => panic!("first-order {kind}: {e}"),
         };
-        let mut est = vec![0.0_f64; ctrl.estimate_len()];
+        let mut out = vec![0.0_f64; ctrl.width()];
         let counted = measure(|| {
             for k in 0..STEPS {
                 let t = (k as f64 * 1e-4) % 1.0;
                 let x_d = (2.0 * std::f64::consts::PI * t).sin();
-                let input = FirstOrderInput {
+                let input = MotorInput {
                     t,
-                    x: x_d + 1e-3 * ((k % 7) as f64 - 3.0),
-                    x_d,
-                    x_d_dot: 2.0 * std::f64::consts::PI * (2.0 * std::f64::consts::PI * t).cos(),
+                    y: x_d + 1e-3 * ((k % 7) as f64 - 3.0),
+                    v: 0.0,
+                    y_d: x_d,
+                    v_d: 2.0 * std::f64::consts::PI * (2.0 * std::f64::consts::PI * t).cos(),
+                    a_d: 0.0,
                 };
-                black_box(ctrl.step(black_box(&input), &mut est));
+                black_box(ctrl.step(black_box(&input), &mut out));
             }
         });
         assert_none(&format!("sim first-order {kind} m={harmonics}"), counted);

@@ -16,8 +16,13 @@ fn sim(preset: &str, kind: ControllerKind, profile: Profile, set: &[(&str, i64)]
         apply_override(&mut s, kind, k, toml::Value::Integer(v)).unwrap();
     }
     let r = run(&s, kind, &RunOptions::default(), Hooks::default()).unwrap();
-    assert_eq!(r.trace.held, 0);
+    assert_eq!(r.held, 0);
     r
+}
+
+/// The trace's column `name`.
+fn col<'a>(r: &'a RunResult, name: &str) -> &'a [f64] {
+    r.trace.signal(name).unwrap()
 }
 
 fn um(x: f64) -> f64 {
@@ -26,10 +31,9 @@ fn um(x: f64) -> f64 {
 
 /// max |e1| over `[t0, t1)`.
 fn max_err(r: &RunResult, t0: f64, t1: f64) -> f64 {
-    r.trace
-        .t
+    col(r, "t")
         .iter()
-        .zip(&r.trace.e1)
+        .zip(col(r, "e1"))
         .filter(|(t, _)| **t >= t0 && **t < t1)
         .fold(0.0_f64, |m, (_, e)| m.max(e.abs()))
 }
@@ -125,19 +129,19 @@ fn step_disturbance_is_absorbed_by_the_arc_estimates_within_a_period() {
     let before = max_err(&r, 3.0, 4.0);
     let jump = max_err(&r, 4.0, 4.1);
     // Settling: the first time after which |e1| stays below twice the pre-step final error.
-    let settle = r
-        .trace
-        .t
+    let settle = col(&r, "t")
         .iter()
-        .zip(&r.trace.e1)
+        .zip(col(&r, "e1"))
         .filter(|(t, _)| **t >= 4.0)
         .filter(|(_, e)| e.abs() >= 2.0 * before)
         .map(|(t, _)| *t)
         .fold(4.0_f64, f64::max);
     let idx = |t: f64| (t * 1e4).round() as usize;
-    let theta1 = |t: f64| r.trace.theta_hat[idx(t) * 4];
+    let theta_hat = r.trace.estimate().unwrap().1;
+    let theta1 = |t: f64| theta_hat[idx(t) * 4];
     // u_a at the same phase of the reference one period before and after the step.
-    let du_a = r.trace.u_a[idx(5.25)] - r.trace.u_a[idx(3.25)];
+    let u_a = col(&r, "u_a");
+    let du_a = u_a[idx(5.25)] - u_a[idx(3.25)];
     println!(
         "before {:.2} um, jump {:.2} um, settled {:.4} s after the step, theta1 {:.3} -> {:.3}",
         um(before),
@@ -218,9 +222,9 @@ fn first_order_bound_15_and_convergence() {
                 });
             }
             let r = run(&s, kind, &RunOptions::default(), Hooks::default()).unwrap();
-            let z0 = r.trace.e1[0];
+            let z0 = col(&r, "e1")[0];
             let mut worst_ratio = 0.0_f64;
-            for (&t, &z) in r.trace.t.iter().zip(&r.trace.e1) {
+            for (&t, &z) in col(&r, "t").iter().zip(col(&r, "e1")) {
                 let bound = (-2.0 * k * t).exp() * z0 * z0 + eps / k * (1.0 - (-2.0 * k * t).exp());
                 worst_ratio = worst_ratio.max(z * z / bound);
             }
