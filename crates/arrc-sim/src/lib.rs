@@ -36,6 +36,7 @@ mod experiments;
 mod first_order;
 mod gaussian;
 mod log;
+pub mod mcap_log;
 mod metrics;
 mod overrides;
 mod plant;

@@ -5,6 +5,7 @@ mod cli;
 mod closed_loop;
 mod disturbance;
 mod log;
+mod mcap_roundtrip;
 mod metrics;
 mod plant;
 mod scenario;

@@ -1,0 +1,42 @@
+//! [`ReadLimits`]: how much the reader may allocate and decompress.
+
+use serde::{Deserialize, Serialize};
+
+/// Bounds on the work and memory of [`super::read_log`] and [`super::read_metadata`].
+///
+/// Independently of these, no length is used before it is checked against the bytes left in
+/// its file, record or message, so nothing is allocated that the file could not hold; and every
+/// allocation that depends on the file is fallible (an error, never an abort). A limit
+/// exceeded is [`crate::SimError::LogLimit`], naming the limit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ReadLimits {
+    /// Largest record loaded into memory (a compressed chunk, a schema, a metadata record),
+    /// bytes. Attachments and indexes are never loaded, whatever their size. Default 256 MiB.
+    pub max_record_bytes: u64,
+    /// Largest declared uncompressed size of one chunk, bytes. Default 256 MiB.
+    pub max_chunk_bytes: u64,
+    /// Largest declared ratio uncompressed / compressed of one chunk (above the first 64 KiB).
+    /// Default 1000 (the project's chunks compress about 2.5×; a zstd bomb of zeros reaches
+    /// 10⁴-10⁵).
+    pub max_chunk_ratio: u64,
+    /// Largest total of decompressed chunk bytes. Default 16 GiB.
+    pub max_total_bytes: u64,
+    /// Largest total of the returned columns and times, bytes (8 per value). Default 16 GiB.
+    pub max_output_bytes: u64,
+}
+
+/// Chunks up to this uncompressed size are not subject to [`ReadLimits::max_chunk_ratio`].
+pub const RATIO_FREE_BYTES: u64 = 64 << 10;
+
+impl Default for ReadLimits {
+    fn default() -> Self {
+        Self {
+            max_record_bytes: 256 << 20,
+            max_chunk_bytes: 256 << 20,
+            max_chunk_ratio: 1000,
+            max_total_bytes: 16 << 30,
+            max_output_bytes: 16 << 30,
+        }
+    }
+}
