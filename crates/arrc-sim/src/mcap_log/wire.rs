@@ -137,9 +137,11 @@ impl<'a> Reader<'a> {
                 Value::Bytes(self.take(n)?)
             }
             FIXED32 => Value::Fixed32(self.fixed32()?),
-            w => return Err(format!(
+            w => {
+                return Err(format!(
                 "protobuf wire type {w} (field {number}) is not supported (groups are deprecated)"
-            )),
+            ))
+            }
         };
         Ok(Some((number, value)))
     }

@@ -6,6 +6,7 @@ mod closed_loop;
 mod disturbance;
 mod log;
 mod mcap_roundtrip;
+mod mcap_safe;
 mod metrics;
 mod plant;
 mod scenario;
