@@ -5,6 +5,7 @@ mod cli;
 mod closed_loop;
 mod disturbance;
 mod log;
+mod mcap_corrupt;
 mod mcap_roundtrip;
 mod mcap_safe;
 mod metrics;
