@@ -51,8 +51,8 @@ fn run_prints_metrics_per_period_and_writes_a_log() {
         })
         .count();
     assert_eq!(periods, 2, "{text}");
-    let log = arrc_sim::read_log(&path).unwrap();
-    assert_eq!(log.field("/error", "e1").unwrap().len(), 20_000);
+    let log = arrc_sim::mcap_log::read_log(&path, &Default::default()).unwrap();
+    assert_eq!(log.topics["/loop"].fields["e1"].values.len(), 20_000);
 }
 
 #[test]
@@ -150,4 +150,34 @@ fn a_scenario_file_runs_and_a_bad_one_is_refused_by_field() {
     assert!(!out.status.success());
     let err = String::from_utf8(out.stderr).unwrap();
     assert!(err.contains("ramp") && err.contains("cosine"), "{err}");
+}
+
+#[test]
+fn a_bad_table_of_another_controller_is_refused_at_load() {
+    let dir = crate::temp_dir("cli-bad-table");
+    let path = dir.join("bad-arc.toml");
+    let mut text = arrc_sim::Scenario::preset("tracking")
+        .unwrap()
+        .to_toml_string()
+        .unwrap();
+    text.push_str("\n[controller.arc]\nk = -1.0\n");
+    std::fs::write(&path, text).unwrap();
+    let out = cli()
+        .args(["run", "--controller", "pid", "--duration", "0.01", "--scenario"])
+        .arg(&path)
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(err.contains("controller.arc.k") && err.contains("-1"), "{err}");
+    // The same through --set, on a preset.
+    let out = cli()
+        .args(["run", "--scenario", "tracking", "--controller", "pid"])
+        .args(["--set", "controller.arrc.decimation=0"])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(err.contains("controller.arrc.decimation"), "{err}");
 }

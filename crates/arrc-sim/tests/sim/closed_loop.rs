@@ -1,9 +1,14 @@
 //! The closed loop: determinism, MCAP round trip of a run, every scenario with every controller.
 
+use arrc_sim::mcap_log::{read_log, ReadLimits, WriteOptions};
 use arrc_sim::{
-    apply_override, read_log, read_metadata, run, ControllerKind, Hooks, RunOptions, RunResult,
-    Scenario, System, TOPICS,
+    apply_override, run, run_with, ControllerKind, Hooks, Recording, RunOptions, RunResult,
+    Scenario, System,
 };
+
+fn col<'a>(r: &'a RunResult, name: &str) -> &'a [f64] {
+    r.trace.signal(name).unwrap()
+}
 
 fn short(name: &str, kind: ControllerKind, duration_s: f64) -> RunResult {
     let s = Scenario::preset(name).unwrap();
@@ -27,16 +32,17 @@ fn same_scenario_controller_and_seed_give_bit_identical_samples_and_bytes() {
         let b = short("noise", kind, 0.3);
         // Bitwise, not approximately: compare the bit patterns of every series.
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-        assert_eq!(bits(&a.trace.u), bits(&b.trace.u));
-        assert_eq!(bits(&a.trace.y), bits(&b.trace.y));
-        assert_eq!(bits(&a.trace.theta_hat), bits(&b.trace.theta_hat));
+        assert_eq!(bits(col(&a, "u")), bits(col(&b, "u")));
+        assert_eq!(bits(col(&a, "y")), bits(col(&b, "y")));
+        let est = |r: &RunResult| bits(r.trace.estimate().unwrap().1);
+        assert_eq!(est(&a), est(&b));
         assert_eq!(a.trace, b.trace);
         let (pa, pb) = (
             dir.join(format!("{kind}-a.mcap")),
             dir.join(format!("{kind}-b.mcap")),
         );
-        a.write_mcap(&pa).unwrap();
-        b.write_mcap(&pb).unwrap();
+        a.write_mcap(&pa, &WriteOptions::default()).unwrap();
+        b.write_mcap(&pb, &WriteOptions::default()).unwrap();
         assert_eq!(std::fs::read(&pa).unwrap(), std::fs::read(&pb).unwrap());
     }
 }
@@ -50,7 +56,7 @@ fn another_seed_changes_a_noisy_run() {
     };
     let a = run(&s, ControllerKind::Arc, &opts(1), Hooks::default()).unwrap();
     let b = run(&s, ControllerKind::Arc, &opts(2), Hooks::default()).unwrap();
-    assert_ne!(a.trace.y, b.trace.y);
+    assert_ne!(col(&a, "y"), col(&b, "y"));
     assert_eq!(a.scenario.seed, 1);
 }
 
@@ -58,34 +64,73 @@ fn another_seed_changes_a_noisy_run() {
 fn a_run_written_to_mcap_reads_back_whole() {
     let r = short("tracking-step", ControllerKind::Arc, 0.25);
     let path = crate::temp_dir("run-roundtrip").join("run.mcap");
-    r.write_mcap(&path).unwrap();
-    let log = read_log(&path).unwrap();
+    r.write_mcap(&path, &WriteOptions::default()).unwrap();
+    let log = read_log(&path, &ReadLimits::default()).unwrap();
     let n = r.trace.len();
     assert_eq!(n, 2500);
-    for topic in TOPICS {
-        let series = log
+    for (topic, signals) in [
+        ("/loop", &arrc_sim::LOOP_SIGNALS[1..]),
+        ("/control", r.signals),
+    ] {
+        let data = log
             .topics
             .get(topic)
             .unwrap_or_else(|| panic!("missing {topic}"));
-        assert_eq!(series.len(), n, "{topic}");
+        assert_eq!(data.log_time_ns.len(), n, "{topic}");
+        for s in signals {
+            let c = data.fields.get(s.name).unwrap_or_else(|| panic!("{topic}.{}", s.name));
+            assert_eq!((c.width, c.values.as_slice()), (1, col(&r, s.name)), "{topic}.{}", s.name);
+        }
     }
-    assert_eq!(log.field("/error", "e1").unwrap(), r.trace.e1.as_slice());
-    assert_eq!(log.field("/control", "u").unwrap(), r.trace.u.as_slice());
-    assert_eq!(
-        log.field("/control", "u_s2").unwrap(),
-        r.trace.u_s2.as_slice()
-    );
-    assert_eq!(log.field("/state", "x1").unwrap(), r.trace.x1.as_slice());
-    let est = log.array("/estimate", "theta_hat").unwrap();
-    assert_eq!(est.len(), n);
-    assert_eq!(est[1234].as_slice(), &r.trace.theta_hat[1234 * 4..1235 * 4]);
-    let meta = read_metadata(&path).unwrap();
+    let est = &log.topics["/control"].fields["theta_hat"];
+    assert_eq!(est.width, 4);
+    assert_eq!(est.values.as_slice(), r.trace.estimate().unwrap().1);
+    let meta = &log.metadata["arrc"];
     assert_eq!(meta.get("controller").map(String::as_str), Some("arc"));
     assert!(meta
         .get("controller_params")
         .unwrap()
         .contains("\"l1\":400"));
     assert!(meta.get("scenario").unwrap().contains("tracking-step"));
+}
+
+#[test]
+fn a_dtrc_log_names_dtrc_terms() {
+    let r = short("regulation", ControllerKind::Dtrc, 0.02);
+    let path = crate::temp_dir("dtrc-log").join("dtrc.mcap");
+    r.write_mcap(&path, &WriteOptions::default()).unwrap();
+    let log = read_log(&path, &ReadLimits::default()).unwrap();
+    let control = &log.topics["/control"].fields;
+    let names: Vec<&str> = control.keys().map(String::as_str).collect();
+    assert_eq!(names, ["u", "u_d", "u_i", "u_p", "u_r"]);
+    assert_eq!(control["u_r"].values.as_slice(), col(&r, "u_r"));
+    assert!(!log.topics.contains_key("/estimate"));
+}
+
+#[test]
+fn a_streamed_run_keeps_no_trace_and_the_same_metrics() {
+    let s = Scenario::preset("tracking").unwrap();
+    let opts = RunOptions {
+        duration_s: Some(1.5),
+        ..RunOptions::default()
+    };
+    let full = run(&s, ControllerKind::Arrc, &opts, Hooks::default()).unwrap();
+    let streamed = run_with(&s, ControllerKind::Arrc, &opts, Recording::default()).unwrap();
+    assert!(streamed.trace.is_empty());
+    assert_eq!(streamed.metrics, full.metrics);
+    let thinned = run_with(
+        &s,
+        ControllerKind::Arrc,
+        &opts,
+        Recording {
+            trace_every: Some(10),
+            ..Recording::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(thinned.trace.len(), 1500);
+    let every_tenth: Vec<f64> = col(&full, "u").iter().step_by(10).copied().collect();
+    assert_eq!(thinned.trace.signal("u").unwrap(), every_tenth.as_slice());
 }
 
 #[test]
@@ -99,9 +144,10 @@ fn every_scenario_runs_with_every_controller_and_keeps_the_error_bounded() {
         for &kind in kinds {
             let duration = if *name == "regulation" { 0.1 } else { 1.0 };
             let r = short(name, kind, duration);
-            assert_eq!(r.trace.held, 0, "{name}/{kind}");
-            assert!(r.trace.e1.iter().all(|e| e.is_finite()), "{name}/{kind}");
-            let worst = r.trace.e1.iter().fold(0.0_f64, |m, e| m.max(e.abs()));
+            assert_eq!(r.held, 0, "{name}/{kind}");
+            let e1 = col(&r, "e1");
+            assert!(e1.iter().all(|e| e.is_finite()), "{name}/{kind}");
+            let worst = e1.iter().fold(0.0_f64, |m, e| m.max(e.abs()));
             // Motor: the PD baseline alone lags the 0.05 m cosine by about 1 mm (and so does
             // DTRC in its first period, before its memory of one period acts); the adaptive
             // controllers stay far below. System (1): |x_d| = 1, the errors stay below 1 %.
@@ -114,7 +160,7 @@ fn every_scenario_runs_with_every_controller_and_keeps_the_error_bounded() {
                 worst < bound,
                 "{name}/{kind}: max |e1| = {worst:e} >= {bound:e}"
             );
-            assert!(r.trace.u_applied.iter().all(|u| u.abs() <= 10.0));
+            assert!(col(&r, "u_applied").iter().all(|u| u.abs() <= 10.0));
         }
     }
 }
@@ -151,7 +197,10 @@ fn overrides_reach_the_controller_and_the_scenario() {
         toml::Value::Integer(2),
     )
     .unwrap();
-    assert_eq!(s.controller.arc.get("k"), Some(&toml::Value::Float(30.0)));
+    assert_eq!(
+        s.controller[&ControllerKind::Arc].get("k"),
+        Some(&toml::Value::Float(30.0))
+    );
     assert_eq!(s.plant.mass, 0.03);
     assert_eq!(s.sensors.velocity_window, 2);
     let r = run(
@@ -198,17 +247,26 @@ fn bad_overrides_are_refused_by_name_and_change_nothing() {
     .to_string();
     assert!(e.contains("decimation"), "{e}");
     assert_eq!(s, s0);
-    // A value the controller refuses at build time names the parameter too.
-    apply_override(&mut s, ControllerKind::Arc, "k", toml::Value::Float(-2.0)).unwrap();
-    let e = run(
-        &s,
-        ControllerKind::Arc,
-        &RunOptions::default(),
-        Hooks::default(),
+    // A value the controller's parameter struct refuses is refused when it is set, with its
+    // path, the rule and the value.
+    let e = apply_override(&mut s, ControllerKind::Arc, "k", toml::Value::Float(-2.0))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("controller.arc.k") && e.contains("> 0") && e.contains("-2"),
+        "{e}"
+    );
+    // So is a bad table of another controller than the one that runs.
+    let e = apply_override(
+        &mut s,
+        ControllerKind::Pid,
+        "controller.arrc.decimation",
+        toml::Value::Integer(0),
     )
     .unwrap_err()
     .to_string();
-    assert!(e.contains("`k`") && e.contains("> 0"), "{e}");
+    assert!(e.contains("controller.arrc.decimation"), "{e}");
+    assert_eq!(s, s0);
     let mut s = s0.clone();
     apply_override(
         &mut s,
@@ -232,7 +290,10 @@ fn bad_overrides_are_refused_by_name_and_change_nothing() {
 fn progress_hook_sees_every_thousand_samples() {
     let s = Scenario::preset("tracking").unwrap();
     let mut seen = Vec::new();
-    let mut hook = |done: u64, total: u64| seen.push((done, total));
+    let mut hook = |done: u64, total: u64| {
+        seen.push((done, total));
+        true
+    };
     run(
         &s,
         ControllerKind::Pid,
@@ -246,4 +307,23 @@ fn progress_hook_sees_every_thousand_samples() {
     )
     .unwrap();
     assert_eq!(seen, vec![(1000, 3500), (2000, 3500), (3000, 3500)]);
+}
+
+#[test]
+fn a_progress_hook_can_stop_the_run() {
+    let s = Scenario::preset("tracking").unwrap();
+    let mut hook = |done: u64, _: u64| done < 2000;
+    let e = run(
+        &s,
+        ControllerKind::Arc,
+        &RunOptions::default(),
+        Hooks {
+            progress: Some(&mut hook),
+        },
+    )
+    .unwrap_err();
+    assert!(
+        matches!(e, arrc_sim::SimError::Interrupted { at_sample: 2000 }),
+        "{e}"
+    );
 }

@@ -4,7 +4,9 @@
 mod cli;
 mod closed_loop;
 mod disturbance;
-mod log;
+mod mcap_corrupt;
+mod mcap_roundtrip;
+mod mcap_safe;
 mod metrics;
 mod plant;
 mod scenario;
