@@ -1,21 +1,25 @@
 //! Closed-loop simulator throughput (criterion; see `benches/README.md`).
 //!
-//! Group `closed_loop`: one iteration is a full `arrc_sim::run` of ONE simulated second (10 000
-//! samples at 10 kHz) of the `tracking` preset with one controller, and the throughput is declared
-//! as one element per iteration — so criterion's `elem/s` line reads directly as **simulated
-//! seconds per wall second** (×real time). `log` variants also write the whole run as an MCAP
-//! file at full rate (7 topics per sample, the CLI's `--out` path: `LogWriter` create, every
-//! sample, `finish`), into the system temp folder.
+//! Group `closed_loop`: one iteration is a full run of ONE simulated second (10 000 samples at
+//! 10 kHz) of the `tracking` preset with one controller, and the throughput is declared as one
+//! element per iteration — so criterion's `elem/s` line reads directly as **simulated seconds
+//! per wall second** (×real time). Variants: `no-log` streams to the online metrics only (the
+//! CLI's `run` without `--out`); `trace` also keeps every sample in memory (Python's
+//! `simulate`); `log` streams every sample to an MCAP file at full rate with the default
+//! options (the CLI's `--out` path: two protobuf messages per sample, zstd chunks), into the
+//! system temp folder.
 //!
 //! Group `sim_parts`: the per-sample pieces of that loop alone (plant RK4 step, sensors,
-//! reference, one MCAP sample), to explain where the closed-loop time goes.
+//! reference, one logged sample), to explain where the closed-loop time goes.
 
 use std::hint::black_box;
 use std::path::PathBuf;
 use std::time::Duration;
 
+use arrc::sim::mcap_log::{LogWriter, WriteOptions};
 use arrc::sim::{
-    run, ControllerKind, Hooks, LogSample, LogWriter, RunOptions, RunResult, Scenario,
+    log_topics, run, run_with, ControllerKind, Hooks, Layout, LogOptions, LogSink, Recording,
+    RunOptions, RunResult, Scenario,
 };
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 
@@ -29,12 +33,25 @@ fn tracking() -> Scenario {
     }
 }
 
+const OPTIONS: RunOptions = RunOptions {
+    seed: None,
+    duration_s: Some(DURATION_S),
+};
+
 fn run_once(scenario: &Scenario, kind: ControllerKind) -> RunResult {
-    let options = RunOptions {
-        seed: None,
-        duration_s: Some(DURATION_S),
-    };
-    match run(scenario, kind, &options, Hooks::default()) {
+    match run(scenario, kind, &OPTIONS, Hooks::default()) {
+        Ok(r) => r,
+        Err(e) => panic!("run {kind}: {e}"),
+    }
+}
+
+/// A run that keeps no trace, streaming to `sink` if given.
+fn stream_once(scenario: &Scenario, kind: ControllerKind, sink: Option<&mut LogSink>) -> RunResult {
+    let mut recording = Recording::default();
+    if let Some(s) = sink {
+        recording.sinks.push(s);
+    }
+    match run_with(scenario, kind, &OPTIONS, recording) {
         Ok(r) => r,
         Err(e) => panic!("run {kind}: {e}"),
     }
@@ -61,15 +78,18 @@ fn closed_loop(c: &mut Criterion) {
         ControllerKind::Pid,
     ] {
         g.bench_function(format!("tracking/{kind}/no-log"), |b| {
+            b.iter(|| black_box(stream_once(black_box(&scenario), kind, None)))
+        });
+        g.bench_function(format!("tracking/{kind}/trace"), |b| {
             b.iter(|| black_box(run_once(black_box(&scenario), kind)))
         });
         let path = dir.join(format!("{kind}.mcap"));
         g.bench_function(format!("tracking/{kind}/log"), |b| {
             b.iter(|| {
-                let r = run_once(black_box(&scenario), kind);
-                let written = r.write_mcap(&path);
-                if let Err(e) = written {
-                    panic!("write_mcap: {e}");
+                let mut sink = LogSink::new(&path, LogOptions::default());
+                let r = stream_once(black_box(&scenario), kind, Some(&mut sink));
+                if let Err(e) = sink.finish() {
+                    panic!("log: {e}");
                 }
                 black_box(r)
             })
@@ -89,7 +109,10 @@ fn sim_parts(c: &mut Criterion) {
     // it sees the velocities of the real loop (the friction sign saturates except near the
     // reversals, the cogging polynomial stays within its reach).
     let recorded = run_once(&scenario, ControllerKind::Arc);
-    let us = recorded.trace.u_applied.clone();
+    let us = match recorded.trace.signal("u_applied") {
+        Ok(u) => u.to_vec(),
+        Err(e) => panic!("{e}"),
+    };
     let mut plant = match scenario.build_plant() {
         Ok(p) => p,
         Err(e) => panic!("plant: {e}"),
@@ -129,23 +152,34 @@ fn sim_parts(c: &mut Criterion) {
 
     let r = recorded;
     let dir = log_dir();
-    let meta = match r.log_metadata() {
-        Ok(m) => m,
-        Err(e) => panic!("metadata: {e}"),
+    let (signals, estimate) = r.control_layout();
+    let layout = Layout {
+        scenario: &r.scenario,
+        controller: r.controller,
+        controller_params: &r.controller_params,
+        signals,
+        estimate,
+        samples: r.samples,
     };
-    let mut w = match LogWriter::create(dir.join("parts.mcap"), &meta) {
+    let mut w = match LogWriter::create(
+        &dir.join("parts.mcap"),
+        &log_topics(&layout),
+        &Default::default(),
+        &WriteOptions::default(),
+    ) {
         Ok(w) => w,
         Err(e) => panic!("log: {e}"),
     };
-    let n = r.trace.len();
-    let mut k = 0usize;
-    g.bench_function("LogWriter.write (7 JSON messages)", |b| {
+    let loop_values = vec![0.1_f64; arrc::sim::LOOP_SIGNALS.len() - 1];
+    let control = vec![0.2_f64; signals.len() + estimate.map_or(0, |e| e.len)];
+    let mut k = 0u64;
+    g.bench_function("LogWriter.write (2 protobuf messages)", |b| {
         b.iter(|| {
-            let s: LogSample<'_> = match r.trace.sample(k % n) {
-                Some(s) => s,
-                None => panic!("sample {k}"),
-            };
-            if let Err(e) = w.write(k as u64, black_box(&s)) {
+            let t = k * 100_000;
+            if let Err(e) = w
+                .write(0, t, black_box(&loop_values))
+                .and_then(|()| w.write(1, t, black_box(&control)))
+            {
                 panic!("write: {e}");
             }
             k += 1;

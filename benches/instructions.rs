@@ -102,7 +102,7 @@ fn log_case(samples: usize, kind: ControllerKind) {
     };
     let path = std::env::temp_dir().join(format!("arrc-instructions-{}.mcap", std::process::id()));
     callgrind_region(1, |_| {
-        if let Err(e) = result.write_mcap(&path) {
+        if let Err(e) = result.write_mcap(&path, &arrc::sim::mcap_log::WriteOptions::default()) {
             panic!("write_mcap: {e}");
         }
     });

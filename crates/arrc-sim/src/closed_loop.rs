@@ -62,7 +62,12 @@ pub struct RunResult {
 
 impl RunResult {
     /// The controller's signals and estimate, as its trace and log lay them out.
-    pub fn control_layout(&self) -> (&'static [crate::signals::Signal], Option<crate::signals::Estimate>) {
+    pub fn control_layout(
+        &self,
+    ) -> (
+        &'static [crate::signals::Signal],
+        Option<crate::signals::Estimate>,
+    ) {
         (self.signals, self.estimate)
     }
 }
@@ -183,11 +188,9 @@ pub fn run_with(
     let scenario = prepare(scenario, options)?;
     let info = loop_info(&scenario);
     let table = scenario.controller.get(&kind);
-    let controller_params = (form(kind, scenario.system)?.check)(
-        kind.name(),
-        table.unwrap_or(&toml::Table::new()),
-    )?
-    .to_string();
+    let controller_params =
+        (form(kind, scenario.system)?.check)(kind.name(), table.unwrap_or(&toml::Table::new()))?
+            .to_string();
     let mut ctrl = build_controller(kind, scenario.system, table, &info)?;
     let mut plant = PlantSide::new(&scenario)?;
     let mut dist = scenario.build_disturbances()?;

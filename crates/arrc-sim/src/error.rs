@@ -212,5 +212,8 @@ pub fn one_line(text: &str) -> String {
         return folded;
     }
     let head: String = folded.chars().take(MAX).collect();
-    format!("{head}... ({} more characters)", folded.chars().count() - MAX)
+    format!(
+        "{head}... ({} more characters)",
+        folded.chars().count() - MAX
+    )
 }

@@ -120,7 +120,10 @@ impl LogSink {
             Some(w) => w.finish(),
             None => Err(SimError::Inconsistent {
                 field: "log".into(),
-                reason: format!("the run never started, nothing written to {}", self.path.display()),
+                reason: format!(
+                    "the run never started, nothing written to {}",
+                    self.path.display()
+                ),
             }),
         }
     }
@@ -139,7 +142,10 @@ impl Sink for LogSink {
         let s = layout.scenario;
         let metadata = BTreeMap::from([
             ("scenario".to_string(), s.to_toml_string()?),
-            ("controller".to_string(), layout.controller.name().to_string()),
+            (
+                "controller".to_string(),
+                layout.controller.name().to_string(),
+            ),
             (
                 "controller_params".to_string(),
                 layout.controller_params.to_string(),
@@ -169,7 +175,8 @@ impl Sink for LogSink {
         };
         let time = sample_time_ns(k, self.rate);
         self.loop_buf.clear();
-        self.loop_buf.extend_from_slice(loop_values.get(1..).unwrap_or(&[]));
+        self.loop_buf
+            .extend_from_slice(loop_values.get(1..).unwrap_or(&[]));
         let control = control.get(..self.control_width).unwrap_or(control);
         let r = w
             .write(0, time, &self.loop_buf)

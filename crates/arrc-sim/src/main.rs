@@ -6,8 +6,8 @@ use std::process::ExitCode;
 
 use arrc_sim::mcap_log::{Compression, Precision, WriteOptions};
 use arrc_sim::{
-    apply_override, format_table, paper_experiments, run_with, ControllerKind, LogOptions,
-    LogSink, Profile, Recording, RunOptions, RunResult, Scenario, SimError,
+    apply_override, format_table, paper_experiments, run_with, ControllerKind, LogOptions, LogSink,
+    Profile, Recording, RunOptions, RunResult, Scenario, SimError,
 };
 use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};

@@ -26,9 +26,7 @@ use crate::plant::CoggingHarmonic;
 use crate::scenario::{Scenario, System};
 
 /// Which unmodelled parts a run has.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 #[value(rename_all = "lowercase")]
 pub enum Profile {

@@ -147,11 +147,7 @@ impl Sink for TraceSink {
             });
         }
         let rows = rows as usize;
-        let signals: Vec<Signal> = LOOP_SIGNALS
-            .iter()
-            .chain(layout.signals)
-            .copied()
-            .collect();
+        let signals: Vec<Signal> = LOOP_SIGNALS.iter().chain(layout.signals).copied().collect();
         let mut columns = Vec::with_capacity(signals.len());
         for s in &signals {
             columns.push(column(rows, s.name)?);

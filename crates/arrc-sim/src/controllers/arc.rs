@@ -5,8 +5,8 @@ use std::f64::consts::PI;
 
 use arrc_core::basis::{Basis, Fourier, MotorBasisParams, MotorRegressor};
 use arrc_core::{
-    Arc, ArcParams, ControlOutput, FirstOrderArc, FirstOrderArcParams, FirstOrderInput,
-    MotorInput, ParamError, Status,
+    Arc, ArcParams, ControlOutput, FirstOrderArc, FirstOrderArcParams, FirstOrderInput, MotorInput,
+    ParamError, Status,
 };
 use serde::de::Error as _;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
@@ -19,7 +19,11 @@ use crate::signals::{sig, Estimate, Signal};
 
 /// The signals of both ARC forms (and of ARRC, whose control law has the same parts).
 pub(crate) const ARC_SIGNALS: [Signal; 5] = [
-    sig("u", "V", "control input u = u_a + u_s1 + u_s2 (49) (clamped to u_max if set)"),
+    sig(
+        "u",
+        "V",
+        "control input u = u_a + u_s1 + u_s2 (49) (clamped to u_max if set)",
+    ),
     sig(
         "u_a",
         "V",
@@ -30,8 +34,16 @@ pub(crate) const ARC_SIGNALS: [Signal; 5] = [
         "V",
         "stabilising feedback u_s1 = -k xi - k_e e1 - k_a e1^2 xi (49)",
     ),
-    sig("u_s2", "V", "robust feedback u_s2 = -(h^2 / 4 epsilon) xi (49)"),
-    sig("xi", "m/s", "error metric xi = de1/dt + l1 e1 (44), on the measurement"),
+    sig(
+        "u_s2",
+        "V",
+        "robust feedback u_s2 = -(h^2 / 4 epsilon) xi (49)",
+    ),
+    sig(
+        "xi",
+        "m/s",
+        "error metric xi = de1/dt + l1 e1 (44), on the measurement",
+    ),
 ];
 
 /// The signals of the first-order forms on system (1).
@@ -43,7 +55,11 @@ pub(crate) const FIRST_ORDER_SIGNALS: [Signal; 5] = [
         "model compensation u_a = dx_d/dt - Phi^T theta_hat (38) or dx_d/dt - phi_hat_d (9)",
     ),
     sig("u_s1", "1", "stabilising feedback u_s1 = -k_s1 z (12)"),
-    sig("u_s2", "1", "robust feedback u_s2 = -(h^2 / 4 epsilon) z (14)"),
+    sig(
+        "u_s2",
+        "1",
+        "robust feedback u_s2 = -(h^2 / 4 epsilon) z (14)",
+    ),
     sig("z", "1", "tracking error z = x - x_d on system (1)"),
 ];
 
@@ -97,7 +113,8 @@ const THETA_HAT: Estimate = Estimate {
     name: "theta_hat",
     len: 4,
     unit: "V",
-    description: "estimates theta_hat of (51): Fourier amplitudes of phi_d and the Coulomb amplitude",
+    description:
+        "estimates theta_hat of (51): Fourier amplitudes of phi_d and the Coulomb amplitude",
 };
 
 impl SimController for MotorArc {
@@ -185,7 +202,9 @@ impl<'de> Deserialize<'de> for FirstOrderArcSettings {
         let m = match map.get("harmonics") {
             None => FourierSettings::default().harmonics,
             Some(v) => v.as_u64().ok_or_else(|| {
-                D::Error::custom(format!("harmonics: expected one of 1, 3, 5, 10, 20, got {v}"))
+                D::Error::custom(format!(
+                    "harmonics: expected one of 1, 3, 5, 10, 20, got {v}"
+                ))
             })? as usize,
         };
         let v = Value::Object(map);
@@ -228,10 +247,7 @@ where
     Fourier<f64, N>: Basis<f64, N>,
 {
     let omega = s.0.omega.unwrap_or(2.0 * PI / info.period_s);
-    let params = FirstOrderArcParams {
-        ts: info.ts,
-        ..s.1
-    };
+    let params = FirstOrderArcParams { ts: info.ts, ..s.1 };
     let arc = FirstOrderArc::new(params, Fourier::new(omega)).map_err(|e| core_err(name, e))?;
     Ok(Box::new(FoArc(Box::new(arc))))
 }

@@ -112,7 +112,12 @@ impl SimController for FoArrc {
         let fo = first_order_input(input);
         let o = self.0.step(&fo);
         write_parts(out, &o);
-        write_estimate(out, FIRST_ORDER_SIGNALS.len(), o.status, &[fo.x_d_dot - o.u_a]);
+        write_estimate(
+            out,
+            FIRST_ORDER_SIGNALS.len(),
+            o.status,
+            &[fo.x_d_dot - o.u_a],
+        );
         o.status
     }
     fn reset(&mut self) {

@@ -68,14 +68,22 @@ impl Settings for DtrcSettings {
 
 /// DTRC's signals: its output, the repetitive signal and the baseline's terms.
 const DTRC_SIGNALS: [Signal; 5] = [
-    sig("u", "V", "control input u of the baseline loop fed r = y_d + u_r"),
+    sig(
+        "u",
+        "V",
+        "control input u of the baseline loop fed r = y_d + u_r",
+    ),
     sig(
         "u_r",
         "m",
         "repetitive signal u_r = Gr(q^-1)(y_d - y) (53), added to the reference",
     ),
     sig("u_p", "V", "baseline proportional term kp (r - y)"),
-    sig("u_i", "V", "baseline integral term ki sum(r - y) Ts (clamped)"),
+    sig(
+        "u_i",
+        "V",
+        "baseline integral term ki sum(r - y) Ts (clamped)",
+    ),
     sig("u_d", "V", "baseline derivative term kd_ref dr/dt - kd v"),
 ];
 

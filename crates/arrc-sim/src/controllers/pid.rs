@@ -19,7 +19,10 @@ impl Settings for PidSettings {
         self.validate()
     }
     fn build(&self, name: &str, info: &LoopInfo) -> Result<Box<dyn SimController>> {
-        let params = BaselineParams { ts: info.ts, ..*self };
+        let params = BaselineParams {
+            ts: info.ts,
+            ..*self
+        };
         let c = Baseline::new(params).map_err(|e| core_err(name, e))?;
         Ok(Box::new(Pid(c)))
     }

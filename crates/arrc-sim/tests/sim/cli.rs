@@ -163,14 +163,24 @@ fn a_bad_table_of_another_controller_is_refused_at_load() {
     text.push_str("\n[controller.arc]\nk = -1.0\n");
     std::fs::write(&path, text).unwrap();
     let out = cli()
-        .args(["run", "--controller", "pid", "--duration", "0.01", "--scenario"])
+        .args([
+            "run",
+            "--controller",
+            "pid",
+            "--duration",
+            "0.01",
+            "--scenario",
+        ])
         .arg(&path)
         .output()
         .unwrap();
     assert!(!out.status.success());
     let err = String::from_utf8(out.stderr).unwrap();
     assert_eq!(err.trim().lines().count(), 1, "{err}");
-    assert!(err.contains("controller.arc.k") && err.contains("-1"), "{err}");
+    assert!(
+        err.contains("controller.arc.k") && err.contains("-1"),
+        "{err}"
+    );
     // The same through --set, on a preset.
     let out = cli()
         .args(["run", "--scenario", "tracking", "--controller", "pid"])

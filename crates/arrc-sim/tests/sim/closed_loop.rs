@@ -78,8 +78,16 @@ fn a_run_written_to_mcap_reads_back_whole() {
             .unwrap_or_else(|| panic!("missing {topic}"));
         assert_eq!(data.log_time_ns.len(), n, "{topic}");
         for s in signals {
-            let c = data.fields.get(s.name).unwrap_or_else(|| panic!("{topic}.{}", s.name));
-            assert_eq!((c.width, c.values.as_slice()), (1, col(&r, s.name)), "{topic}.{}", s.name);
+            let c = data
+                .fields
+                .get(s.name)
+                .unwrap_or_else(|| panic!("{topic}.{}", s.name));
+            assert_eq!(
+                (c.width, c.values.as_slice()),
+                (1, col(&r, s.name)),
+                "{topic}.{}",
+                s.name
+            );
         }
     }
     let est = &log.topics["/control"].fields["theta_hat"];
