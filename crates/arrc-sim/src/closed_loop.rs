@@ -213,7 +213,7 @@ pub fn run_with(
     for s in recording.sinks.iter_mut() {
         s.begin(&layout)?;
     }
-    let mut metrics = MetricsAccumulator::new(info.period_s)?;
+    let mut metrics = MetricsAccumulator::with_capacity(info.period_s, n, info.ts)?;
     let counts = run_samples(
         &scenario,
         &info,

@@ -201,6 +201,21 @@ impl MetricsAccumulator {
         });
     }
 
+    /// [`MetricsAccumulator::new`] with room reserved for a run of `samples` samples spaced
+    /// `ts` apart, so that the run's loop does not allocate in the usual case: one entry per
+    /// period (up to 10⁶) and two periods of convergence candidates (a run whose error keeps
+    /// shrinking over a period keeps each of that period's samples as a candidate). More are
+    /// still taken if a run needs them.
+    pub fn with_capacity(period_s: f64, samples: u64, ts: f64) -> Result<Self> {
+        let mut acc = Self::new(period_s)?;
+        let per_period = (period_s / ts).clamp(1.0, 1e7) as u64;
+        let periods = (samples / per_period + 2).min(1_000_000) as usize;
+        acc.per_period.reserve(periods);
+        acc.suffix_max
+            .reserve(samples.min(2 * per_period).min(1 << 22) as usize);
+        Ok(acc)
+    }
+
     /// Number of samples pushed.
     pub fn samples(&self) -> usize {
         self.n

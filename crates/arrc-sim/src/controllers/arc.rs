@@ -229,6 +229,21 @@ impl Settings for FirstOrderArcSettings {
         FirstOrderArcSettings::M3(Flat::default())
     }
 
+    fn defaults_for(table: &toml::Table) -> Self {
+        let m = table.get("harmonics").and_then(toml::Value::as_integer);
+        let f = |harmonics: usize| FourierSettings {
+            harmonics,
+            ..FourierSettings::default()
+        };
+        match m {
+            Some(1) => FirstOrderArcSettings::M1(Flat(f(1), Default::default())),
+            Some(5) => FirstOrderArcSettings::M5(Flat(f(5), Default::default())),
+            Some(10) => FirstOrderArcSettings::M10(Flat(f(10), Default::default())),
+            Some(20) => FirstOrderArcSettings::M20(Flat(f(20), Default::default())),
+            _ => Self::defaults(),
+        }
+    }
+
     fn check(&self) -> std::result::Result<(), ParamError> {
         each_size!(self, s => s.1.validate())
     }

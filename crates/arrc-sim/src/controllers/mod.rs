@@ -189,6 +189,12 @@ pub trait Settings: Serialize + DeserializeOwned + Clone + Send + 'static {
     /// The defaults (the paper's values).
     fn defaults() -> Self;
 
+    /// The defaults a table is read over: [`Settings::defaults`], unless the table chooses a
+    /// shape (the first-order ARC's number of harmonics sets the length of its vectors).
+    fn defaults_for(_table: &toml::Table) -> Self {
+        Self::defaults()
+    }
+
     /// Checks the parameters that do not depend on the loop.
     fn check(&self) -> std::result::Result<(), arrc_core::ParamError>;
 
@@ -219,7 +225,7 @@ fn defaults_of<S: Settings>(name: &str) -> Result<Value> {
 }
 
 fn read<S: Settings>(name: &str, table: &toml::Table) -> Result<S> {
-    let s: S = settings::from_table(name, table, &S::defaults())?;
+    let s: S = settings::from_table(name, table, &S::defaults_for(table))?;
     s.check()
         .map_err(|e| settings::param_error(name, table, e))?;
     Ok(s)
