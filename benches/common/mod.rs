@@ -87,6 +87,7 @@ pub fn arc_fourier<T: Real, const N: usize>() -> Arc<T, Fourier<T, N>, N> {
         theta_hat0: SVector::zeros(),
         gamma: SVector::repeat(c(1000.0)),
         h: None,
+        u_max: None,
         ts: c(TS),
     };
     match Arc::new(params, Fourier::new(c(2.0 * core::f64::consts::PI))) {

@@ -39,6 +39,7 @@ fn step_all<T: Real>(y: T, v: T, steps: u32) -> T {
         gamma: SVector::repeat(c(100.0)),
         h: None,
         ts: c(1e-4),
+        ..Default::default()
     };
     let Ok(mut fo_arc) = FirstOrderArc::new(fo_arc_params, Fourier::<T, 5>::new(omega)) else {
         return c(f64::NAN);
@@ -56,6 +57,7 @@ fn step_all<T: Real>(y: T, v: T, steps: u32) -> T {
         d_max: c(0.5),
         h: None,
         decimation: 1,
+        ..Default::default()
     };
     let Ok(mut fo_arrc) = FirstOrderArrc::new(fo_arrc_params, [T::zero(); 32]) else {
         return c(f64::NAN);

@@ -111,6 +111,14 @@ pub(crate) mod check {
         }
     }
 
+    /// An optional limit: finite and `> 0` when given.
+    pub fn optional_positive<T: Real>(name: &'static str, x: Option<T>) -> Result<(), ParamError> {
+        match x {
+            Some(x) => positive(name, x),
+            None => Ok(()),
+        }
+    }
+
     /// Bounds `min <= max` and `min <= init <= max`, all finite.
     pub fn bounds<T: Real>(
         names: (&'static str, &'static str, &'static str),

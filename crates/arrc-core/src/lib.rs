@@ -17,6 +17,12 @@
 //! panics; a non-finite input never reaches an estimate or the memory (the sample is held:
 //! `u = 0`, [`Status::HeldNonFinite`]).
 //!
+//! Beyond the paper (off by default, so the defaults are its laws bit for bit): every
+//! controller takes an output limit `u_max` (`|u|` clamped, [`Status::Saturated`]), and the
+//! learning controllers a guard (`outlier_ratio`, on with ratio 4 once `u_max` is set) that
+//! keeps a one-off outlier, a dropout and the transients they cause out of the repetitive
+//! memory: see [`ArrcParams::outlier_ratio`].
+//!
 //! ## One ARC loop
 //!
 //! The motor ARC of (51) tracking `y_d = 0.05 (1 − cos 2πt)` on the plant

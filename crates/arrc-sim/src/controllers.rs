@@ -413,6 +413,7 @@ impl MotorController {
                     gamma: SVector::from(c.gamma),
                     h: c.h,
                     ts: info.ts,
+                    ..Default::default()
                 };
                 let omega = c
                     .omega
@@ -472,6 +473,7 @@ impl MotorController {
                     b: c.b,
                     q: c.q,
                     k_r: c.k_r,
+                    ..Default::default()
                 };
                 Ok(MotorController::Dtrc(
                     DtrcLoop::new(baseline, params, memory("controller.dtrc.n", n)?)
@@ -487,6 +489,7 @@ impl MotorController {
                     kd_ref: c.kd_ref,
                     integral_limit: c.integral_limit,
                     ts: info.ts,
+                    ..Default::default()
                 };
                 Ok(MotorController::Pid(
                     Baseline::new(params).map_err(|e| core_err("pid", e))?,
@@ -566,6 +569,7 @@ fn arrc_params(c: &ArrcConfig) -> ArrcParams<f64> {
         d_max: c.d_max,
         h: c.h,
         decimation: c.decimation,
+        ..Default::default()
     }
 }
 
@@ -607,6 +611,7 @@ pub enum FirstOrderArcAny {
 
 /// A controller of the first-order system (1).
 #[derive(Debug, Clone)]
+#[allow(clippy::large_enum_variant)] // built once per run
 pub enum FirstOrderController {
     /// ARC (38)-(39) with a Fourier basis.
     Arc(Box<FirstOrderArcAny>),
@@ -633,6 +638,7 @@ fn fo_arc<const N: usize>(
         gamma: SVector::repeat(c.gamma[0]),
         h: c.h,
         ts: info.ts,
+        ..Default::default()
     };
     let omega = c
         .omega
@@ -679,6 +685,7 @@ impl FirstOrderController {
                     d_max: c.d_max,
                     h: c.h,
                     decimation: c.decimation,
+                    ..Default::default()
                 };
                 let len = memory_len(info, c.decimation)?;
                 Ok(FirstOrderController::Arrc(

@@ -2,7 +2,8 @@
 
 use nalgebra::SVector;
 
-use super::{ControlOutput, MotorInput, Status};
+use super::output::saturate;
+use super::{ControlOutput, MotorInput};
 use crate::basis::Basis;
 use crate::error::{check, ParamError};
 use crate::projection::project_step;
@@ -64,6 +65,10 @@ pub struct ArcParams<T, const N: usize> {
     /// Override of the bound `h ≥ 0` (V) of u_s2 (49); `None` (the default) evaluates
     /// `‖θmax−θmin‖·‖Φ‖ + d_max` every sample (SPEC reading 2).
     pub h: Option<T>,
+    /// Output limit `u_max > 0` (V): `|u|` is clamped to it and the sample reported
+    /// [`Status::Saturated`](crate::Status::Saturated) (the parts stay as computed, θ̂ adapts
+    /// as usual). `None` (the default): the law (49) unlimited, as in the paper.
+    pub u_max: Option<T>,
     /// Sample period `Ts > 0` (s) of the Euler step of the adaptation law (39). Default 100 µs.
     ///
     /// Not serialized (`#[serde(skip)]`): the sample time is a property of the loop the
@@ -87,6 +92,7 @@ impl<T: Real> Default for ArcParams<T, 4> {
             theta_hat0: SVector::<T, 4>::new(T::zero(), T::zero(), T::zero(), c(0.1)),
             gamma: SVector::<T, 4>::new(c(1000.0), c(1000.0), c(1000.0), T::zero()),
             h: None,
+            u_max: None,
             ts: c(1e-4),
         }
     }
@@ -127,6 +133,7 @@ impl<T: Real, const N: usize> ArcParams<T, N> {
         check::non_negative("d_max", self.d_max)?;
         check::positive("ts", self.ts)?;
         check_h(self.h)?;
+        check::optional_positive("u_max", self.u_max)?;
         check_adaptation(
             &self.theta_min,
             &self.theta_max,
@@ -171,7 +178,8 @@ impl<T: Real, B: Basis<T, N>, const N: usize> Arc<T, B, N> {
     /// One sample: computes `u` and its parts, then adapts θ̂.
     ///
     /// A non-finite input (or a non-finite intermediate) returns [`ControlOutput::held`] and
-    /// leaves θ̂ unchanged.
+    /// leaves θ̂ unchanged. `u` is limited to `±u_max` when set
+    /// ([`Status::Saturated`](crate::Status::Saturated)).
     pub fn step(&mut self, input: &MotorInput<T>) -> ControlOutput<T> {
         if !input.is_finite() {
             return ControlOutput::held();
@@ -199,13 +207,14 @@ impl<T: Real, B: Basis<T, N>, const N: usize> Arc<T, B, N> {
             &p.theta_min,
             &p.theta_max,
         );
+        let (u, status) = saturate(u, p.u_max);
         ControlOutput {
             u,
             u_a,
             u_s1,
             u_s2,
             xi,
-            status: Status::Ok,
+            status,
         }
     }
 

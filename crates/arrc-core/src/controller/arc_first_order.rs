@@ -3,7 +3,8 @@
 use nalgebra::SVector;
 
 use super::arc::{check_adaptation, check_h};
-use super::{ControlOutput, FirstOrderInput, Status};
+use super::output::saturate;
+use super::{ControlOutput, FirstOrderInput};
 use crate::basis::Basis;
 use crate::error::{check, ParamError};
 use crate::projection::project_step;
@@ -54,6 +55,10 @@ pub struct FirstOrderArcParams<T, const N: usize> {
     /// Override of the bound `h ≥ 0` (x/s) of u_s2 (14); `None` (the default) uses
     /// `‖θmax−θmin‖·‖Φ‖ + d_max` each sample.
     pub h: Option<T>,
+    /// Output limit `u_max > 0` (x/s): `|u|` is clamped to it and the sample reported
+    /// [`Status::Saturated`](crate::Status::Saturated) (the parts stay as computed). `None`
+    /// (the default): the law (38) unlimited.
+    pub u_max: Option<T>,
     /// Sample period `Ts > 0` (s) of the Euler step of (39). Default 100 µs.
     ///
     /// Not serialized (`#[serde(skip)]`): the sample time belongs to the loop, not to the
@@ -73,6 +78,7 @@ impl<T: Real, const N: usize> Default for FirstOrderArcParams<T, N> {
             theta_hat0: SVector::zeros(),
             gamma: SVector::repeat(c(5000.0)),
             h: None,
+            u_max: None,
             ts: c(1e-4),
         }
     }
@@ -86,6 +92,7 @@ impl<T: Real, const N: usize> FirstOrderArcParams<T, N> {
         check::non_negative("d_max", self.d_max)?;
         check::positive("ts", self.ts)?;
         check_h(self.h)?;
+        check::optional_positive("u_max", self.u_max)?;
         check_adaptation(
             &self.theta_min,
             &self.theta_max,
@@ -124,7 +131,8 @@ impl<T: Real, B: Basis<T, N>, const N: usize> FirstOrderArc<T, B, N> {
         })
     }
 
-    /// One sample; non-finite input returns [`ControlOutput::held`] and keeps θ̂.
+    /// One sample; non-finite input returns [`ControlOutput::held`] and keeps θ̂. `u` is
+    /// limited to `±u_max` when set.
     pub fn step(&mut self, input: &FirstOrderInput<T>) -> ControlOutput<T> {
         if !input.is_finite() {
             return ControlOutput::held();
@@ -151,13 +159,14 @@ impl<T: Real, B: Basis<T, N>, const N: usize> FirstOrderArc<T, B, N> {
             &p.theta_min,
             &p.theta_max,
         );
+        let (u, status) = saturate(u, p.u_max);
         ControlOutput {
             u,
             u_a,
             u_s1,
             u_s2,
             xi: z,
-            status: Status::Ok,
+            status,
         }
     }
 

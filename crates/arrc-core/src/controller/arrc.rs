@@ -1,7 +1,9 @@
 //! Point-to-point ARRC for the linear motor: (49) with `u_a = −φ̂_d(t)` and the learning law (5),
 //! parameters (52).
 
-use super::{ControlOutput, MotorInput, Status};
+use super::guard::{ratio_in_use, LearningGuard};
+use super::output::saturate;
+use super::{ControlOutput, MotorInput};
 use crate::error::{check, ParamError};
 use crate::memory::PeriodMemory;
 use crate::real::{c, finite, Real};
@@ -40,6 +42,19 @@ pub struct ArrcParams<T> {
     /// Override of the bound `h ≥ 0` (V) of u_s2 (49); `None` (the default) uses
     /// `(φmax − φmin) + d_max`, the bound of |φ̃_d| + |d|.
     pub h: Option<T>,
+    /// Output limit `u_max > 0` (V): `|u|` is clamped to it and the sample reported
+    /// [`Status::Saturated`](crate::Status::Saturated) (the parts stay as computed, the
+    /// memory learns as usual). `None` (the default): the law (49) unlimited, as in the paper.
+    pub u_max: Option<T>,
+    /// Learning guard `≥ 1`: when on, a held (non-finite) sample or a tracking error |e1|
+    /// larger than `outlier_ratio ×` the largest |e1| of the previous period is a fault; it
+    /// is not learned and learning pauses for one period after it, so that neither an outlier
+    /// (a glitch, a counter wrap) nor the transient it causes (the kick, a dropout's drift)
+    /// is written into the memory and replayed one period later. The output is computed (and
+    /// limited) as usual; during the pause the memory keeps the previous period's values. A
+    /// new error that repeats is learned one period late. `None` (the default): 4 when `u_max`
+    /// is set, else off (the paper's law (5)).
+    pub outlier_ratio: Option<T>,
     /// Learn every `decimation`-th sample (`≥ 1`; 1 = learning at the loop rate). The period
     /// is `T = L · decimation · Ts` for a memory of `L` slots. Default 4.
     pub decimation: usize,
@@ -59,12 +74,15 @@ impl<T: Real> Default for ArrcParams<T> {
             phi_hat0: T::zero(),
             d_max: c(1.0),
             h: None,
+            u_max: None,
+            outlier_ratio: None,
             decimation: 4,
         }
     }
 }
 
 /// Checks the learning part shared by both ARRC forms.
+#[allow(clippy::too_many_arguments)] // one argument per field of the two parameter structs
 pub(crate) fn check_learning<T: Real>(
     gamma: T,
     phi_min: T,
@@ -72,7 +90,19 @@ pub(crate) fn check_learning<T: Real>(
     phi_hat0: T,
     h: Option<T>,
     decimation: usize,
+    u_max: Option<T>,
+    outlier_ratio: Option<T>,
 ) -> Result<(), ParamError> {
+    check::optional_positive("u_max", u_max)?;
+    if let Some(r) = outlier_ratio {
+        check::finite_val("outlier_ratio", r)?;
+        if r < T::one() {
+            return Err(ParamError::Invalid {
+                name: "outlier_ratio",
+                reason: "must be >= 1 (a multiple of the previous period's largest error)",
+            });
+        }
+    }
     check::positive("gamma", gamma)?;
     check::bounds(
         ("phi_min", "phi_max", "phi_hat0"),
@@ -107,12 +137,19 @@ impl<T: Real> ArrcParams<T> {
             self.phi_hat0,
             self.h,
             self.decimation,
+            self.u_max,
+            self.outlier_ratio,
         )
     }
 
     /// `h` in use: the override, or `(φmax − φmin) + d_max`.
     pub fn h_value(&self) -> T {
         self.h.unwrap_or((self.phi_max - self.phi_min) + self.d_max)
+    }
+
+    /// The learning guard in use: `outlier_ratio`, or 4 when only `u_max` is set, or off.
+    pub fn outlier_ratio_value(&self) -> Option<T> {
+        ratio_in_use(self.outlier_ratio, self.u_max)
     }
 }
 
@@ -131,6 +168,7 @@ pub struct Arrc<T: Real, S> {
     params: ArrcParams<T>,
     memory: PeriodMemory<T, S>,
     gain_s2: T,
+    guard: LearningGuard<T>,
 }
 
 impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> Arrc<T, S> {
@@ -142,21 +180,26 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> Arrc<T, S> {
         let h = params.h_value();
         Ok(Self {
             gain_s2: u_s2(h, params.epsilon, T::one()),
+            guard: LearningGuard::new(params.outlier_ratio_value(), memory.samples_per_period()),
             params,
             memory,
         })
     }
 
     /// One sample. Non-finite input returns [`ControlOutput::held`]: the memory is not written,
-    /// but it still advances so that it stays aligned with the period.
+    /// but it still advances so that it stays aligned with the period. With the learning guard
+    /// on ([`ArrcParams::outlier_ratio`]) a fault also pauses learning for one period. `u` is
+    /// limited to `±u_max` when set.
     pub fn step(&mut self, input: &MotorInput<T>) -> ControlOutput<T> {
         let out = self.compute(input);
         self.memory.advance();
+        self.guard.advance();
         out
     }
 
     fn compute(&mut self, input: &MotorInput<T>) -> ControlOutput<T> {
         if !input.is_finite() {
+            self.guard.fault();
             return ControlOutput::held();
         }
         let p = &self.params;
@@ -165,29 +208,50 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> Arrc<T, S> {
         let u_s1 = u_s1_motor(p.k, p.k_e, p.k_a, e1, xi);
         let u_s2 = self.gain_s2 * xi;
         if !(finite(u_s1) && finite(u_s2)) {
+            self.guard.fault();
             return ControlOutput::held();
         }
+        let learn = self.guard.admits(e1);
         // The sum of finite parts can still overflow: check `u` with the value the slot is
         // about to take, before the memory is written (a held sample must leave it untouched).
-        let u_a = -self.memory.next_value(p.gamma * xi, p.phi_min, p.phi_max);
+        let u_a = if learn {
+            -self.memory.next_value(p.gamma * xi, p.phi_min, p.phi_max)
+        } else {
+            -self.memory.current()
+        };
         let u = u_a + u_s1 + u_s2;
         if !finite(u) {
+            self.guard.fault();
             return ControlOutput::held();
         }
-        self.memory.learn(p.gamma * xi, p.phi_min, p.phi_max);
+        if learn {
+            self.memory.learn(p.gamma * xi, p.phi_min, p.phi_max);
+        }
+        let (u, status) = saturate(u, p.u_max);
         ControlOutput {
             u,
             u_a,
             u_s1,
             u_s2,
             xi,
-            status: Status::Ok,
+            status,
         }
     }
 
-    /// Memory back to φ̂_d(0), position back to the start of the period.
+    /// Memory back to φ̂_d(0), position back to the start of the period, no learning pause.
     pub fn reset(&mut self) {
         self.memory.reset(self.params.phi_hat0);
+        self.guard.reset();
+    }
+
+    /// The learning guard in use ([`ArrcParams::outlier_ratio_value`]).
+    pub fn outlier_ratio(&self) -> Option<T> {
+        self.guard.ratio()
+    }
+
+    /// Samples left before learning resumes after a fault (0: learning).
+    pub fn learning_pause(&self) -> usize {
+        self.guard.pause()
     }
 
     /// φ̂_d of the current slot.

@@ -1,7 +1,9 @@
 //! Point-to-point ARRC for the first-order system (1): learning law (5) and control law (9).
 
 use super::arrc::check_learning;
-use super::{ControlOutput, FirstOrderInput, Status};
+use super::guard::{ratio_in_use, LearningGuard};
+use super::output::saturate;
+use super::{ControlOutput, FirstOrderInput};
 use crate::error::{check, ParamError};
 use crate::memory::PeriodMemory;
 use crate::real::{c, finite, Real};
@@ -35,6 +37,16 @@ pub struct FirstOrderArrcParams<T> {
     /// Override of the bound `h ≥ 0` (x/s) of u_s2 (14); `None` (the default) uses
     /// `(φmax − φmin) + d_max`.
     pub h: Option<T>,
+    /// Output limit `u_max > 0` (x/s): `|u|` is clamped to it and the sample reported
+    /// [`Status::Saturated`](crate::Status::Saturated) (the parts stay as computed). `None`
+    /// (the default): the law (9) unlimited.
+    pub u_max: Option<T>,
+    /// Learning guard `≥ 1` on |z|, as
+    /// [`ArrcParams::outlier_ratio`](crate::ArrcParams::outlier_ratio): a held sample or a
+    /// |z| larger than `outlier_ratio ×` the previous period's largest is not learned and
+    /// pauses learning for one period. `None` (the default): 4 when `u_max` is set, else off
+    /// (the paper's law (5)).
+    pub outlier_ratio: Option<T>,
     /// Learn every `decimation`-th sample (`≥ 1`). Default 1.
     pub decimation: usize,
 }
@@ -50,6 +62,8 @@ impl<T: Real> Default for FirstOrderArrcParams<T> {
             phi_hat0: T::zero(),
             d_max: T::one(),
             h: None,
+            u_max: None,
+            outlier_ratio: None,
             decimation: 1,
         }
     }
@@ -73,7 +87,14 @@ impl<T: Real> FirstOrderArrcParams<T> {
             self.phi_hat0,
             self.h,
             self.decimation,
+            self.u_max,
+            self.outlier_ratio,
         )
+    }
+
+    /// The learning guard in use: `outlier_ratio`, or 4 when only `u_max` is set, or off.
+    pub fn outlier_ratio_value(&self) -> Option<T> {
+        ratio_in_use(self.outlier_ratio, self.u_max)
     }
 }
 
@@ -88,6 +109,7 @@ pub struct FirstOrderArrc<T: Real, S> {
     params: FirstOrderArrcParams<T>,
     memory: PeriodMemory<T, S>,
     gain_s2: T,
+    guard: LearningGuard<T>,
 }
 
 impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> FirstOrderArrc<T, S> {
@@ -97,21 +119,25 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> FirstOrderArrc<T, S> {
         let memory = PeriodMemory::new(storage, params.decimation, params.phi_hat0)?;
         Ok(Self {
             gain_s2: u_s2(params.h_value(), params.epsilon, T::one()),
+            guard: LearningGuard::new(params.outlier_ratio_value(), memory.samples_per_period()),
             params,
             memory,
         })
     }
 
     /// One sample; non-finite input returns [`ControlOutput::held`] and leaves the memory
-    /// unwritten (it still advances).
+    /// unwritten (it still advances). With a learning bound a fault also pauses learning for
+    /// one period. `u` is limited to `±u_max` when set.
     pub fn step(&mut self, input: &FirstOrderInput<T>) -> ControlOutput<T> {
         let out = self.compute(input);
         self.memory.advance();
+        self.guard.advance();
         out
     }
 
     fn compute(&mut self, input: &FirstOrderInput<T>) -> ControlOutput<T> {
         if !input.is_finite() {
+            self.guard.fault();
             return ControlOutput::held();
         }
         let p = &self.params;
@@ -119,28 +145,50 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> FirstOrderArrc<T, S> {
         let u_s1 = u_s1_first_order(p.k_s1, z);
         let u_s2 = self.gain_s2 * z;
         if !(finite(u_s1) && finite(u_s2)) {
+            self.guard.fault();
             return ControlOutput::held();
         }
+        let learn = self.guard.admits(z);
         // Check the (possibly overflowing) sum before the memory is written.
-        let u_a = -self.memory.next_value(p.gamma * z, p.phi_min, p.phi_max) + input.x_d_dot;
+        let phi_hat = if learn {
+            self.memory.next_value(p.gamma * z, p.phi_min, p.phi_max)
+        } else {
+            self.memory.current()
+        };
+        let u_a = -phi_hat + input.x_d_dot;
         let u = u_a + u_s1 + u_s2;
         if !finite(u) {
+            self.guard.fault();
             return ControlOutput::held();
         }
-        self.memory.learn(p.gamma * z, p.phi_min, p.phi_max);
+        if learn {
+            self.memory.learn(p.gamma * z, p.phi_min, p.phi_max);
+        }
+        let (u, status) = saturate(u, p.u_max);
         ControlOutput {
             u,
             u_a,
             u_s1,
             u_s2,
             xi: z,
-            status: Status::Ok,
+            status,
         }
     }
 
-    /// Memory back to φ̂_d(0).
+    /// Memory back to φ̂_d(0), no learning pause.
     pub fn reset(&mut self) {
         self.memory.reset(self.params.phi_hat0);
+        self.guard.reset();
+    }
+
+    /// The learning guard in use ([`FirstOrderArrcParams::outlier_ratio_value`]).
+    pub fn outlier_ratio(&self) -> Option<T> {
+        self.guard.ratio()
+    }
+
+    /// Samples left before learning resumes after a fault (0: learning).
+    pub fn learning_pause(&self) -> usize {
+        self.guard.pause()
     }
 
     /// The one-period memory.

@@ -1,5 +1,6 @@
 //! The baseline feedback DTRC plugs into: a two-degree-of-freedom PD (optionally PID).
 
+use super::output::saturate;
 use super::{MotorInput, Status};
 use crate::error::{check, ParamError};
 use crate::real::{c, finite, Real};
@@ -42,6 +43,9 @@ pub struct BaselineParams<T> {
     /// Limit `≥ 0` (V) of the integral term's contribution |ki ∫e|, an anti-windup clamp.
     /// Default 10.
     pub integral_limit: T,
+    /// Output limit `u_max > 0` (V): `|u|` is clamped to it and the sample reported
+    /// [`Status::Saturated`] (the parts stay as computed). `None` (the default): unlimited.
+    pub u_max: Option<T>,
     /// Sample period `Ts > 0` (s) of the integral and of DTRC's `ṙ`. Default 100 µs.
     ///
     /// Not serialized (`#[serde(skip)]`): the sample time belongs to the loop, not to the
@@ -60,6 +64,7 @@ impl<T: Real> Default for BaselineParams<T> {
             kd: c(9.897_252_054_090_82),
             kd_ref: c(3.797_060_782_749_663),
             integral_limit: c(10.0),
+            u_max: None,
             ts: c(1e-4),
         }
     }
@@ -73,6 +78,7 @@ impl<T: Real> BaselineParams<T> {
         check::non_negative("kd", self.kd)?;
         check::non_negative("kd_ref", self.kd_ref)?;
         check::non_negative("integral_limit", self.integral_limit)?;
+        check::optional_positive("u_max", self.u_max)?;
         check::positive("ts", self.ts)
     }
 
@@ -144,6 +150,7 @@ impl<T: Real> BaselineParams<T> {
             kd,
             kd_ref,
             integral_limit: c(10.0),
+            u_max: None,
             ts,
         };
         p.validate()?;
@@ -151,10 +158,11 @@ impl<T: Real> BaselineParams<T> {
     }
 }
 
-/// The parts of the baseline output.
+/// The parts of the baseline output (`u` is their sum unless it was limited:
+/// [`Status::Saturated`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BaselineOutput<T> {
-    /// Total `u` (V).
+    /// Total `u` (V), within `±u_max` when a limit is set.
     pub u: T,
     /// `kp (r − y)`.
     pub u_p: T,
@@ -203,6 +211,7 @@ impl<T: Real> Baseline<T> {
 
     /// One sample with an explicit reference `r`, `ṙ` (used by DTRC, which modifies `r`).
     /// Non-finite input returns `u = 0` flagged [`Status::HeldNonFinite`]; the integral is kept.
+    /// `u` is limited to `±u_max` when set.
     pub fn step_reference(&mut self, y: T, v: T, r: T, r_dot: T) -> BaselineOutput<T> {
         if !(finite(y) && finite(v) && finite(r) && finite(r_dot)) {
             return BaselineOutput::held();
@@ -224,12 +233,13 @@ impl<T: Real> Baseline<T> {
         if !finite(u) {
             return BaselineOutput::held();
         }
+        let (u, status) = saturate(u, p.u_max);
         BaselineOutput {
             u,
             u_p,
             u_i,
             u_d,
-            status: Status::Ok,
+            status,
         }
     }
 

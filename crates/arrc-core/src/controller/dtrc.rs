@@ -1,6 +1,7 @@
 //! The discrete-time repetitive controller (53) (Tomizuka's prototype repetitive controller with
 //! a zero-phase Q filter).
 
+use super::guard::{ratio_in_use, LearningGuard};
 use crate::error::{check, ParamError};
 use crate::real::{c, finite, Real};
 
@@ -26,6 +27,21 @@ pub struct DtrcParams<T> {
     pub q: [T; 3],
     /// Repetitive gain `k_r > 0` multiplying Gr (53). Paper: 1.
     pub k_r: T,
+    /// Output limit `u_max > 0` (V) of the [`DtrcLoop`](crate::DtrcLoop): its `|u|` is clamped
+    /// to it and the sample reported [`Status::Saturated`](crate::Status::Saturated). The
+    /// filter [`Dtrc`] alone (whose output `u_r` is in metres) does not read it. `None` (the
+    /// default): unlimited.
+    pub u_max: Option<T>,
+    /// Learning guard `≥ 1` on the error `|e| = |y_d − y|`. When on, a held (non-finite)
+    /// sample or an error larger than `outlier_ratio ×` the largest |e| of the previous period
+    /// is a fault: it is not stored (the memory keeps the previous period's values, so the
+    /// internal model repeats unchanged), nor are the samples of the period that follows, so
+    /// that neither the outlier nor the transient it causes is learned and replayed one period
+    /// later. A new error that repeats
+    /// is learned one period late. `None` (the default): 4 when `u_max` is set (or, in a
+    /// [`DtrcLoop`](crate::DtrcLoop), when the baseline's `u_max` is), else off (the paper's
+    /// filter: only non-finite errors are stored as 0, without a pause).
+    pub outlier_ratio: Option<T>,
 }
 
 impl<T: Real> Default for DtrcParams<T> {
@@ -35,6 +51,8 @@ impl<T: Real> Default for DtrcParams<T> {
             b: [c(0.0151), c(-0.01431)],
             q: [c(0.25), c(0.5), c(0.25)],
             k_r: T::one(),
+            u_max: None,
+            outlier_ratio: None,
         }
     }
 }
@@ -56,6 +74,16 @@ impl<T: Real> DtrcParams<T> {
                 name: "b",
                 reason: "B(q^-1) = b1 q^-1 + b2 q^-2 needs |b2| < |b1| (a stable zero)",
             });
+        }
+        check::optional_positive("u_max", self.u_max)?;
+        if let Some(r) = self.outlier_ratio {
+            check::finite_val("outlier_ratio", r)?;
+            if r < T::one() {
+                return Err(ParamError::Invalid {
+                    name: "outlier_ratio",
+                    reason: "must be >= 1 (a multiple of the previous period's largest error)",
+                });
+            }
         }
         check::positive("k_r", self.k_r)
     }
@@ -83,6 +111,7 @@ pub struct Dtrc<T: Real, S> {
     m_km1: T,
     /// `w(k−1)`.
     w_km1: T,
+    guard: LearningGuard<T>,
 }
 
 impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> Dtrc<T, S> {
@@ -93,6 +122,10 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> Dtrc<T, S> {
             return Err(ParamError::TooSmall { name: "n", min: 3 });
         }
         storage.as_mut().fill(T::zero());
+        let guard = LearningGuard::new(
+            ratio_in_use(params.outlier_ratio, params.u_max),
+            storage.as_ref().len(),
+        );
         Ok(Self {
             params,
             history: storage,
@@ -100,6 +133,7 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> Dtrc<T, S> {
             m_k: T::zero(),
             m_km1: T::zero(),
             w_km1: T::zero(),
+            guard,
         })
     }
 
@@ -119,18 +153,51 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> Dtrc<T, S> {
         h.get(i).copied().unwrap_or_else(T::zero)
     }
 
-    /// One sample: the repetitive output `u_r(k)` for the error `e(k) = y_d − y`.
+    /// One sample: the repetitive output `u_r(k)` for the error `e(k) = y_d − y`. A non-finite
+    /// error is stored as 0; with the learning guard on ([`DtrcParams::outlier_ratio`]) neither
+    /// it nor an outlier nor the period after either is stored: the memory keeps the previous
+    /// period's values.
     pub fn step(&mut self, e: T) -> T {
-        let e = if finite(e) { e } else { T::zero() };
+        if !finite(e) {
+            return self.step_held();
+        }
+        let learn = self.guard.admits(e);
+        self.record(if learn { Some(e) } else { None })
+    }
+
+    /// A held sample of the loop (a measurement it cannot use): as [`Dtrc::step`] with a
+    /// non-finite error.
+    pub fn step_held(&mut self) -> T {
+        self.guard.fault();
+        self.record(None)
+    }
+
+    /// One sample of the recursion; `e = None` for a sample not learned: without the guard
+    /// that stores `e = 0` (the paper's filter), with it the slot keeps the previous period's
+    /// value, so the internal model repeats unchanged.
+    #[inline]
+    fn record(&mut self, e: Option<T>) -> T {
+        let e = match (e, self.guard.ratio()) {
+            (None, None) => Some(T::zero()),
+            (e, _) => e,
+        };
+        let u_r = self.filter(e);
+        self.guard.advance();
+        u_r
+    }
+
+    /// The recursion of (53); the memory stores `m + e`, or is left as it is for `None`.
+    #[inline]
+    fn filter(&mut self, e: Option<T>) -> T {
         let p = &self.params;
         // m(k+1) = q₊ s(k−N+2) + q₀ s(k−N+1) + q₋ s(k−N).
         let ([q_p, q_0, q_m], [a0, a1, a2], [b1, b2]) = (p.q, p.a, p.b);
         let m_next = q_p * self.at(2) + q_0 * self.at(1) + q_m * self.at(0);
         let a_m = a0 * m_next + a1 * self.m_k + a2 * self.m_km1;
         let w = (a_m - b2 * self.w_km1) / b1;
-        let s_k = self.m_k + e;
         let n = self.period();
-        if let Some(slot) = self.history.as_mut().get_mut(self.head) {
+        if let (Some(e), Some(slot)) = (e, self.history.as_mut().get_mut(self.head)) {
+            let s_k = self.m_k + e;
             *slot = if finite(s_k) { s_k } else { T::zero() };
         }
         self.head = if self.head + 1 >= n { 0 } else { self.head + 1 };
@@ -147,6 +214,17 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> Dtrc<T, S> {
         self.m_k = T::zero();
         self.m_km1 = T::zero();
         self.w_km1 = T::zero();
+        self.guard.reset();
+    }
+
+    /// The learning guard in use: `outlier_ratio`, or 4 when `u_max` is set, or off.
+    pub fn outlier_ratio(&self) -> Option<T> {
+        self.guard.ratio()
+    }
+
+    /// Samples left before learning resumes after a fault (0: learning).
+    pub fn learning_pause(&self) -> usize {
+        self.guard.pause()
     }
 
     /// The validated parameters.

@@ -2,14 +2,16 @@
 
 use super::baseline::{Baseline, BaselineParams};
 use super::dtrc::{Dtrc, DtrcParams};
+use super::output::saturate;
 use super::{MotorInput, Status};
 use crate::error::ParamError;
 use crate::real::{finite, Real};
 
-/// The parts of a DTRC loop's output.
+/// The parts of a DTRC loop's output (`u` is the sum of the baseline's parts unless it was
+/// limited: [`Status::Saturated`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DtrcOutput<T> {
-    /// Total `u` (V).
+    /// Total `u` (V), within `±u_max` when a limit is set.
     pub u: T,
     /// The repetitive reference offset `u_r` (m) added to `y_d`.
     pub u_r: T,
@@ -28,30 +30,50 @@ pub struct DtrcOutput<T> {
 ///
 /// Gr inverts the closed-loop model B/A, which is why the baseline is designed so that its
 /// nominal closed loop is close to B/A ([`BaselineParams::matched`]).
+///
+/// Limits: `u` is clamped to the smaller of [`DtrcParams::u_max`] and
+/// [`BaselineParams::u_max`] (either may be set); with a limit, the DTRC's learning guard
+/// ([`DtrcParams::outlier_ratio`]) is on, with ratio 4 unless given.
 #[derive(Debug, Clone)]
 pub struct DtrcLoop<T: Real, S> {
     baseline: Baseline<T>,
     dtrc: Dtrc<T, S>,
     u_r_prev: T,
+    u_max: Option<T>,
 }
 
 impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> DtrcLoop<T, S> {
-    /// Builds the loop; `storage` has length N (the period in samples).
+    /// Builds the loop; `storage` has length N (the period in samples). The DTRC keeps its
+    /// parameters with the loop's limit ([`DtrcLoop::u_max`]) as its `u_max`.
     pub fn new(
         baseline: BaselineParams<T>,
         dtrc: DtrcParams<T>,
         storage: S,
     ) -> Result<Self, ParamError> {
+        let baseline = Baseline::new(baseline)?;
+        dtrc.validate()?;
+        let u_max = match (dtrc.u_max, baseline.params().u_max) {
+            (Some(a), Some(b)) => Some(a.min(b)),
+            (a, b) => a.or(b),
+        };
         Ok(Self {
-            baseline: Baseline::new(baseline)?,
-            dtrc: Dtrc::new(dtrc, storage)?,
+            baseline,
+            dtrc: Dtrc::new(DtrcParams { u_max, ..dtrc }, storage)?,
             u_r_prev: T::zero(),
+            u_max,
         })
+    }
+
+    /// The output limit in use: the smaller of [`DtrcParams::u_max`] and
+    /// [`BaselineParams::u_max`], if any.
+    pub fn u_max(&self) -> Option<T> {
+        self.u_max
     }
 
     /// One sample. Non-finite input returns `u = 0` flagged [`Status::HeldNonFinite`]; the
     /// DTRC memory then records a zero error (it must advance to stay aligned with its period)
-    /// and the baseline is not stepped, so its integral is not written.
+    /// and the baseline is not stepped, so its integral is not written. `u` is limited to
+    /// [`DtrcLoop::u_max`] ([`Status::Saturated`]).
     pub fn step(&mut self, input: &MotorInput<T>) -> DtrcOutput<T> {
         let held = DtrcOutput {
             u: T::zero(),
@@ -62,8 +84,11 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> DtrcLoop<T, S> {
             status: Status::HeldNonFinite,
         };
         let ok = input.is_finite();
-        let e = if ok { input.y_d - input.y } else { T::zero() };
-        let u_r = self.dtrc.step(e);
+        let u_r = if ok {
+            self.dtrc.step(input.y_d - input.y)
+        } else {
+            self.dtrc.step_held()
+        };
         let r_dot = input.v_d + (u_r - self.u_r_prev) / self.baseline.params().ts;
         self.u_r_prev = u_r;
         if !ok {
@@ -80,8 +105,14 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> DtrcLoop<T, S> {
         if status == Status::HeldNonFinite {
             return held;
         }
+        let (u, limited) = saturate(b.u, self.u_max);
+        let status = if limited == Status::Saturated {
+            limited
+        } else {
+            status
+        };
         DtrcOutput {
-            u: b.u,
+            u,
             u_r,
             u_p: b.u_p,
             u_i: b.u_i,

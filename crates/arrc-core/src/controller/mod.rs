@@ -8,6 +8,7 @@ mod arrc_first_order;
 mod baseline;
 mod dtrc;
 mod dtrc_loop;
+mod guard;
 mod input;
 mod output;
 

@@ -124,6 +124,7 @@ fn arc_params(gamma: f64) -> FirstOrderArcParams<f64, NB> {
         gamma: SVector::repeat(gamma),
         h: None,
         ts: TS,
+        ..Default::default()
     }
 }
 
@@ -138,6 +139,7 @@ fn arrc_params(gamma: f64) -> FirstOrderArrcParams<f64> {
         d_max: D_BOUND,
         h: None,
         decimation: 1,
+        ..Default::default()
     }
 }
 

@@ -11,6 +11,7 @@ mod basis;
 mod closed_loop_first_order;
 mod dtrc;
 mod f32_vs_f64;
+mod faults;
 mod memory;
 mod projection;
 mod robustness;

@@ -120,6 +120,7 @@ fn first_order_arrc_decimation() {
         d_max: 0.0,
         h: None,
         decimation: 3,
+        ..Default::default()
     };
     let mut c = FirstOrderArrc::new(p, vec![0.0_f64; 4]).unwrap();
     assert!(

@@ -68,6 +68,7 @@ fn check_output<T: Real>(out: &ControlOutput<T>, input_finite: bool) -> Result<(
         prop_assert_eq!(out.status, Status::HeldNonFinite);
     }
     match out.status {
+        Status::Saturated => prop_assert!(false, "no output limit is set: {:?}", out),
         Status::HeldNonFinite => {
             let z = T::zero();
             prop_assert!(
@@ -144,6 +145,7 @@ fn fo_arc_case<T: Real>(seq: &[[f64; 6]], cast: fn(f64) -> T) -> Result<(), Test
         gamma: SVector::repeat(cast(1e3)),
         h: None,
         ts: cast(1e-4),
+        ..Default::default()
     };
     let mut c = FirstOrderArc::new(p, Fourier::<T, 5>::new(cast(2.0 * PI))).unwrap();
     for r in seq {
@@ -191,6 +193,7 @@ fn fo_arrc_case<T: Real>(seq: &[[f64; 6]], cast: fn(f64) -> T) -> Result<(), Tes
         d_max: T::zero(),
         h: None,
         decimation: 1,
+        ..Default::default()
     };
     let mut c = FirstOrderArrc::new(p, [T::zero(); 5]).unwrap();
     for r in seq {
@@ -223,6 +226,7 @@ fn baseline_case<T: Real>(seq: &[[f64; 6]], cast: fn(f64) -> T) -> Result<(), Te
             prop_assert_eq!(out.status, Status::HeldNonFinite);
         }
         match out.status {
+            Status::Saturated => prop_assert!(false, "no output limit is set: {:?}", out),
             Status::HeldNonFinite => prop_assert!(
                 out.u == T::zero()
                     && out.u_p == T::zero()
@@ -264,6 +268,7 @@ fn dtrc_loop_case<T: Real>(
             prop_assert_eq!(out.status, Status::HeldNonFinite);
         }
         match out.status {
+            Status::Saturated => prop_assert!(false, "no output limit is set: {:?}", out),
             Status::HeldNonFinite => prop_assert!(
                 out.u == T::zero() && out.u_p == T::zero() && out.u_d == T::zero(),
                 "{:?}",
@@ -342,6 +347,7 @@ fn arrc_overflowing_sum_is_held() {
         d_max: 0.0,
         h: None,
         decimation: 1,
+        ..Default::default()
     };
     let mut c = FirstOrderArrc::new(p, [0.0_f64; 4]).unwrap();
     let out = c.step(&FirstOrderInput {

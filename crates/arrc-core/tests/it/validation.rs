@@ -121,6 +121,7 @@ fn first_order_arc_params() {
         gamma: SVector::repeat(1.0),
         h: None,
         ts: 1e-4,
+        ..Default::default()
     };
     let mk = |p| FirstOrderArc::new(p, Fourier::<f64, 3>::new(1.0)).map(|_| ());
     assert!(mk(ok).is_ok());
@@ -274,6 +275,7 @@ fn first_order_arrc_params() {
         d_max: 0.0,
         h: None,
         decimation: 1,
+        ..Default::default()
     };
     let mk = |p: FirstOrderArrcParams<f64>| FirstOrderArrc::new(p, [0.0_f64; 4]).map(|_| ());
     assert!(mk(ok).is_ok());
@@ -553,6 +555,7 @@ fn basis_parameters_are_validated() {
         gamma: SVector::repeat(1.0),
         h: None,
         ts: 1e-3,
+        ..Default::default()
     };
     expect_err(
         FirstOrderArc::new(fo, Fourier::<f64, 3>::new(INF)),

@@ -1,0 +1,107 @@
+//! The fault rule of the learning controllers (ARRC, DTRC): learn only what repeats.
+
+use crate::real::{c, Real};
+
+/// The ratio the guard uses when only an output limit is set.
+pub(crate) const DEFAULT_OUTLIER_RATIO: f64 = 4.0;
+
+/// The guard in use for `outlier_ratio`, `u_max`: the ratio given, else
+/// [`DEFAULT_OUTLIER_RATIO`] when a limit is set, else off (the paper's laws).
+pub(crate) fn ratio_in_use<T: Real>(outlier_ratio: Option<T>, u_max: Option<T>) -> Option<T> {
+    outlier_ratio.or(u_max.map(|_| c(DEFAULT_OUTLIER_RATIO)))
+}
+
+/// Decides whether a sample may be written into a repetitive memory.
+///
+/// Off (`ratio = None`), every finite sample is learned: the paper's laws. On, a *fault* is
+/// not learned, and learning pauses for one period after it. A fault is a held (non-finite)
+/// sample, or an error larger than `ratio ×` the largest error of the previous period (none in
+/// the first period): repetitive learning assumes that what it learns repeats, and a one-off
+/// error many times the last period's worst (a glitch, a counter wrap, the kick of an outlier)
+/// does not. The pause keeps out the plant's transient after a fault as well (the drift of a
+/// dropout, the response to a kick): a memory that learned it would replay it one period later
+/// as an echo of the same size. During the pause the memory keeps the previous period's values,
+/// which still compensate the periodic part. A new error that does repeat (a changed load) is
+/// learned one period late: the period of its first appearance sets the next bound.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct LearningGuard<T> {
+    ratio: Option<T>,
+    /// Samples per period.
+    period: usize,
+    /// Sample within the period, `< period`.
+    phase: usize,
+    /// Samples left before learning resumes.
+    pause: usize,
+    /// Largest finite |e| of the previous complete period (`None` during the first).
+    env_prev: Option<T>,
+    /// Largest finite |e| so far in this period.
+    env_cur: T,
+}
+
+impl<T: Real> LearningGuard<T> {
+    pub(crate) fn new(ratio: Option<T>, period: usize) -> Self {
+        Self {
+            ratio,
+            period,
+            phase: 0,
+            pause: 0,
+            env_prev: None,
+            env_cur: T::zero(),
+        }
+    }
+
+    /// Records a held sample: with the guard on, learning pauses for the next period (this
+    /// sample included). Off, it does nothing.
+    #[inline]
+    pub(crate) fn fault(&mut self) {
+        if self.ratio.is_some() {
+            self.pause = self.period;
+        }
+    }
+
+    /// `true` when a finite sample with error `e` may be learned; an outlier is a fault.
+    #[inline]
+    pub(crate) fn admits(&mut self, e: T) -> bool {
+        let Some(ratio) = self.ratio else {
+            return true;
+        };
+        let size = e.abs();
+        if let Some(env) = self.env_prev {
+            if size > ratio * env {
+                self.pause = self.period;
+            }
+        }
+        if size > self.env_cur {
+            self.env_cur = size;
+        }
+        self.pause == 0
+    }
+
+    /// Moves to the next sample.
+    #[inline]
+    pub(crate) fn advance(&mut self) {
+        if self.ratio.is_none() {
+            return;
+        }
+        self.pause = self.pause.saturating_sub(1);
+        self.phase += 1;
+        if self.phase >= self.period {
+            self.phase = 0;
+            self.env_prev = Some(self.env_cur);
+            self.env_cur = T::zero();
+        }
+    }
+
+    /// Back to the state of a new controller.
+    pub(crate) fn reset(&mut self) {
+        *self = Self::new(self.ratio, self.period);
+    }
+
+    pub(crate) fn ratio(&self) -> Option<T> {
+        self.ratio
+    }
+
+    pub(crate) fn pause(&self) -> usize {
+        self.pause
+    }
+}
