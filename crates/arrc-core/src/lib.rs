@@ -87,5 +87,5 @@ mod serde_vec;
 
 pub use controller::*;
 pub use error::ParamError;
-pub use memory::PeriodMemory;
+pub use memory::{memory_len, PeriodMemory, QTaps};
 pub use real::{c, finite, Real, SignFn};

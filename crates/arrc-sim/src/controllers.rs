@@ -379,6 +379,7 @@ fn core_err(controller: &str, e: arrc_core::ParamError) -> SimError {
 
 /// A motor controller ready to run (f64, heap memories).
 #[derive(Debug, Clone)]
+#[allow(clippy::large_enum_variant)] // built once per run
 pub enum MotorController {
     /// ARC (51).
     Arc(Box<Arc<f64, MotorRegressor<f64>, 4>>),

@@ -5,7 +5,7 @@ use super::guard::{ratio_in_use, LearningGuard};
 use super::output::saturate;
 use super::{ControlOutput, MotorInput};
 use crate::error::{check, ParamError};
-use crate::memory::PeriodMemory;
+use crate::memory::{PeriodMemory, QTaps};
 use crate::real::{c, finite, Real};
 use crate::robust::{u_s1_motor, u_s2, xi};
 
@@ -16,7 +16,17 @@ use crate::robust::{u_s1_motor, u_s2, xi};
 /// fields take the default, unknown ones are refused.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+#[cfg_attr(
+    feature = "serde",
+    serde(
+        default,
+        deny_unknown_fields,
+        bound(
+            serialize = "T: Real + serde::Serialize",
+            deserialize = "T: Real + serde::Deserialize<'de>"
+        )
+    )
+)]
 pub struct ArrcParams<T> {
     /// `l1 > 0` (1/s) of the error metric ξ = ė1 + l1 e1 (44). Paper (52): 200.
     pub l1: T,
@@ -55,6 +65,12 @@ pub struct ArrcParams<T> {
     /// new error that repeats is learned one period late. `None` (the default): 4 when `u_max`
     /// is set, else off (the paper's law (5)).
     pub outlier_ratio: Option<T>,
+    /// Taps `[q_−m, …, q_m]` of the zero-phase Q filter on the previous period's memory in the
+    /// learning law, `φ̂(j, k) = Proj(Σ_i q_i φ̂(j + i, k − 1) + Γ ξ)` ((5) with Q, see
+    /// [`crate::memory`]): symmetric, at most 17, `Σ|q_i| ≤ 1`. A filter of half width `m`
+    /// needs a storage of `L + m` values for `L` slots ([`ArrcParams::storage_len`]). Default
+    /// `[1]`: the paper's law (5). A forgetting factor α is the taps scaled by α, e.g. `[0.99]`.
+    pub q: QTaps<T>,
     /// Learn every `decimation`-th sample (`≥ 1`; 1 = learning at the loop rate). The period
     /// is `T = L · decimation · Ts` for a memory of `L` slots. Default 4.
     pub decimation: usize,
@@ -76,6 +92,7 @@ impl<T: Real> Default for ArrcParams<T> {
             h: None,
             u_max: None,
             outlier_ratio: None,
+            q: QTaps::identity(),
             decimation: 4,
         }
     }
@@ -139,7 +156,14 @@ impl<T: Real> ArrcParams<T> {
             self.decimation,
             self.u_max,
             self.outlier_ratio,
-        )
+        )?;
+        self.q.validate()
+    }
+
+    /// Storage length (values) for a memory of `slots` learning slots with these taps:
+    /// `slots + m` ([`QTaps::storage_len`]); `slots` itself without a filter.
+    pub fn storage_len(&self, slots: usize) -> usize {
+        self.q.storage_len(slots)
     }
 
     /// `h` in use: the override, or `(φmax − φmin) + d_max`.
@@ -176,7 +200,8 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> Arrc<T, S> {
     /// validating `params`; every slot starts at φ̂_d(0).
     pub fn new(params: ArrcParams<T>, storage: S) -> Result<Self, ParamError> {
         params.validate()?;
-        let memory = PeriodMemory::new(storage, params.decimation, params.phi_hat0)?;
+        let memory =
+            PeriodMemory::with_filter(storage, params.decimation, params.phi_hat0, params.q)?;
         let h = params.h_value();
         Ok(Self {
             gain_s2: u_s2(h, params.epsilon, T::one()),

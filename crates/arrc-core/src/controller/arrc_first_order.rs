@@ -5,7 +5,7 @@ use super::guard::{ratio_in_use, LearningGuard};
 use super::output::saturate;
 use super::{ControlOutput, FirstOrderInput};
 use crate::error::{check, ParamError};
-use crate::memory::PeriodMemory;
+use crate::memory::{PeriodMemory, QTaps};
 use crate::real::{c, finite, Real};
 use crate::robust::{u_s1_first_order, u_s2};
 
@@ -17,7 +17,17 @@ use crate::robust::{u_s1_first_order, u_s2};
 /// With the `serde` feature: missing fields take the default, unknown ones are refused.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+#[cfg_attr(
+    feature = "serde",
+    serde(
+        default,
+        deny_unknown_fields,
+        bound(
+            serialize = "T: Real + serde::Serialize",
+            deserialize = "T: Real + serde::Deserialize<'de>"
+        )
+    )
+)]
 pub struct FirstOrderArrcParams<T> {
     /// `k_s1 > 0` (1/s) of u_s1 = −k_s1 z (12), chosen `≥ k + p_φ` (13). Default 20.
     pub k_s1: T,
@@ -47,6 +57,11 @@ pub struct FirstOrderArrcParams<T> {
     /// pauses learning for one period. `None` (the default): 4 when `u_max` is set, else off
     /// (the paper's law (5)).
     pub outlier_ratio: Option<T>,
+    /// Taps of the zero-phase Q filter in the learning law, as
+    /// [`ArrcParams::q`](crate::ArrcParams::q); a filter of half width `m` needs `L + m`
+    /// values of storage ([`FirstOrderArrcParams::storage_len`]). Default `[1]`: the paper's
+    /// law (5).
+    pub q: QTaps<T>,
     /// Learn every `decimation`-th sample (`≥ 1`). Default 1.
     pub decimation: usize,
 }
@@ -64,6 +79,7 @@ impl<T: Real> Default for FirstOrderArrcParams<T> {
             h: None,
             u_max: None,
             outlier_ratio: None,
+            q: QTaps::identity(),
             decimation: 1,
         }
     }
@@ -89,7 +105,14 @@ impl<T: Real> FirstOrderArrcParams<T> {
             self.decimation,
             self.u_max,
             self.outlier_ratio,
-        )
+        )?;
+        self.q.validate()
+    }
+
+    /// Storage length (values) for a memory of `slots` learning slots with these taps:
+    /// `slots + m` ([`QTaps::storage_len`]); `slots` itself without a filter.
+    pub fn storage_len(&self, slots: usize) -> usize {
+        self.q.storage_len(slots)
     }
 
     /// The learning guard in use: `outlier_ratio`, or 4 when only `u_max` is set, or off.
@@ -116,7 +139,8 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> FirstOrderArrc<T, S> {
     /// Builds the controller on `storage` after validating `params`.
     pub fn new(params: FirstOrderArrcParams<T>, storage: S) -> Result<Self, ParamError> {
         params.validate()?;
-        let memory = PeriodMemory::new(storage, params.decimation, params.phi_hat0)?;
+        let memory =
+            PeriodMemory::with_filter(storage, params.decimation, params.phi_hat0, params.q)?;
         Ok(Self {
             gain_s2: u_s2(params.h_value(), params.epsilon, T::one()),
             guard: LearningGuard::new(params.outlier_ratio_value(), memory.samples_per_period()),

@@ -14,6 +14,7 @@ mod f32_vs_f64;
 mod faults;
 mod memory;
 mod projection;
+mod qfilter;
 mod robustness;
 #[cfg(feature = "serde")]
 mod serde_params;

@@ -154,3 +154,21 @@ fn motor_basis_params_from_json() {
     let d: MotorBasisParams<f64> = from(json!({})).unwrap();
     assert_eq!(d.regressor(2.0), Ok(motor_regressor(2.0)));
 }
+
+/// The Q taps read and write a plain list, validated on reading.
+#[test]
+fn q_taps_are_a_plain_list() {
+    let v = serde_json::to_value(ArrcParams::<f64>::default()).unwrap();
+    assert_eq!(v["q"], json!([1.0]));
+    let p: ArrcParams<f64> = from(json!({"q": [0.25, 0.5, 0.25]})).unwrap();
+    assert_eq!(p.q.as_slice(), &[0.25, 0.5, 0.25]);
+    assert_eq!(p.storage_len(100), 101);
+    let p: FirstOrderArrcParams<f64> = from(json!({"q": [0.2, 0.2, 0.2, 0.2, 0.2]})).unwrap();
+    assert_eq!(p.q.half_width(), 2);
+    let e = from::<ArrcParams<f64>>(json!({"q": [0.5, 0.5]})).unwrap_err();
+    assert!(e.contains("parameter `q`") && e.contains("odd"), "{e}");
+    let e = from::<ArrcParams<f64>>(json!({"q": [0.3, 0.5, 0.3]})).unwrap_err();
+    assert!(e.contains("sum"), "{e}");
+    let e = from::<ArrcParams<f64>>(json!({"q": vec![0.01; 18]})).unwrap_err();
+    assert!(e.contains("invalid length 18"), "{e}");
+}
