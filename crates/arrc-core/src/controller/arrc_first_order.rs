@@ -1,9 +1,11 @@
 //! Point-to-point ARRC for the first-order system (1): learning law (5) and control law (9).
 
 use super::arrc::check_learning;
-use super::{ControlOutput, FirstOrderInput, Status};
+use super::guard::{ratio_in_use, LearningGuard};
+use super::output::saturate;
+use super::{ControlOutput, FirstOrderInput};
 use crate::error::{check, ParamError};
-use crate::memory::PeriodMemory;
+use crate::memory::{PeriodMemory, QTaps};
 use crate::real::{c, finite, Real};
 use crate::robust::{u_s1_first_order, u_s2};
 
@@ -15,7 +17,17 @@ use crate::robust::{u_s1_first_order, u_s2};
 /// With the `serde` feature: missing fields take the default, unknown ones are refused.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+#[cfg_attr(
+    feature = "serde",
+    serde(
+        default,
+        deny_unknown_fields,
+        bound(
+            serialize = "T: Real + serde::Serialize",
+            deserialize = "T: Real + serde::Deserialize<'de>"
+        )
+    )
+)]
 pub struct FirstOrderArrcParams<T> {
     /// `k_s1 > 0` (1/s) of u_s1 = −k_s1 z (12), chosen `≥ k + p_φ` (13). Default 20.
     pub k_s1: T,
@@ -35,6 +47,21 @@ pub struct FirstOrderArrcParams<T> {
     /// Override of the bound `h ≥ 0` (x/s) of u_s2 (14); `None` (the default) uses
     /// `(φmax − φmin) + d_max`.
     pub h: Option<T>,
+    /// Output limit `u_max > 0` (x/s): `|u|` is clamped to it and the sample reported
+    /// [`Status::Saturated`](crate::Status::Saturated) (the parts stay as computed). `None`
+    /// (the default): the law (9) unlimited.
+    pub u_max: Option<T>,
+    /// Learning guard `≥ 1` on |z|, as
+    /// [`ArrcParams::outlier_ratio`](crate::ArrcParams::outlier_ratio): a held sample or a
+    /// |z| larger than `outlier_ratio ×` the previous period's largest is not learned and
+    /// pauses learning for one period. `None` (the default): 4 when `u_max` is set, else off
+    /// (the paper's law (5)).
+    pub outlier_ratio: Option<T>,
+    /// Taps of the zero-phase Q filter in the learning law, as
+    /// [`ArrcParams::q`](crate::ArrcParams::q); a filter of half width `m` needs `L + m`
+    /// values of storage ([`FirstOrderArrcParams::storage_len`]). Default `[1]`: the paper's
+    /// law (5).
+    pub q: QTaps<T>,
     /// Learn every `decimation`-th sample (`≥ 1`). Default 1.
     pub decimation: usize,
 }
@@ -50,6 +77,9 @@ impl<T: Real> Default for FirstOrderArrcParams<T> {
             phi_hat0: T::zero(),
             d_max: T::one(),
             h: None,
+            u_max: None,
+            outlier_ratio: None,
+            q: QTaps::identity(),
             decimation: 1,
         }
     }
@@ -73,7 +103,21 @@ impl<T: Real> FirstOrderArrcParams<T> {
             self.phi_hat0,
             self.h,
             self.decimation,
-        )
+            self.u_max,
+            self.outlier_ratio,
+        )?;
+        self.q.validate()
+    }
+
+    /// Storage length (values) for a memory of `slots` learning slots with these taps:
+    /// `slots + m` ([`QTaps::storage_len`]); `slots` itself without a filter.
+    pub fn storage_len(&self, slots: usize) -> usize {
+        self.q.storage_len(slots)
+    }
+
+    /// The learning guard in use: `outlier_ratio`, or 4 when only `u_max` is set, or off.
+    pub fn outlier_ratio_value(&self) -> Option<T> {
+        ratio_in_use(self.outlier_ratio, self.u_max)
     }
 }
 
@@ -88,30 +132,36 @@ pub struct FirstOrderArrc<T: Real, S> {
     params: FirstOrderArrcParams<T>,
     memory: PeriodMemory<T, S>,
     gain_s2: T,
+    guard: LearningGuard<T>,
 }
 
 impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> FirstOrderArrc<T, S> {
     /// Builds the controller on `storage` after validating `params`.
     pub fn new(params: FirstOrderArrcParams<T>, storage: S) -> Result<Self, ParamError> {
         params.validate()?;
-        let memory = PeriodMemory::new(storage, params.decimation, params.phi_hat0)?;
+        let memory =
+            PeriodMemory::with_filter(storage, params.decimation, params.phi_hat0, params.q)?;
         Ok(Self {
             gain_s2: u_s2(params.h_value(), params.epsilon, T::one()),
+            guard: LearningGuard::new(params.outlier_ratio_value(), memory.samples_per_period()),
             params,
             memory,
         })
     }
 
     /// One sample; non-finite input returns [`ControlOutput::held`] and leaves the memory
-    /// unwritten (it still advances).
+    /// unwritten (it still advances). With a learning bound a fault also pauses learning for
+    /// one period. `u` is limited to `±u_max` when set.
     pub fn step(&mut self, input: &FirstOrderInput<T>) -> ControlOutput<T> {
         let out = self.compute(input);
         self.memory.advance();
+        self.guard.advance();
         out
     }
 
     fn compute(&mut self, input: &FirstOrderInput<T>) -> ControlOutput<T> {
         if !input.is_finite() {
+            self.guard.fault();
             return ControlOutput::held();
         }
         let p = &self.params;
@@ -119,28 +169,50 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> FirstOrderArrc<T, S> {
         let u_s1 = u_s1_first_order(p.k_s1, z);
         let u_s2 = self.gain_s2 * z;
         if !(finite(u_s1) && finite(u_s2)) {
+            self.guard.fault();
             return ControlOutput::held();
         }
+        let learn = self.guard.admits(z);
         // Check the (possibly overflowing) sum before the memory is written.
-        let u_a = -self.memory.next_value(p.gamma * z, p.phi_min, p.phi_max) + input.x_d_dot;
+        let phi_hat = if learn {
+            self.memory.next_value(p.gamma * z, p.phi_min, p.phi_max)
+        } else {
+            self.memory.current()
+        };
+        let u_a = -phi_hat + input.x_d_dot;
         let u = u_a + u_s1 + u_s2;
         if !finite(u) {
+            self.guard.fault();
             return ControlOutput::held();
         }
-        self.memory.learn(p.gamma * z, p.phi_min, p.phi_max);
+        if learn {
+            self.memory.learn(p.gamma * z, p.phi_min, p.phi_max);
+        }
+        let (u, status) = saturate(u, p.u_max);
         ControlOutput {
             u,
             u_a,
             u_s1,
             u_s2,
             xi: z,
-            status: Status::Ok,
+            status,
         }
     }
 
-    /// Memory back to φ̂_d(0).
+    /// Memory back to φ̂_d(0), no learning pause.
     pub fn reset(&mut self) {
         self.memory.reset(self.params.phi_hat0);
+        self.guard.reset();
+    }
+
+    /// The learning guard in use ([`FirstOrderArrcParams::outlier_ratio_value`]).
+    pub fn outlier_ratio(&self) -> Option<T> {
+        self.guard.ratio()
+    }
+
+    /// Samples left before learning resumes after a fault (0: learning).
+    pub fn learning_pause(&self) -> usize {
+        self.guard.pause()
     }
 
     /// The one-period memory.

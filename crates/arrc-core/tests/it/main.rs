@@ -11,8 +11,10 @@ mod basis;
 mod closed_loop_first_order;
 mod dtrc;
 mod f32_vs_f64;
+mod faults;
 mod memory;
 mod projection;
+mod qfilter;
 mod robustness;
 #[cfg(feature = "serde")]
 mod serde_params;
