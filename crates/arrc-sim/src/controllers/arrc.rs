@@ -1,9 +1,11 @@
 //! Point-to-point ARRC in the simulator: the motor form (5), (52) and the first-order form
 //! (5), (9), each with a heap memory of one period.
 
+use arrc_core::memory::QTaps;
 use arrc_core::{
     Arrc, ArrcParams, FirstOrderArrc, FirstOrderArrcParams, MotorInput, ParamError, Status,
 };
+use serde::{Deserialize, Serialize};
 
 use super::arc::{core_err, first_order_input, write_parts, ARC_SIGNALS, FIRST_ORDER_SIGNALS};
 use super::{memory, write_estimate, LoopInfo, Settings, SimController};
@@ -12,6 +14,34 @@ use crate::signals::{Estimate, Signal};
 
 /// The motor ARRC's settings (`[controller.arrc]`): [`ArrcParams`] (52).
 pub type ArrcSettings = ArrcParams<f64>;
+
+/// The taps of the Q filter of `arrc-q`: ARRC (52) with a zero-phase low-pass Q on the
+/// previous period's memory, chosen by measurement (docs/long-runs.md: the best 100-period
+/// worst case on tracking and regulation, ideal and paper profiles, among filters that still
+/// converge within 3 periods).
+pub const RECOMMENDED_Q: [f64; 3] = [0.25, 0.5, 0.25];
+
+/// `arrc-q`'s settings (`[controller.arrc-q]`): [`ArrcParams`] whose default taps `q` are
+/// [`RECOMMENDED_Q`] instead of the paper's `[1]`; every other default is (52)'s.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(transparent)]
+pub struct ArrcQSettings(pub ArrcParams<f64>);
+
+impl Settings for ArrcQSettings {
+    fn defaults() -> Self {
+        let q = QTaps::new(&RECOMMENDED_Q).unwrap_or_else(|_| QTaps::identity());
+        ArrcQSettings(ArrcParams {
+            q,
+            ..ArrcParams::default()
+        })
+    }
+    fn check(&self) -> std::result::Result<(), ParamError> {
+        self.0.validate()
+    }
+    fn build(&self, name: &str, info: &LoopInfo) -> Result<Box<dyn SimController>> {
+        self.0.build(name, info)
+    }
+}
 
 /// The first-order ARRC's settings (`[controller.arrc]` on system (1)):
 /// [`FirstOrderArrcParams`].
@@ -46,7 +76,7 @@ impl Settings for ArrcSettings {
         self.validate()
     }
     fn build(&self, name: &str, info: &LoopInfo) -> Result<Box<dyn SimController>> {
-        let len = slots(name, info, self.decimation)?;
+        let len = self.storage_len(slots(name, info, self.decimation)?);
         let storage = memory(&format!("controller.{name}.decimation"), len)?;
         let c = Arrc::new(*self, storage).map_err(|e| core_err(name, e))?;
         Ok(Box::new(MotorArrc(c)))
@@ -86,7 +116,7 @@ impl Settings for FirstOrderArrcSettings {
         self.validate()
     }
     fn build(&self, name: &str, info: &LoopInfo) -> Result<Box<dyn SimController>> {
-        let len = slots(name, info, self.decimation)?;
+        let len = self.storage_len(slots(name, info, self.decimation)?);
         let storage = memory(&format!("controller.{name}.decimation"), len)?;
         let c = FirstOrderArrc::new(*self, storage).map_err(|e| core_err(name, e))?;
         Ok(Box::new(FoArrc(c)))

@@ -24,7 +24,7 @@ use serde::{de::DeserializeOwned, Deserialize, Serialize};
 use serde_json::Value;
 
 pub use arc::{ArcSettings, FirstOrderArcSettings, FourierSettings};
-pub use arrc::{ArrcSettings, FirstOrderArrcSettings};
+pub use arrc::{ArrcQSettings, ArrcSettings, FirstOrderArrcSettings, RECOMMENDED_Q};
 pub use dtrc::{DtrcLoopSettings, DtrcSettings};
 pub use pid::PidSettings;
 pub use settings::Flat;
@@ -54,6 +54,9 @@ pub enum ControllerKind {
     Arc,
     /// Point-to-point ARRC (5), (52) (first-order form (5), (9) on system (1)).
     Arrc,
+    /// ARRC (52) with the recommended zero-phase Q filter on its memory ([`RECOMMENDED_Q`]):
+    /// learning that does not drift on the sampled loop (not in the paper).
+    ArrcQ,
     /// DTRC (53) on its baseline PD loop.
     Dtrc,
     /// The baseline PD/PID alone.
@@ -62,9 +65,10 @@ pub enum ControllerKind {
 
 impl ControllerKind {
     /// Every controller, in table order.
-    pub const ALL: [ControllerKind; 4] = [
+    pub const ALL: [ControllerKind; 5] = [
         ControllerKind::Dtrc,
         ControllerKind::Arrc,
+        ControllerKind::ArrcQ,
         ControllerKind::Arc,
         ControllerKind::Pid,
     ];
@@ -74,6 +78,7 @@ impl ControllerKind {
         match self {
             ControllerKind::Arc => "arc",
             ControllerKind::Arrc => "arrc",
+            ControllerKind::ArrcQ => "arrc-q",
             ControllerKind::Dtrc => "dtrc",
             ControllerKind::Pid => "pid",
         }
@@ -264,9 +269,10 @@ impl Form {
 }
 
 /// Every controller form the simulator runs: the one registration of each.
-pub const FORMS: [Form; 6] = [
+pub const FORMS: [Form; 7] = [
     Form::of::<ArcSettings>(ControllerKind::Arc, System::Motor),
     Form::of::<ArrcSettings>(ControllerKind::Arrc, System::Motor),
+    Form::of::<ArrcQSettings>(ControllerKind::ArrcQ, System::Motor),
     Form::of::<DtrcSettings>(ControllerKind::Dtrc, System::Motor),
     Form::of::<PidSettings>(ControllerKind::Pid, System::Motor),
     Form::of::<FirstOrderArcSettings>(ControllerKind::Arc, System::FirstOrder),
