@@ -1,80 +1,311 @@
-//! The controller classes `ARC`, `ARRC` and `DTRC`: thin wrappers of arrc-core's controllers,
-//! built from keyword parameters whose defaults are arrc-core's (the paper's) values.
+//! The controller classes `ARC`, `ARRC`, `DTRC`, `PID`, `FirstOrderARC` and `FirstOrderARRC`:
+//! one implementation ([`PyController`], over arrc-sim's [`SimController`]) and one thin
+//! subclass per controller form of arrc-sim's [`FORMS`](arrc_sim::FORMS) (the macro
+//! `controller_class!`).
 //!
-//! Every class steps one sample with `step(t, y, v, y_d, v_d, a_d) -> u`, shows the parts of `u`
-//! with `step_parts(...) -> dict`, and runs a whole recorded signal with `step_array(...)`
-//! (sequentially, in Rust, with the GIL released). A held sample (a non-finite input, see
+//! A class's keywords are exactly its settings' fields (the arrc-core parameter structs, read
+//! by arrc-sim's [`Form`] through serde, defaults filled from their `Default`), plus the few
+//! *loop arguments* ([`LoopArg`]) that the simulator takes from the scenario and a standalone
+//! controller must be told. Nothing here names a controller parameter or restates a default.
+//!
+//! Every class steps one sample with `step(t, y, v, y_d, v_d, a_d) -> u`, shows its signals
+//! and estimate by their own names with `step_parts`, and runs whole arrays with `step_array`
+//! (GIL released, Ctrl-C checked). A held sample (a non-finite input,
 //! `arrc_core::Status::HeldNonFinite`) returns `u = 0` and is flagged `held = True`.
 
-use std::f64::consts::PI;
+use std::sync::{Mutex, PoisonError};
 
-use arrc_core::basis::{motor_regressor_with, MotorRegressor, VelocitySource};
-use arrc_core::{
-    Arc, ArcParams, Arrc, ArrcParams, BaselineParams, ControlOutput, DtrcLoop, DtrcOutput,
-    DtrcParams, MotorInput, SignFn, Status,
+use arrc_core::{MotorInput, Status};
+use arrc_sim::{
+    form, loop_info, ControllerKind, Estimate, Form, LoopInfo, Scenario, Signal, SimController,
+    SimError, System, MAX_MEMORY,
 };
 use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray1};
-use pyo3::exceptions::PyValueError;
+use numpy::{IntoPyArray, PyArray1, PyArray2};
+use pyo3::exceptions::{PyAttributeError, PyMemoryError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyBool, PyDict, PyFloat, PyTuple, PyType};
+use serde_json::Value;
 
-use crate::convert::{array_f64, f64_arg, opt_f64, opt_int, opt_str, vec_f64};
-use crate::error::param_error;
+use crate::convert::{f64_arg, json_to_py, toml_value, vec_f64};
+use crate::error::PySimError;
 
-/// The six per-sample input signals of `step_array`, copied out of Python.
-pub(crate) struct Signals {
-    pub t: Vec<f64>,
-    pub y: Vec<f64>,
-    pub v: Vec<f64>,
-    pub y_d: Vec<f64>,
-    pub v_d: Vec<f64>,
-    pub a_d: Vec<f64>,
+/// Samples `step_array` runs between two checks for Ctrl-C (about 1 ms of work).
+const CHECK_EVERY: usize = 4096;
+
+/// A loop argument: what the simulator takes from the scenario and a standalone controller is
+/// told by keyword. Its default is the value of the class's preset ([`Spec::preset`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LoopArg {
+    /// `ts`: sample period Ts, s.
+    Ts,
+    /// `period`: period of the task, s (ARC: the fundamental ω = 2π/period when `omega` is None).
+    Period,
+    /// `period_samples`: samples per period (ARRC: memory of period_samples / decimation slots;
+    /// DTRC: N when `n` is None); the period is period_samples · ts.
+    PeriodSamples,
+    /// `nominal_mass`: nominal mass of the motor, V s²/m (DTRC's matched baseline).
+    NominalMass,
+    /// `nominal_damping`: nominal viscous damping, V s/m (DTRC's matched baseline).
+    NominalDamping,
 }
 
-impl Signals {
-    fn extract(args: [(&Bound<'_, PyAny>, &'static str); 6]) -> PyResult<Self> {
-        let mut cols = Vec::with_capacity(6);
-        for (obj, name) in args {
-            cols.push((vec_f64(obj, name)?, name));
+impl LoopArg {
+    /// The keyword.
+    pub fn name(self) -> &'static str {
+        match self {
+            LoopArg::Ts => "ts",
+            LoopArg::Period => "period",
+            LoopArg::PeriodSamples => "period_samples",
+            LoopArg::NominalMass => "nominal_mass",
+            LoopArg::NominalDamping => "nominal_damping",
         }
-        let n = cols.first().map(|c| c.0.len()).unwrap_or(0);
-        if cols.iter().any(|c| c.0.len() != n) {
-            let lens: Vec<String> = cols
-                .iter()
-                .map(|(c, name)| format!("{name} has {}", c.len()))
-                .collect();
-            return Err(PyValueError::new_err(format!(
-                "step_array: the arrays must have equal lengths: {}",
-                lens.join(", ")
-            )));
-        }
-        let mut it = cols.into_iter().map(|c| c.0);
-        let mut next = || it.next().unwrap_or_default();
-        Ok(Self {
-            t: next(),
-            y: next(),
-            v: next(),
-            y_d: next(),
-            v_d: next(),
-            a_d: next(),
+    }
+
+    /// Its value in `info`.
+    fn value<'py>(self, py: Python<'py>, info: &LoopInfo) -> PyResult<Bound<'py, PyAny>> {
+        Ok(match self {
+            LoopArg::Ts => info.ts.into_pyobject(py)?.into_any(),
+            LoopArg::Period => info.period_s.into_pyobject(py)?.into_any(),
+            LoopArg::PeriodSamples => {
+                let n = info.period_samples().map_err(PySimError)?;
+                n.into_pyobject(py)?.into_any()
+            }
+            LoopArg::NominalMass => info.nominal_mass.into_pyobject(py)?.into_any(),
+            LoopArg::NominalDamping => info.nominal_damping.into_pyobject(py)?.into_any(),
+        })
+    }
+}
+
+/// One controller class: its Python name, its arrc-sim form, its loop arguments and the preset
+/// whose loop gives their defaults.
+#[derive(Debug)]
+pub struct Spec {
+    /// Python class name.
+    pub class: &'static str,
+    /// The controller.
+    pub kind: ControllerKind,
+    /// The plant form.
+    pub system: System,
+    /// The preset whose sample time, period and nominal plant are the loop defaults.
+    pub preset: &'static str,
+    /// The loop arguments the class takes besides its settings.
+    pub loop_args: &'static [LoopArg],
+}
+
+impl Spec {
+    fn form(&self) -> PyResult<&'static Form> {
+        Ok(form(self.kind, self.system).map_err(PySimError)?)
+    }
+
+    fn default_info(&self) -> PyResult<LoopInfo> {
+        let s = Scenario::preset(self.preset).map_err(PySimError)?;
+        Ok(loop_info(&s))
+    }
+
+    /// The settings' field names.
+    fn names(&self) -> PyResult<Vec<String>> {
+        Ok((self.form()?.names)())
+    }
+
+    /// A simulator error about this class's settings, with `controller.<name>.` taken off the
+    /// field it names.
+    fn error(&self, e: SimError) -> PyErr {
+        let prefix = format!("`controller.{}.", self.kind.name());
+        let whole = format!("`controller.{}`", self.kind.name());
+        let msg = e
+            .to_string()
+            .replace(&prefix, "`")
+            .replace(&whole, "parameters");
+        let typed = PyErr::from(PySimError(e));
+        let py_msg = format!("{}: {msg}", self.class);
+        Python::attach(|py| {
+            if typed.is_instance_of::<PyMemoryError>(py) {
+                PyMemoryError::new_err(py_msg)
+            } else {
+                PyValueError::new_err(py_msg)
+            }
         })
     }
 
-    fn len(&self) -> usize {
-        self.t.len()
+    /// The allowed keywords, for error messages.
+    fn allowed(&self) -> PyResult<String> {
+        let mut all = self.names()?;
+        all.extend(self.loop_args.iter().map(|a| a.name().to_string()));
+        Ok(all.join(", "))
+    }
+}
+
+/// `value` as a loop argument of `spec`.
+fn loop_value(spec: &Spec, arg: LoopArg, obj: &Bound<'_, PyAny>) -> PyResult<LoopValue> {
+    let name = arg.name();
+    let class = spec.class;
+    if arg == LoopArg::PeriodSamples {
+        let what = format!(
+            "{class}: `{name}` must be an integer in 1..={MAX_MEMORY} (samples per period; the \
+             simulator's memories hold at most {MAX_MEMORY} samples)"
+        );
+        if obj.is_instance_of::<PyBool>() || obj.is_instance_of::<PyFloat>() {
+            return Err(PyTypeError::new_err(format!(
+                "{what}, got {}",
+                crate::convert::type_name(obj)
+            )));
+        }
+        let n: i128 = obj.extract().map_err(|_| {
+            PyTypeError::new_err(format!("{what}, got {}", crate::convert::type_name(obj)))
+        })?;
+        return match usize::try_from(n) {
+            Ok(n) if (1..=MAX_MEMORY).contains(&n) => Ok(LoopValue::Samples(n)),
+            _ => Err(PyValueError::new_err(format!("{what}, got {n}"))),
+        };
+    }
+    let x = f64_arg(obj, name)?;
+    let ok = match arg {
+        LoopArg::NominalDamping => x.is_finite() && x >= 0.0,
+        _ => x.is_finite() && x > 0.0,
+    };
+    if !ok {
+        let range = if arg == LoopArg::NominalDamping {
+            ">= 0"
+        } else {
+            "> 0"
+        };
+        return Err(PyValueError::new_err(format!(
+            "{class}: `{name}` must be finite and {range}, got {x}"
+        )));
+    }
+    Ok(LoopValue::Real(x))
+}
+
+enum LoopValue {
+    Real(f64),
+    Samples(usize),
+}
+
+/// The keywords of a class split into its settings table and its loop.
+fn parse_keywords(
+    spec: &Spec,
+    kwargs: Option<&Bound<'_, PyDict>>,
+) -> PyResult<(toml::Table, LoopInfo)> {
+    let names = spec.names()?;
+    let mut info = spec.default_info()?;
+    let mut samples = None;
+    let mut table = toml::Table::new();
+    for (key, value) in kwargs.into_iter().flat_map(|d| d.iter()) {
+        let key: String = key.extract()?;
+        if let Some(&arg) = spec.loop_args.iter().find(|a| a.name() == key) {
+            match (arg, loop_value(spec, arg, &value)?) {
+                (LoopArg::Ts, LoopValue::Real(x)) => info.ts = x,
+                (LoopArg::Period, LoopValue::Real(x)) => info.period_s = x,
+                (LoopArg::NominalMass, LoopValue::Real(x)) => info.nominal_mass = x,
+                (LoopArg::NominalDamping, LoopValue::Real(x)) => info.nominal_damping = x,
+                (_, LoopValue::Samples(n)) => samples = Some(n),
+                _ => {}
+            }
+        } else if names.contains(&key) {
+            // None: the arrc-core default (TOML has no null).
+            if !value.is_none() {
+                table.insert(key.clone(), toml_value(&value, &key)?);
+            }
+        } else {
+            return Err(PyTypeError::new_err(format!(
+                "{}() got an unexpected keyword argument `{key}`; allowed: {}",
+                spec.class,
+                spec.allowed()?
+            )));
+        }
+    }
+    if spec.loop_args.contains(&LoopArg::PeriodSamples) {
+        let n = match samples {
+            Some(n) => n,
+            None => spec.default_info()?.period_samples().map_err(PySimError)?,
+        };
+        info.period_s = n as f64 * info.ts;
+    }
+    Ok((table, info))
+}
+
+/// The estimate before the first sample: the settings' initial value `<name>0` (`theta_hat0`,
+/// `phi_hat0`), a number repeated or a list; NaN when the settings have none.
+fn initial_estimate(params: &Value, name: &str, len: usize) -> Vec<f64> {
+    match params.get(format!("{name}0")) {
+        Some(Value::Number(x)) => vec![x.as_f64().unwrap_or(f64::NAN); len],
+        Some(Value::Array(xs)) if xs.len() == len => {
+            xs.iter().map(|x| x.as_f64().unwrap_or(f64::NAN)).collect()
+        }
+        _ => vec![f64::NAN; len],
+    }
+}
+
+/// A JSON value in Python syntax (for `repr`).
+fn py_repr(v: &Value) -> String {
+    match v {
+        Value::Null => "None".into(),
+        Value::Bool(b) => if *b { "True" } else { "False" }.into(),
+        Value::Number(n) => n.to_string(),
+        Value::String(s) => format!("{s:?}"),
+        Value::Array(xs) => format!(
+            "[{}]",
+            xs.iter().map(py_repr).collect::<Vec<_>>().join(", ")
+        ),
+        Value::Object(_) => v.to_string(),
+    }
+}
+
+/// The common implementation of every controller class (the base class `arrc.Controller`).
+#[pyclass(name = "Controller", module = "arrc._arrc", subclass)]
+pub struct PyController {
+    spec: &'static Spec,
+    /// Behind a mutex only because a Python class must be `Sync`; every use has `&mut self`
+    /// except `memory`.
+    inner: Mutex<Box<dyn SimController>>,
+    signals: &'static [Signal],
+    estimate: Option<Estimate>,
+    /// The last sample's signals and estimate (the estimate part starts at its initial value).
+    out: Vec<f64>,
+    initial: Vec<f64>,
+    params: Value,
+    info: LoopInfo,
+}
+
+impl PyController {
+    /// Builds `spec`'s controller from its keywords.
+    pub fn build(spec: &'static Spec, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        let form = spec.form()?;
+        let (table, info) = parse_keywords(spec, kwargs)?;
+        let name = spec.kind.name();
+        let params = (form.check)(name, &table).map_err(|e| spec.error(e))?;
+        let inner = (form.build)(name, &table, &info).map_err(|e| spec.error(e))?;
+        let n_signals = inner.signals().len();
+        let initial = inner
+            .estimate()
+            .map(|e| initial_estimate(&params, e.name, e.len))
+            .unwrap_or_default();
+        let mut out = vec![0.0; n_signals];
+        out.extend_from_slice(&initial);
+        Ok(Self {
+            spec,
+            signals: inner.signals(),
+            estimate: inner.estimate(),
+            inner: Mutex::new(inner),
+            out,
+            initial,
+            params,
+            info,
+        })
     }
 
-    fn input(&self, k: usize) -> MotorInput<f64> {
-        let at = |s: &[f64]| s.get(k).copied().unwrap_or(f64::NAN);
-        MotorInput {
-            t: at(&self.t),
-            y: at(&self.y),
-            v: at(&self.v),
-            y_d: at(&self.y_d),
-            v_d: at(&self.v_d),
-            a_d: at(&self.a_d),
-        }
+    fn ctrl(&mut self) -> &mut Box<dyn SimController> {
+        self.inner.get_mut().unwrap_or_else(PoisonError::into_inner)
+    }
+
+    fn n_signals(&self) -> usize {
+        self.signals.len()
+    }
+
+    fn step_input(&mut self, input: &MotorInput<f64>) -> Status {
+        let inner = self.inner.get_mut().unwrap_or_else(PoisonError::into_inner);
+        inner.step(input, &mut self.out)
     }
 }
 
@@ -91,237 +322,53 @@ fn motor_input(args: [&Bound<'_, PyAny>; 6]) -> PyResult<MotorInput<f64>> {
     })
 }
 
-/// The arrays of `step_array` for the ARC-type controllers (u and its parts).
-#[derive(Default)]
-struct PartsSeries {
-    u: Vec<f64>,
-    u_a: Vec<f64>,
-    u_s1: Vec<f64>,
-    u_s2: Vec<f64>,
-    xi: Vec<f64>,
-    held: Vec<bool>,
+/// The six equal-length input arrays of `step_array`, copied out of Python (so that the GIL
+/// can be released while they are read).
+fn input_arrays(args: [(&Bound<'_, PyAny>, &'static str); 6]) -> PyResult<[Vec<f64>; 6]> {
+    let mut cols: [Vec<f64>; 6] = Default::default();
+    for (dst, (obj, name)) in cols.iter_mut().zip(args) {
+        *dst = vec_f64(obj, name)?;
+    }
+    let n = cols[0].len();
+    if cols.iter().any(|c| c.len() != n) {
+        let lens: Vec<String> = cols
+            .iter()
+            .zip(args)
+            .map(|(c, (_, name))| format!("{name} has {}", c.len()))
+            .collect();
+        return Err(PyValueError::new_err(format!(
+            "step_array: the arrays must have equal lengths: {}",
+            lens.join(", ")
+        )));
+    }
+    Ok(cols)
 }
 
-impl PartsSeries {
-    fn with_capacity(n: usize) -> Self {
-        Self {
-            u: Vec::with_capacity(n),
-            u_a: Vec::with_capacity(n),
-            u_s1: Vec::with_capacity(n),
-            u_s2: Vec::with_capacity(n),
-            xi: Vec::with_capacity(n),
-            held: Vec::with_capacity(n),
-        }
-    }
-
-    fn push(&mut self, o: &ControlOutput<f64>) {
-        self.u.push(o.u);
-        self.u_a.push(o.u_a);
-        self.u_s1.push(o.u_s1);
-        self.u_s2.push(o.u_s2);
-        self.xi.push(o.xi);
-        self.held.push(o.status != Status::Ok);
-    }
-
-    fn into_dict(self, py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
-        let d = PyDict::new(py);
-        d.set_item("u", self.u.into_pyarray(py))?;
-        d.set_item("u_a", self.u_a.into_pyarray(py))?;
-        d.set_item("u_s1", self.u_s1.into_pyarray(py))?;
-        d.set_item("u_s2", self.u_s2.into_pyarray(py))?;
-        d.set_item("xi", self.xi.into_pyarray(py))?;
-        d.set_item("held", self.held.into_pyarray(py))?;
-        Ok(d)
-    }
+/// A vector of `len` values, or `MemoryError`.
+fn buffer<T>(len: usize, what: &str) -> PyResult<Vec<T>> {
+    let mut v = Vec::new();
+    v.try_reserve_exact(len).map_err(|_| {
+        PyMemoryError::new_err(format!("step_array: cannot allocate {what} ({len} values)"))
+    })?;
+    Ok(v)
 }
 
-fn parts_dict<'py>(py: Python<'py>, o: &ControlOutput<f64>) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("u", o.u)?;
-    d.set_item("u_a", o.u_a)?;
-    d.set_item("u_s1", o.u_s1)?;
-    d.set_item("u_s2", o.u_s2)?;
-    d.set_item("xi", o.xi)?;
-    d.set_item("held", o.status != Status::Ok)?;
-    Ok(d)
-}
-
-/// A (samples × width) float64 array from row-major data.
-pub(crate) fn matrix<'py>(
-    py: Python<'py>,
+/// A (rows × width) float64 array from row-major data.
+pub(crate) fn matrix(
+    py: Python<'_>,
     rows: usize,
     width: usize,
     data: Vec<f64>,
-) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
+) -> PyResult<Bound<'_, PyArray2<f64>>> {
     let a = Array2::from_shape_vec((rows, width), data)
         .map_err(|e| PyValueError::new_err(format!("internal shape error: {e}")))?;
     Ok(a.into_pyarray(py))
 }
 
-/// Repr of an `Option<f64>` in Python syntax.
-fn opt(x: Option<f64>) -> String {
-    x.map_or_else(|| "None".to_string(), |v| format!("{v:?}"))
-}
-
-fn list(xs: &[f64]) -> String {
-    let items: Vec<String> = xs.iter().map(|x| format!("{x:?}")).collect();
-    format!("[{}]", items.join(", "))
-}
-
-/// A count parameter given as a Python int, `>= min`.
-/// A memory length or count in `min..=MAX_MEMORY` (the simulator's cap: larger memories are
-/// refused rather than exhausting the machine's memory).
-fn count(class: &str, name: &str, value: i64, min: i64) -> PyResult<usize> {
-    if value < min {
-        return Err(PyValueError::new_err(format!(
-            "{class}: parameter `{name}` must be an integer >= {min}, got {value}"
-        )));
-    }
-    if value > arrc_sim::MAX_MEMORY as i64 {
-        return Err(PyValueError::new_err(format!(
-            "{class}: parameter `{name}` must be at most {}, got {value}",
-            arrc_sim::MAX_MEMORY
-        )));
-    }
-    usize::try_from(value).map_err(|_| {
-        PyValueError::new_err(format!("{class}: parameter `{name}` is too large: {value}"))
-    })
-}
-
-fn positive(class: &str, name: &str, value: f64) -> PyResult<f64> {
-    if value.is_finite() && value > 0.0 {
-        Ok(value)
-    } else {
-        Err(PyValueError::new_err(format!(
-            "{class}: parameter `{name}` must be finite and > 0, got {value}"
-        )))
-    }
-}
-
-// ---------------------------------------------------------------------------------------------
-// ARC
-
-/// Smooth-basis adaptive robust controller for the linear motor, paper (48)-(51):
-/// `u = -Φᵀθ̂ + u_s1 + u_s2`, `θ̂ ← clamp(θ̂ + Ts Γ Φ ξ, θmin, θmax)` with the regressor
-/// `Φ = [1, cos ωt, sin ωt, -sgn(v)]`. Keyword parameters; defaults are the paper's (51).
-#[pyclass(name = "ARC", module = "arrc._arrc")]
-pub struct PyArc {
-    inner: Arc<f64, MotorRegressor<f64>, 4>,
-    omega: f64,
-    sign: &'static str,
-    sign_velocity: &'static str,
-    sign_velocity_scale: f64,
-}
-
-const ARC: &str = "ARC";
-
 #[pymethods]
-impl PyArc {
-    #[new]
-    #[pyo3(
-        text_signature = "(*, l1=400.0, k=25.0, k_e=25.0, k_a=25.0, epsilon=500.0, d_max=1.0, \
-        theta_min=(-2.0, -2.0, -2.0, 0.0), theta_max=(2.0, 2.0, 2.0, 0.15), \
-        theta_hat0=(0.0, 0.0, 0.0, 0.1), gamma=(1000.0, 1000.0, 1000.0, 0.0), h=None, ts=1e-4, \
-        omega=6.283185307179586, sign='smooth', sign_velocity='desired', sign_velocity_scale=1e-3)"
-    )]
-    #[pyo3(signature = (*, l1=None, k=None, k_e=None, k_a=None, epsilon=None, d_max=None,
-        theta_min=None, theta_max=None, theta_hat0=None, gamma=None, h=None, ts=None,
-        omega=None, sign=None, sign_velocity=None, sign_velocity_scale=None))]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        l1: Option<&Bound<'_, PyAny>>,
-        k: Option<&Bound<'_, PyAny>>,
-        k_e: Option<&Bound<'_, PyAny>>,
-        k_a: Option<&Bound<'_, PyAny>>,
-        epsilon: Option<&Bound<'_, PyAny>>,
-        d_max: Option<&Bound<'_, PyAny>>,
-        theta_min: Option<&Bound<'_, PyAny>>,
-        theta_max: Option<&Bound<'_, PyAny>>,
-        theta_hat0: Option<&Bound<'_, PyAny>>,
-        gamma: Option<&Bound<'_, PyAny>>,
-        h: Option<&Bound<'_, PyAny>>,
-        ts: Option<&Bound<'_, PyAny>>,
-        omega: Option<&Bound<'_, PyAny>>,
-        sign: Option<&Bound<'_, PyAny>>,
-        sign_velocity: Option<&Bound<'_, PyAny>>,
-        sign_velocity_scale: Option<&Bound<'_, PyAny>>,
-    ) -> PyResult<Self> {
-        let [l1, k, k_e, k_a, epsilon, d_max, h, ts] = [
-            (l1, "l1"),
-            (k, "k"),
-            (k_e, "k_e"),
-            (k_a, "k_a"),
-            (epsilon, "epsilon"),
-            (d_max, "d_max"),
-            (h, "h"),
-            (ts, "ts"),
-        ]
-        .map(|(o, n)| opt_f64(o, n));
-        let (l1, k, k_e, k_a, epsilon, d_max, h, ts) =
-            (l1?, k?, k_e?, k_a?, epsilon?, d_max?, h?, ts?);
-        let omega = opt_f64(omega, "omega")?.unwrap_or(2.0 * PI);
-        let sign = opt_str(sign, "sign", "smooth")?;
-        let sign_velocity = opt_str(sign_velocity, "sign_velocity", "desired")?;
-        let sign_velocity_scale =
-            opt_f64(sign_velocity_scale, "sign_velocity_scale")?.unwrap_or(1e-3);
-        let mut p = ArcParams::<f64, 4>::default();
-        let set = |dst: &mut f64, v: Option<f64>| {
-            if let Some(v) = v {
-                *dst = v;
-            }
-        };
-        set(&mut p.l1, l1);
-        set(&mut p.k, k);
-        set(&mut p.k_e, k_e);
-        set(&mut p.k_a, k_a);
-        set(&mut p.epsilon, epsilon);
-        set(&mut p.d_max, d_max);
-        set(&mut p.ts, ts);
-        p.h = h;
-        let vectors = [
-            (theta_min, "theta_min", &mut p.theta_min),
-            (theta_max, "theta_max", &mut p.theta_max),
-            (theta_hat0, "theta_hat0", &mut p.theta_hat0),
-            (gamma, "gamma", &mut p.gamma),
-        ];
-        for (obj, name, dst) in vectors {
-            if let Some(obj) = obj {
-                let a = array_f64::<4>(obj, name)?;
-                dst.copy_from_slice(&a);
-            }
-        }
-        let omega = positive(ARC, "omega", omega)?;
-        let sign_velocity_scale = positive(ARC, "sign_velocity_scale", sign_velocity_scale)?;
-        let (sign, sign_fn) = match sign.as_str() {
-            "smooth" => ("smooth", SignFn::Smooth(sign_velocity_scale)),
-            "exact" => ("exact", SignFn::Exact),
-            other => {
-                return Err(PyValueError::new_err(format!(
-                    "ARC: parameter `sign` must be 'smooth' or 'exact', got {other:?}"
-                )))
-            }
-        };
-        let (sign_velocity, source) = match sign_velocity.as_str() {
-            "desired" => ("desired", VelocitySource::Desired),
-            "measured" => ("measured", VelocitySource::Measured),
-            other => {
-                return Err(PyValueError::new_err(format!(
-                    "ARC: parameter `sign_velocity` must be 'desired' or 'measured', got {other:?}"
-                )))
-            }
-        };
-        let inner = Arc::new(p, motor_regressor_with(omega, sign_fn, source))
-            .map_err(|e| param_error(ARC, e))?;
-        Ok(Self {
-            inner,
-            omega,
-            sign,
-            sign_velocity,
-            sign_velocity_scale,
-        })
-    }
-
-    /// One sample; returns u (V).
+impl PyController {
+    /// One sample (time s, measured position m and velocity m/s, desired position, velocity,
+    /// acceleration); returns u.
     #[allow(clippy::too_many_arguments)]
     fn step(
         &mut self,
@@ -333,10 +380,12 @@ impl PyArc {
         a_d: &Bound<'_, PyAny>,
     ) -> PyResult<f64> {
         let input = motor_input([t, y, v, y_d, v_d, a_d])?;
-        Ok(self.inner.step(&input).u)
+        self.step_input(&input);
+        Ok(self.out.first().copied().unwrap_or(f64::NAN))
     }
 
-    /// One sample; returns {u, u_a, u_s1, u_s2, xi, held}.
+    /// One sample; returns every signal by its name (`u` first), the estimate by its name (a
+    /// 1-D array) and `held`.
     #[allow(clippy::too_many_arguments)]
     fn step_parts<'py>(
         &mut self,
@@ -349,255 +398,22 @@ impl PyArc {
         a_d: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let input = motor_input([t, y, v, y_d, v_d, a_d])?;
-        let o = self.inner.step(&input);
-        parts_dict(py, &o)
-    }
-
-    /// Steps every sample of equal-length 1-D arrays in order (GIL released); returns a dict of
-    /// arrays u, u_a, u_s1, u_s2, xi, held and theta_hat (samples × 4, the estimate after each
-    /// sample's update).
-    #[allow(clippy::too_many_arguments)]
-    fn step_array<'py>(
-        &mut self,
-        py: Python<'py>,
-        t: &Bound<'py, PyAny>,
-        y: &Bound<'py, PyAny>,
-        v: &Bound<'py, PyAny>,
-        y_d: &Bound<'py, PyAny>,
-        v_d: &Bound<'py, PyAny>,
-        a_d: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyDict>> {
-        let s = Signals::extract([
-            (t, "t"),
-            (y, "y"),
-            (v, "v"),
-            (y_d, "y_d"),
-            (v_d, "v_d"),
-            (a_d, "a_d"),
-        ])?;
-        let n = s.len();
-        let inner = &mut self.inner;
-        // Pure Rust from here on: release the GIL so other Python threads run meanwhile.
-        let (parts, theta) = py.detach(|| {
-            let mut parts = PartsSeries::with_capacity(n);
-            let mut theta = Vec::with_capacity(4 * n);
-            for k in 0..n {
-                parts.push(&inner.step(&s.input(k)));
-                theta.extend(inner.theta_hat().iter());
-            }
-            (parts, theta)
-        });
-        let d = parts.into_dict(py)?;
-        d.set_item("theta_hat", matrix(py, n, 4, theta)?)?;
-        Ok(d)
-    }
-
-    /// θ̂ back to θ̂(0).
-    fn reset(&mut self) {
-        self.inner.reset();
-    }
-
-    /// The current estimate θ̂ (a copy), shape (4,).
-    #[getter]
-    fn theta_hat<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, self.inner.theta_hat().as_slice())
-    }
-
-    /// The regressor Φ(t, v, v_d, a_d) at one sample, shape (4,).
-    #[pyo3(signature = (t, v=None, v_d=None, a_d=None))]
-    fn regressor<'py>(
-        &self,
-        py: Python<'py>,
-        t: &Bound<'py, PyAny>,
-        v: Option<&Bound<'py, PyAny>>,
-        v_d: Option<&Bound<'py, PyAny>>,
-        a_d: Option<&Bound<'py, PyAny>>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let t = f64_arg(t, "t")?;
-        let v = opt_f64(v, "v")?.unwrap_or(0.0);
-        let v_d = opt_f64(v_d, "v_d")?.unwrap_or(0.0);
-        let a_d = opt_f64(a_d, "a_d")?.unwrap_or(0.0);
-        use arrc_core::basis::{Basis, BasisInput};
-        let phi = Basis::<f64, 4>::eval(self.inner.basis(), &BasisInput { t, v, v_d, a_d });
-        Ok(PyArray1::from_slice(py, phi.as_slice()))
-    }
-
-    /// The parameters as a dict (`ARC(**arc.params)` builds an equal controller).
-    #[getter]
-    fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let p = self.inner.params();
+        let status = self.step_input(&input);
         let d = PyDict::new(py);
-        d.set_item("l1", p.l1)?;
-        d.set_item("k", p.k)?;
-        d.set_item("k_e", p.k_e)?;
-        d.set_item("k_a", p.k_a)?;
-        d.set_item("epsilon", p.epsilon)?;
-        d.set_item("d_max", p.d_max)?;
-        d.set_item("theta_min", p.theta_min.as_slice().to_vec())?;
-        d.set_item("theta_max", p.theta_max.as_slice().to_vec())?;
-        d.set_item("theta_hat0", p.theta_hat0.as_slice().to_vec())?;
-        d.set_item("gamma", p.gamma.as_slice().to_vec())?;
-        d.set_item("h", p.h)?;
-        d.set_item("ts", p.ts)?;
-        d.set_item("omega", self.omega)?;
-        d.set_item("sign", self.sign)?;
-        d.set_item("sign_velocity", self.sign_velocity)?;
-        d.set_item("sign_velocity_scale", self.sign_velocity_scale)?;
-        Ok(d)
-    }
-
-    fn __repr__(&self) -> String {
-        let p = self.inner.params();
-        format!(
-            "ARC(l1={:?}, k={:?}, k_e={:?}, k_a={:?}, epsilon={:?}, d_max={:?}, theta_min={}, \
-             theta_max={}, gamma={}, h={}, ts={:?}, omega={:?}, sign={:?}, sign_velocity={:?}; \
-             theta_hat={})",
-            p.l1,
-            p.k,
-            p.k_e,
-            p.k_a,
-            p.epsilon,
-            p.d_max,
-            list(p.theta_min.as_slice()),
-            list(p.theta_max.as_slice()),
-            list(p.gamma.as_slice()),
-            opt(p.h),
-            p.ts,
-            self.omega,
-            self.sign,
-            self.sign_velocity,
-            list(self.inner.theta_hat().as_slice()),
-        )
-    }
-}
-
-// ---------------------------------------------------------------------------------------------
-// ARRC
-
-/// Point-to-point adaptive robust repetitive controller for the linear motor, (49) with
-/// `u_a = -φ̂_d(t)` and the learning law (5), parameters (52). The memory holds
-/// `period_samples / decimation` estimates (one per learning instant of a period).
-#[pyclass(name = "ARRC", module = "arrc._arrc")]
-pub struct PyArrc {
-    inner: Arrc<f64, Vec<f64>>,
-    period_samples: usize,
-}
-
-const ARRC: &str = "ARRC";
-
-#[pymethods]
-impl PyArrc {
-    #[new]
-    #[pyo3(
-        text_signature = "(*, l1=200.0, k=20.0, k_e=20.0, k_a=20.0, epsilon=1.0, gamma=50.0, \
-        phi_min=-2.0, phi_max=2.0, phi_hat0=0.0, d_max=1.0, h=None, decimation=4, \
-        period_samples=10000)"
-    )]
-    #[pyo3(signature = (*, l1=None, k=None, k_e=None, k_a=None, epsilon=None, gamma=None,
-        phi_min=None, phi_max=None, phi_hat0=None, d_max=None, h=None, decimation=None,
-        period_samples=None))]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        l1: Option<&Bound<'_, PyAny>>,
-        k: Option<&Bound<'_, PyAny>>,
-        k_e: Option<&Bound<'_, PyAny>>,
-        k_a: Option<&Bound<'_, PyAny>>,
-        epsilon: Option<&Bound<'_, PyAny>>,
-        gamma: Option<&Bound<'_, PyAny>>,
-        phi_min: Option<&Bound<'_, PyAny>>,
-        phi_max: Option<&Bound<'_, PyAny>>,
-        phi_hat0: Option<&Bound<'_, PyAny>>,
-        d_max: Option<&Bound<'_, PyAny>>,
-        h: Option<&Bound<'_, PyAny>>,
-        decimation: Option<&Bound<'_, PyAny>>,
-        period_samples: Option<&Bound<'_, PyAny>>,
-    ) -> PyResult<Self> {
-        let [l1, k, k_e, k_a, epsilon, gamma, phi_min, phi_max, phi_hat0, d_max, h] = [
-            (l1, "l1"),
-            (k, "k"),
-            (k_e, "k_e"),
-            (k_a, "k_a"),
-            (epsilon, "epsilon"),
-            (gamma, "gamma"),
-            (phi_min, "phi_min"),
-            (phi_max, "phi_max"),
-            (phi_hat0, "phi_hat0"),
-            (d_max, "d_max"),
-            (h, "h"),
-        ]
-        .map(|(o, n)| opt_f64(o, n));
-        let (l1, k, k_e, k_a, epsilon, gamma) = (l1?, k?, k_e?, k_a?, epsilon?, gamma?);
-        let (phi_min, phi_max, phi_hat0, d_max, h) = (phi_min?, phi_max?, phi_hat0?, d_max?, h?);
-        let decimation = opt_int(decimation, "decimation", 4)?;
-        let period_samples = opt_int(period_samples, "period_samples", 10_000)?;
-        let mut p = ArrcParams::<f64>::default();
-        let set = |dst: &mut f64, v: Option<f64>| {
-            if let Some(v) = v {
-                *dst = v;
-            }
-        };
-        set(&mut p.l1, l1);
-        set(&mut p.k, k);
-        set(&mut p.k_e, k_e);
-        set(&mut p.k_a, k_a);
-        set(&mut p.epsilon, epsilon);
-        set(&mut p.gamma, gamma);
-        set(&mut p.phi_min, phi_min);
-        set(&mut p.phi_max, phi_max);
-        set(&mut p.phi_hat0, phi_hat0);
-        set(&mut p.d_max, d_max);
-        p.h = h;
-        p.decimation = count(ARRC, "decimation", decimation, 1)?;
-        let period_samples = count(ARRC, "period_samples", period_samples, 1)?;
-        if period_samples % p.decimation != 0 {
-            return Err(PyValueError::new_err(format!(
-                "ARRC: parameter `period_samples` ({period_samples}) must be a multiple of \
-                 `decimation` ({})",
-                p.decimation
-            )));
+        for (s, &x) in self.signals.iter().zip(&self.out) {
+            d.set_item(s.name, x)?;
         }
-        let memory = vec![0.0; period_samples / p.decimation];
-        let inner = Arrc::new(p, memory).map_err(|e| param_error(ARRC, e))?;
-        Ok(Self {
-            inner,
-            period_samples,
-        })
+        if let Some(e) = self.estimate {
+            let values = self.out.get(self.signals.len()..).unwrap_or(&[]);
+            d.set_item(e.name, PyArray1::from_slice(py, values))?;
+        }
+        d.set_item("held", status == Status::HeldNonFinite)?;
+        Ok(d)
     }
 
-    /// One sample; returns u (V).
-    #[allow(clippy::too_many_arguments)]
-    fn step(
-        &mut self,
-        t: &Bound<'_, PyAny>,
-        y: &Bound<'_, PyAny>,
-        v: &Bound<'_, PyAny>,
-        y_d: &Bound<'_, PyAny>,
-        v_d: &Bound<'_, PyAny>,
-        a_d: &Bound<'_, PyAny>,
-    ) -> PyResult<f64> {
-        let input = motor_input([t, y, v, y_d, v_d, a_d])?;
-        Ok(self.inner.step(&input).u)
-    }
-
-    /// One sample; returns {u, u_a, u_s1, u_s2, xi, held}.
-    #[allow(clippy::too_many_arguments)]
-    fn step_parts<'py>(
-        &mut self,
-        py: Python<'py>,
-        t: &Bound<'py, PyAny>,
-        y: &Bound<'py, PyAny>,
-        v: &Bound<'py, PyAny>,
-        y_d: &Bound<'py, PyAny>,
-        v_d: &Bound<'py, PyAny>,
-        a_d: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyDict>> {
-        let input = motor_input([t, y, v, y_d, v_d, a_d])?;
-        let o = self.inner.step(&input);
-        parts_dict(py, &o)
-    }
-
-    /// Steps every sample of equal-length 1-D arrays in order (GIL released); returns a dict of
-    /// arrays u, u_a, u_s1, u_s2, xi, held and phi_hat (the φ̂_d used at each sample, = -u_a).
+    /// Steps every sample of equal-length 1-D arrays in order (GIL released, Ctrl-C checked
+    /// every few thousand samples); returns every signal as a float64 array, the estimate by
+    /// its name (samples × N, the value after each sample) and `held` (bool).
     #[allow(clippy::too_many_arguments)]
     fn step_array<'py>(
         &mut self,
@@ -609,7 +425,7 @@ impl PyArrc {
         v_d: &Bound<'py, PyAny>,
         a_d: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let s = Signals::extract([
+        let [t, y, v, y_d, v_d, a_d] = input_arrays([
             (t, "t"),
             (y, "y"),
             (v, "v"),
@@ -617,339 +433,281 @@ impl PyArrc {
             (v_d, "v_d"),
             (a_d, "a_d"),
         ])?;
-        let n = s.len();
-        let inner = &mut self.inner;
-        // Pure Rust from here on: release the GIL so other Python threads run meanwhile.
-        let (parts, phi) = py.detach(|| {
-            let mut parts = PartsSeries::with_capacity(n);
-            let mut phi = Vec::with_capacity(n);
-            for k in 0..n {
-                let before = inner.phi_hat();
-                let o = inner.step(&s.input(k));
-                phi.push(if o.status == Status::Ok {
-                    -o.u_a
-                } else {
-                    before
-                });
-                parts.push(&o);
-            }
-            (parts, phi)
-        });
-        let d = parts.into_dict(py)?;
-        d.set_item("phi_hat", phi.into_pyarray(py))?;
-        Ok(d)
-    }
-
-    /// Memory back to φ̂_d(0), position back to the start of the period.
-    fn reset(&mut self) {
-        self.inner.reset();
-    }
-
-    /// A copy of the one-period memory φ̂_d (slot 0 first), shape (period_samples/decimation,).
-    #[getter]
-    fn memory<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, self.inner.memory().values())
-    }
-
-    /// φ̂_d of the slot the next sample uses.
-    #[getter]
-    fn phi_hat(&self) -> f64 {
-        self.inner.phi_hat()
-    }
-
-    /// Index of the slot the next sample uses.
-    #[getter]
-    fn index(&self) -> usize {
-        self.inner.memory().index()
-    }
-
-    /// The parameters as a dict (`ARRC(**arrc.params)` builds an equal controller).
-    #[getter]
-    fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let p = self.inner.params();
-        let d = PyDict::new(py);
-        d.set_item("l1", p.l1)?;
-        d.set_item("k", p.k)?;
-        d.set_item("k_e", p.k_e)?;
-        d.set_item("k_a", p.k_a)?;
-        d.set_item("epsilon", p.epsilon)?;
-        d.set_item("gamma", p.gamma)?;
-        d.set_item("phi_min", p.phi_min)?;
-        d.set_item("phi_max", p.phi_max)?;
-        d.set_item("phi_hat0", p.phi_hat0)?;
-        d.set_item("d_max", p.d_max)?;
-        d.set_item("h", p.h)?;
-        d.set_item("decimation", p.decimation)?;
-        d.set_item("period_samples", self.period_samples)?;
-        Ok(d)
-    }
-
-    fn __repr__(&self) -> String {
-        let p = self.inner.params();
-        format!(
-            "ARRC(l1={:?}, k={:?}, k_e={:?}, k_a={:?}, epsilon={:?}, gamma={:?}, phi_min={:?}, \
-             phi_max={:?}, d_max={:?}, h={}, decimation={}, period_samples={}; memory of {} slots)",
-            p.l1,
-            p.k,
-            p.k_e,
-            p.k_a,
-            p.epsilon,
-            p.gamma,
-            p.phi_min,
-            p.phi_max,
-            p.d_max,
-            opt(p.h),
-            p.decimation,
-            self.period_samples,
-            self.inner.memory().len(),
-        )
-    }
-}
-
-// ---------------------------------------------------------------------------------------------
-// DTRC
-
-/// Discrete-time repetitive controller (53) plugged into its baseline PD loop: the DTRC output
-/// `u_r` is added to the loop's reference. Unless the gains `kp`, `kd`, `kd_ref` are all given,
-/// the baseline is `BaselineParams.matched(a, b, mass, damping, ts)` (its nominal closed loop has
-/// the poles and zero of B/A); a gain that is given replaces the matched one.
-#[pyclass(name = "DTRC", module = "arrc._arrc")]
-pub struct PyDtrc {
-    inner: DtrcLoop<f64, Vec<f64>>,
-    baseline: BaselineParams<f64>,
-    dtrc: DtrcParams<f64>,
-    mass: f64,
-    damping: f64,
-    u_r: f64,
-}
-
-const DTRC: &str = "DTRC";
-
-fn dtrc_dict<'py>(py: Python<'py>, o: &DtrcOutput<f64>) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("u", o.u)?;
-    d.set_item("u_r", o.u_r)?;
-    d.set_item("u_p", o.u_p)?;
-    d.set_item("u_i", o.u_i)?;
-    d.set_item("u_d", o.u_d)?;
-    d.set_item("held", o.status != Status::Ok)?;
-    Ok(d)
-}
-
-impl PyDtrc {
-    fn step_input(&mut self, input: &MotorInput<f64>) -> DtrcOutput<f64> {
-        let o = self.inner.step(input);
-        self.u_r = o.u_r;
-        o
-    }
-}
-
-#[pymethods]
-impl PyDtrc {
-    #[new]
-    #[pyo3(text_signature = "(*, a=(1.0, -1.96, 0.9608), b=(0.0151, -0.01431), \
-        q=(0.25, 0.5, 0.25), k_r=1.0, n=100, kp=None, kd=None, kd_ref=None, ki=0.0, \
-        integral_limit=10.0, mass=0.025, damping=0.1, ts=1e-4)")]
-    #[pyo3(signature = (*, a=None, b=None, q=None, k_r=None, n=None, kp=None, kd=None,
-        kd_ref=None, ki=None, integral_limit=None, mass=None, damping=None, ts=None))]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        a: Option<&Bound<'_, PyAny>>,
-        b: Option<&Bound<'_, PyAny>>,
-        q: Option<&Bound<'_, PyAny>>,
-        k_r: Option<&Bound<'_, PyAny>>,
-        n: Option<&Bound<'_, PyAny>>,
-        kp: Option<&Bound<'_, PyAny>>,
-        kd: Option<&Bound<'_, PyAny>>,
-        kd_ref: Option<&Bound<'_, PyAny>>,
-        ki: Option<&Bound<'_, PyAny>>,
-        integral_limit: Option<&Bound<'_, PyAny>>,
-        mass: Option<&Bound<'_, PyAny>>,
-        damping: Option<&Bound<'_, PyAny>>,
-        ts: Option<&Bound<'_, PyAny>>,
-    ) -> PyResult<Self> {
-        let k_r = opt_f64(k_r, "k_r")?;
-        let n = opt_int(n, "n", 100)?;
-        let (kp, kd, kd_ref) = (
-            opt_f64(kp, "kp")?,
-            opt_f64(kd, "kd")?,
-            opt_f64(kd_ref, "kd_ref")?,
+        let n = t.len();
+        let n_signals = self.n_signals();
+        let est_len = self.out.len() - n_signals;
+        let mut columns = Vec::with_capacity(n_signals);
+        for _ in 0..n_signals {
+            columns.push(buffer::<f64>(n, "a signal")?);
+        }
+        let mut estimate = buffer::<f64>(n.saturating_mul(est_len), "the estimate")?;
+        let mut held = buffer::<bool>(n, "held")?;
+        let (inner, out) = (
+            self.inner.get_mut().unwrap_or_else(PoisonError::into_inner),
+            &mut self.out,
         );
-        let ki = opt_f64(ki, "ki")?.unwrap_or(0.0);
-        let integral_limit = opt_f64(integral_limit, "integral_limit")?;
-        let mass = opt_f64(mass, "mass")?.unwrap_or(0.025);
-        let damping = opt_f64(damping, "damping")?.unwrap_or(0.1);
-        let ts = opt_f64(ts, "ts")?.unwrap_or(1e-4);
-        let mut dp = DtrcParams::<f64>::default();
-        if let Some(a) = a {
-            dp.a = array_f64::<3>(a, "a")?;
-        }
-        if let Some(b) = b {
-            dp.b = array_f64::<2>(b, "b")?;
-        }
-        if let Some(q) = q {
-            dp.q = array_f64::<3>(q, "q")?;
-        }
-        if let Some(k_r) = k_r {
-            dp.k_r = k_r;
-        }
-        let mut bp = match (kp, kd, kd_ref) {
-            (Some(kp), Some(kd), Some(kd_ref)) => BaselineParams {
-                kp,
-                kd,
-                kd_ref,
-                ts,
-                ..BaselineParams::default()
-            },
-            _ => BaselineParams::matched(dp.a, dp.b, mass, damping, ts)
-                .map_err(|e| param_error(DTRC, e))?,
-        };
-        bp.kp = kp.unwrap_or(bp.kp);
-        bp.kd = kd.unwrap_or(bp.kd);
-        bp.kd_ref = kd_ref.unwrap_or(bp.kd_ref);
-        bp.ki = ki;
-        bp.integral_limit = integral_limit.unwrap_or(bp.integral_limit);
-        let n = count(DTRC, "n", n, 3)?;
-        let inner = DtrcLoop::new(bp, dp, vec![0.0; n]).map_err(|e| param_error(DTRC, e))?;
-        Ok(Self {
-            inner,
-            baseline: bp,
-            dtrc: dp,
-            mass,
-            damping,
-            u_r: 0.0,
-        })
-    }
-
-    /// One sample; returns u (V).
-    #[allow(clippy::too_many_arguments)]
-    fn step(
-        &mut self,
-        t: &Bound<'_, PyAny>,
-        y: &Bound<'_, PyAny>,
-        v: &Bound<'_, PyAny>,
-        y_d: &Bound<'_, PyAny>,
-        v_d: &Bound<'_, PyAny>,
-        a_d: &Bound<'_, PyAny>,
-    ) -> PyResult<f64> {
-        let input = motor_input([t, y, v, y_d, v_d, a_d])?;
-        Ok(self.step_input(&input).u)
-    }
-
-    /// One sample; returns {u, u_r, u_p, u_i, u_d, held}.
-    #[allow(clippy::too_many_arguments)]
-    fn step_parts<'py>(
-        &mut self,
-        py: Python<'py>,
-        t: &Bound<'py, PyAny>,
-        y: &Bound<'py, PyAny>,
-        v: &Bound<'py, PyAny>,
-        y_d: &Bound<'py, PyAny>,
-        v_d: &Bound<'py, PyAny>,
-        a_d: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyDict>> {
-        let input = motor_input([t, y, v, y_d, v_d, a_d])?;
-        let o = self.step_input(&input);
-        dtrc_dict(py, &o)
-    }
-
-    /// Steps every sample of equal-length 1-D arrays in order (GIL released); returns a dict of
-    /// arrays u, u_r, u_p, u_i, u_d, held.
-    #[allow(clippy::too_many_arguments)]
-    fn step_array<'py>(
-        &mut self,
-        py: Python<'py>,
-        t: &Bound<'py, PyAny>,
-        y: &Bound<'py, PyAny>,
-        v: &Bound<'py, PyAny>,
-        y_d: &Bound<'py, PyAny>,
-        v_d: &Bound<'py, PyAny>,
-        a_d: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyDict>> {
-        let s = Signals::extract([
-            (t, "t"),
-            (y, "y"),
-            (v, "v"),
-            (y_d, "y_d"),
-            (v_d, "v_d"),
-            (a_d, "a_d"),
-        ])?;
-        let n = s.len();
-        // Pure Rust from here on: release the GIL so other Python threads run meanwhile.
-        let cols = py.detach(|| {
-            let mut cols: [Vec<f64>; 5] = Default::default();
-            let mut held = Vec::with_capacity(n);
+        // Pure Rust from here on: release the GIL, re-taking it briefly to check for Ctrl-C.
+        py.detach(|| -> PyResult<()> {
             for k in 0..n {
-                let o = self.step_input(&s.input(k));
-                for (c, x) in cols.iter_mut().zip([o.u, o.u_r, o.u_p, o.u_i, o.u_d]) {
-                    c.push(x);
+                if k % CHECK_EVERY == CHECK_EVERY - 1 {
+                    Python::attach(|py| py.check_signals())?;
                 }
-                held.push(o.status != Status::Ok);
+                let input = MotorInput {
+                    t: t[k],
+                    y: y[k],
+                    v: v[k],
+                    y_d: y_d[k],
+                    v_d: v_d[k],
+                    a_d: a_d[k],
+                };
+                let status = inner.step(&input, out);
+                for (col, &x) in columns.iter_mut().zip(out.iter()) {
+                    col.push(x);
+                }
+                estimate.extend_from_slice(out.get(n_signals..).unwrap_or(&[]));
+                held.push(status == Status::HeldNonFinite);
             }
-            (cols, held)
-        });
+            Ok(())
+        })?;
         let d = PyDict::new(py);
-        let (cols, held) = cols;
-        for (name, c) in ["u", "u_r", "u_p", "u_i", "u_d"].into_iter().zip(cols) {
-            d.set_item(name, c.into_pyarray(py))?;
+        for (s, col) in self.signals.iter().zip(columns) {
+            d.set_item(s.name, col.into_pyarray(py))?;
+        }
+        if let Some(e) = self.estimate {
+            d.set_item(e.name, matrix(py, n, est_len, estimate)?)?;
         }
         d.set_item("held", held.into_pyarray(py))?;
         Ok(d)
     }
 
-    /// DTRC memory, filter states and the baseline's integral back to zero.
+    /// Back to the initial state (estimates, memories, integrators).
     fn reset(&mut self) {
-        self.inner.reset();
-        self.u_r = 0.0;
+        self.ctrl().reset();
+        let n = self.n_signals();
+        self.out.truncate(n);
+        self.out.iter_mut().for_each(|x| *x = 0.0);
+        let initial = self.initial.clone();
+        self.out.extend_from_slice(&initial);
     }
 
-    /// The last repetitive reference offset u_r (m).
+    /// The current estimate (a copy, shape (N,)): after the last sample, the initial value
+    /// before the first; empty for a controller without one (DTRC, PID).
     #[getter]
-    fn u_r(&self) -> f64 {
-        self.u_r
+    fn estimate<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, self.out.get(self.n_signals()..).unwrap_or(&[]))
     }
 
-    /// A copy of the internal-model memory `s = m + e` over the last N samples (ring order).
+    /// A copy of the repetitive memory (ARRC's φ̂_d slots, DTRC's history); empty when there is
+    /// none.
     #[getter]
-    fn history<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, self.inner.dtrc().history())
+    fn memory<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let inner = self.inner.lock().unwrap_or_else(PoisonError::into_inner);
+        PyArray1::from_slice(py, inner.memory())
     }
 
-    /// The parameters as a dict, with the baseline gains in use (`DTRC(**dtrc.params)` builds
-    /// an equal controller).
+    /// The settings as built (every field, defaults filled in) and the loop arguments:
+    /// `type(c)(**c.params)` builds an equal controller.
     #[getter]
     fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        d.set_item("a", self.dtrc.a.to_vec())?;
-        d.set_item("b", self.dtrc.b.to_vec())?;
-        d.set_item("q", self.dtrc.q.to_vec())?;
-        d.set_item("k_r", self.dtrc.k_r)?;
-        d.set_item("n", self.inner.dtrc().period())?;
-        d.set_item("kp", self.baseline.kp)?;
-        d.set_item("kd", self.baseline.kd)?;
-        d.set_item("kd_ref", self.baseline.kd_ref)?;
-        d.set_item("ki", self.baseline.ki)?;
-        d.set_item("integral_limit", self.baseline.integral_limit)?;
-        d.set_item("mass", self.mass)?;
-        d.set_item("damping", self.damping)?;
-        d.set_item("ts", self.baseline.ts)?;
+        let d = json_to_py(py, &self.params)?.cast_into::<PyDict>()?;
+        for a in self.spec.loop_args {
+            d.set_item(a.name(), a.value(py, &self.info)?)?;
+        }
         Ok(d)
     }
 
-    fn __repr__(&self) -> String {
-        let b = &self.baseline;
-        format!(
-            "DTRC(a={}, b={}, q={}, k_r={:?}, n={}, kp={:?}, kd={:?}, kd_ref={:?}, ki={:?}, ts={:?})",
-            list(&self.dtrc.a),
-            list(&self.dtrc.b),
-            list(&self.dtrc.q),
-            self.dtrc.k_r,
-            self.inner.dtrc().period(),
-            b.kp,
-            b.kd,
-            b.kd_ref,
-            b.ki,
-            b.ts,
-        )
+    /// The names `step_parts` returns besides `held`: the signals (`u` first), then the
+    /// estimate's.
+    #[getter]
+    fn signals<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let names: Vec<&str> = self
+            .signals
+            .iter()
+            .map(|s| s.name)
+            .chain(self.estimate.map(|e| e.name))
+            .collect();
+        PyTuple::new(py, names)
     }
+
+    /// The estimate by its own name (`theta_hat`, `phi_hat`).
+    fn __getattr__<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyAny>> {
+        match self.estimate {
+            Some(e) if e.name == name => Ok(self.estimate(py).into_any()),
+            _ => Err(PyAttributeError::new_err(format!(
+                "'{}' object has no attribute '{name}'",
+                self.spec.class
+            ))),
+        }
+    }
+
+    fn __repr__(&self) -> String {
+        let mut parts: Vec<String> = match &self.params {
+            Value::Object(m) => m
+                .iter()
+                .map(|(k, v)| format!("{k}={}", py_repr(v)))
+                .collect(),
+            _ => Vec::new(),
+        };
+        for a in self.spec.loop_args {
+            let v = match a {
+                LoopArg::Ts => format!("{:?}", self.info.ts),
+                LoopArg::Period => format!("{:?}", self.info.period_s),
+                LoopArg::PeriodSamples => self
+                    .info
+                    .period_samples()
+                    .map_or_else(|_| "?".into(), |n| n.to_string()),
+                LoopArg::NominalMass => format!("{:?}", self.info.nominal_mass),
+                LoopArg::NominalDamping => format!("{:?}", self.info.nominal_damping),
+            };
+            parts.push(format!("{}={v}", a.name()));
+        }
+        format!("{}({})", self.spec.class, parts.join(", "))
+    }
+}
+
+/// `{name: default}` of `spec`'s settings.
+fn defaults<'py>(py: Python<'py>, spec: &Spec) -> PyResult<Bound<'py, PyDict>> {
+    let v = (spec.form()?.defaults)(spec.kind.name()).map_err(PySimError)?;
+    json_to_py(py, &v)?
+        .cast_into::<PyDict>()
+        .map_err(Into::into)
+}
+
+/// `{name: default}` of `spec`'s loop arguments.
+fn loop_defaults<'py>(py: Python<'py>, spec: &Spec) -> PyResult<Bound<'py, PyDict>> {
+    let info = spec.default_info()?;
+    let d = PyDict::new(py);
+    for a in spec.loop_args {
+        d.set_item(a.name(), a.value(py, &info)?)?;
+    }
+    Ok(d)
+}
+
+/// One thin subclass of [`PyController`] per controller form.
+macro_rules! controller_class {
+    ($ty:ident, $spec:ident, $name:literal, $doc:literal) => {
+        #[doc = $doc]
+        #[pyclass(name = $name, module = "arrc._arrc", extends = PyController)]
+        pub struct $ty;
+
+        #[pymethods]
+        impl $ty {
+            #[new]
+            #[pyo3(signature = (**kwargs))]
+            fn new(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<PyClassInitializer<Self>> {
+                Ok(
+                    PyClassInitializer::from(PyController::build(&$spec, kwargs)?)
+                        .add_subclass($ty),
+                )
+            }
+
+            /// `{name: default}` of the settings (the arrc-core defaults, the paper's values).
+            #[classmethod]
+            fn defaults<'py>(cls: &Bound<'py, PyType>) -> PyResult<Bound<'py, PyDict>> {
+                defaults(cls.py(), &$spec)
+            }
+
+            /// `{name: default}` of the loop arguments (from the class's preset).
+            #[classmethod]
+            fn loop_defaults<'py>(cls: &Bound<'py, PyType>) -> PyResult<Bound<'py, PyDict>> {
+                loop_defaults(cls.py(), &$spec)
+            }
+        }
+    };
+}
+
+use LoopArg::{NominalDamping, NominalMass, Period, PeriodSamples, Ts};
+
+static ARC: Spec = Spec {
+    class: "ARC",
+    kind: ControllerKind::Arc,
+    system: System::Motor,
+    preset: "tracking",
+    loop_args: &[Ts, Period],
+};
+static ARRC: Spec = Spec {
+    class: "ARRC",
+    kind: ControllerKind::Arrc,
+    system: System::Motor,
+    preset: "tracking",
+    loop_args: &[Ts, PeriodSamples],
+};
+static DTRC: Spec = Spec {
+    class: "DTRC",
+    kind: ControllerKind::Dtrc,
+    system: System::Motor,
+    preset: "regulation",
+    loop_args: &[Ts, PeriodSamples, NominalMass, NominalDamping],
+};
+static PID: Spec = Spec {
+    class: "PID",
+    kind: ControllerKind::Pid,
+    system: System::Motor,
+    preset: "tracking",
+    loop_args: &[Ts],
+};
+static FO_ARC: Spec = Spec {
+    class: "FirstOrderARC",
+    kind: ControllerKind::Arc,
+    system: System::FirstOrder,
+    preset: "first-order",
+    loop_args: &[Ts, Period],
+};
+static FO_ARRC: Spec = Spec {
+    class: "FirstOrderARRC",
+    kind: ControllerKind::Arrc,
+    system: System::FirstOrder,
+    preset: "first-order",
+    loop_args: &[Ts, PeriodSamples],
+};
+
+controller_class!(
+    PyArc,
+    ARC,
+    "ARC",
+    "Smooth-basis ARC for the linear motor, (48)-(51). Loop arguments: ts, period."
+);
+controller_class!(
+    PyArrc,
+    ARRC,
+    "ARRC",
+    "Point-to-point ARRC for the linear motor, (5), (52). Loop arguments: ts, period_samples."
+);
+controller_class!(
+    PyDtrc,
+    DTRC,
+    "DTRC",
+    "DTRC (53) on its baseline PD loop. Loop arguments: ts, period_samples, nominal_mass, \
+     nominal_damping."
+);
+controller_class!(
+    PyPid,
+    PID,
+    "PID",
+    "The baseline PD/PID loop alone. Loop argument: ts."
+);
+controller_class!(
+    PyFirstOrderArc,
+    FO_ARC,
+    "FirstOrderARC",
+    "First-order ARC (38)-(39) on system (1) with a Fourier basis (33). Loop arguments: ts, \
+     period."
+);
+controller_class!(
+    PyFirstOrderArrc,
+    FO_ARRC,
+    "FirstOrderARRC",
+    "First-order ARRC (5), (9) on system (1). Loop arguments: ts, period_samples."
+);
+
+/// Adds the controller classes to the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyController>()?;
+    m.add_class::<PyArc>()?;
+    m.add_class::<PyArrc>()?;
+    m.add_class::<PyDtrc>()?;
+    m.add_class::<PyPid>()?;
+    m.add_class::<PyFirstOrderArc>()?;
+    m.add_class::<PyFirstOrderArrc>()?;
+    Ok(())
 }

@@ -4,7 +4,8 @@
 use numpy::{PyArrayDescrMethods, PyReadonlyArray1, PyUntypedArray, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyFloat, PyInt, PyList, PyString, PyTuple};
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+use serde_json::Value;
 
 /// A 1-D array argument as a `Vec<f64>` (copied, so the GIL can be released while it is used
 /// without Python code changing it underneath).
@@ -56,19 +57,8 @@ pub fn vec_f64(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<f64>> {
     Ok(ro.as_array().to_vec())
 }
 
-/// A fixed-length vector parameter (`theta_min`, `a`, ...), from any sequence or 1-D array of
-/// `N` numbers.
-pub fn array_f64<const N: usize>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[f64; N]> {
-    let v = vec_f64(obj, name)?;
-    <[f64; N]>::try_from(v.as_slice()).map_err(|_| {
-        PyValueError::new_err(format!(
-            "argument `{name}` must have {N} elements, got {}",
-            v.len()
-        ))
-    })
-}
-
-/// A Python value given as a scenario/controller override (`simulate(..., k=30)`) as TOML.
+/// A Python value given as a controller keyword (`ARC(k=30)`) or a scenario/controller override
+/// (`simulate(..., k=30)`) as TOML.
 ///
 /// bool, int, float, str and (nested) lists/tuples/1-D arrays of these; anything else is a
 /// `TypeError` naming the argument.
@@ -80,7 +70,7 @@ pub fn toml_value(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<toml::Value> {
             .map(|n| n.to_string())
             .unwrap_or_default();
         PyTypeError::new_err(format!(
-            "override `{name}`: values may be bool, int, float, str or a list of numbers, got {ty}"
+            "`{name}`: values may be bool, int, float, str or a list of numbers, got {ty}"
         ))
     };
     if obj.is_instance_of::<PyBool>() {
@@ -88,9 +78,7 @@ pub fn toml_value(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<toml::Value> {
     }
     if obj.is_instance_of::<PyInt>() {
         let v: i64 = obj.extract().map_err(|_| {
-            PyValueError::new_err(format!(
-                "override `{name}`: integer out of the 64-bit range"
-            ))
+            PyValueError::new_err(format!("`{name}`: integer out of the 64-bit range"))
         })?;
         return Ok(toml::Value::Integer(v));
     }
@@ -124,7 +112,7 @@ pub fn toml_value(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<toml::Value> {
     Err(type_err())
 }
 
-fn type_name(obj: &Bound<'_, PyAny>) -> String {
+pub fn type_name(obj: &Bound<'_, PyAny>) -> String {
     obj.get_type()
         .name()
         .map(|n| n.to_string())
@@ -164,34 +152,36 @@ pub fn opt_f64(obj: Option<&Bound<'_, PyAny>>, name: &str) -> PyResult<Option<f6
     }
 }
 
-/// An integer argument (int or an object with `__index__`; not bool, not float).
-pub fn int_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<i64> {
-    if obj.is_instance_of::<PyBool>() || obj.is_instance_of::<PyFloat>() {
-        return Err(PyTypeError::new_err(format!(
-            "argument `{name}` must be an int, got {}",
-            type_name(obj)
-        )));
-    }
-    arg(obj, name, "an int")
-}
-
-/// An optional integer argument with a default.
-pub fn opt_int(obj: Option<&Bound<'_, PyAny>>, name: &str, default: i64) -> PyResult<i64> {
-    match obj {
-        Some(o) if !o.is_none() => int_arg(o, name),
-        _ => Ok(default),
-    }
-}
-
-/// An optional string argument with a default.
-pub fn opt_str(obj: Option<&Bound<'_, PyAny>>, name: &str, default: &str) -> PyResult<String> {
-    match obj {
-        Some(o) if !o.is_none() => arg(o, name, "a str"),
-        _ => Ok(default.to_string()),
-    }
-}
-
 /// A filesystem path argument (str or os.PathLike).
 pub fn path_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<std::path::PathBuf> {
     arg(obj, name, "a path (str or os.PathLike)")
+}
+
+/// A JSON value as a Python object (dict, list, float, int, str, bool, None): settings,
+/// defaults and metrics.
+pub fn json_to_py<'py>(py: Python<'py>, v: &Value) -> PyResult<Bound<'py, PyAny>> {
+    Ok(match v {
+        Value::Null => py.None().into_bound(py),
+        Value::Bool(b) => PyBool::new(py, *b).to_owned().into_any(),
+        Value::Number(n) => match (n.as_i64(), n.as_u64()) {
+            (Some(i), _) => i.into_pyobject(py)?.into_any(),
+            (None, Some(u)) => u.into_pyobject(py)?.into_any(),
+            _ => n.as_f64().unwrap_or(f64::NAN).into_pyobject(py)?.into_any(),
+        },
+        Value::String(s) => PyString::new(py, s).into_any(),
+        Value::Array(xs) => {
+            let items = xs
+                .iter()
+                .map(|x| json_to_py(py, x))
+                .collect::<PyResult<Vec<_>>>()?;
+            PyList::new(py, items)?.into_any()
+        }
+        Value::Object(m) => {
+            let d = PyDict::new(py);
+            for (k, x) in m {
+                d.set_item(k, json_to_py(py, x)?)?;
+            }
+            d.into_any()
+        }
+    })
 }

@@ -5,16 +5,21 @@
 
 use std::io;
 
-use arrc_core::ParamError;
 use arrc_sim::SimError;
-use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyPermissionError, PyValueError};
+use pyo3::exceptions::{
+    PyFileNotFoundError, PyKeyboardInterrupt, PyMemoryError, PyOSError, PyPermissionError,
+    PyValueError,
+};
 use pyo3::PyErr;
 
 /// A simulator error on its way to Python (foxglove-sdk style transparent newtype).
 ///
-/// `SimError::Io` becomes an `OSError` (`FileNotFoundError` / `PermissionError` where the
-/// operating system says so); every other variant is a bad argument or a bad file, so a
-/// `ValueError`.
+/// * `SimError::Io` (and a refused log target) → `OSError` (`FileNotFoundError` /
+///   `PermissionError` where the operating system says so), never `ValueError`;
+/// * `SimError::OutOfMemory` → `MemoryError`;
+/// * `SimError::Interrupted` → `KeyboardInterrupt` (when the Python error that stopped the run
+///   is not at hand; callers raise that one);
+/// * every other variant is a bad argument or a bad file: `ValueError`.
 #[derive(Debug)]
 pub struct PySimError(pub SimError);
 
@@ -29,6 +34,10 @@ impl From<PySimError> for PyErr {
         let msg = e.0.to_string();
         match &e.0 {
             SimError::Io { source, .. } => io_error(source.kind(), msg),
+            #[cfg(feature = "mcap-log")]
+            SimError::UnsafeLogTarget { .. } => PyOSError::new_err(msg),
+            SimError::OutOfMemory { .. } => PyMemoryError::new_err(msg),
+            SimError::Interrupted { .. } => PyKeyboardInterrupt::new_err(msg),
             _ => PyValueError::new_err(msg),
         }
     }
@@ -41,9 +50,4 @@ pub fn io_error(kind: io::ErrorKind, msg: String) -> PyErr {
         io::ErrorKind::PermissionDenied => PyPermissionError::new_err(msg),
         _ => PyOSError::new_err(msg),
     }
-}
-
-/// A controller parameter refused by arrc-core, as `ValueError("ARC: parameter `k` must be > 0")`.
-pub fn param_error(class: &str, e: ParamError) -> PyErr {
-    PyValueError::new_err(format!("{class}: {e}"))
 }

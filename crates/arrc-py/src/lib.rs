@@ -1,34 +1,32 @@
 //! # arrc-py
 //!
 //! The extension module `arrc._arrc` behind the Python package `arrc` (see `python/arrc`):
-//! the controllers of arrc-core as classes (`controllers.rs`), the simulator of arrc-sim
-//! (`simulate`, `sim.rs`) and a generic MCAP reader (`mcap_read.rs`).
+//! the controllers of arrc-sim's [`FORMS`](arrc_sim::FORMS) as classes (`controllers.rs`), the
+//! simulator (`simulate`, `sim.rs`) and thin wrappers of arrc-sim's MCAP module (`log.rs`).
 //!
-//! The logic is plain Rust in the other crates (and in `mcap_read::read`); the functions here
-//! only convert arguments, arrays and errors (rust-numpy style). Long work (a simulation, a
-//! `step_array`, reading a log) runs with the GIL released, so Python threads can run
-//! simulations in parallel. Bad arguments raise `TypeError`/`ValueError` naming the argument;
-//! nothing here unwraps user input.
+//! The logic is plain Rust in the other crates; the functions here only convert arguments,
+//! arrays and errors (rust-numpy style). Long work (a simulation, a `step_array`, reading a
+//! log) runs with the GIL released and checks for Ctrl-C every few milliseconds, so Python
+//! threads run meanwhile and an interrupt raises `KeyboardInterrupt` at once. Bad arguments
+//! raise `TypeError`/`ValueError` naming the argument; I/O errors `OSError`; nothing here
+//! unwraps user input.
 
 mod controllers;
 mod convert;
 mod error;
-mod mcap_read;
+mod log;
 mod sim;
 
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-/// Reads the JSON channels of any MCAP file into numpy arrays:
-/// `{topic: {field: array, "log_time": int64 ns}}`.
-///
-/// Nested objects are flattened with "."; numbers become float64 arrays (NaN where null or
-/// absent), booleans bool arrays, arrays of numbers 2-D float64 arrays (samples x length; a
-/// length that changes raises ValueError naming the field), strings lists of str, anything else
-/// lists of Python objects. Messages are in log-time order. `topics` keeps only those topics. A
-/// channel that is not JSON raises ValueError naming its topic and encoding, unless
-/// `skip_unsupported=True`; a file that is not MCAP (or is truncated) raises ValueError; a
-/// missing one FileNotFoundError.
+/// Reads an MCAP file into numpy arrays: `{topic: {field: array, "log_time": int64 ns}}`, by
+/// arrc-sim's one reader (`arrc_sim::mcap_log`): columnar, in log-time order, every CRC
+/// checked, every allocation bounded by the file. Scalar fields are 1-D float64 arrays, vector
+/// fields (protobuf repeated fields, JSON arrays) 2-D (samples × length). `topics` keeps only
+/// those topics; a channel of an encoding other than protobuf or JSON raises ValueError naming
+/// its topic unless `skip_unsupported=True`. A corrupt or truncated file raises ValueError, a
+/// missing one FileNotFoundError; Ctrl-C raises KeyboardInterrupt.
 #[pyfunction]
 #[pyo3(signature = (path, *, topics=None, skip_unsupported=None))]
 fn read_mcap<'py>(
@@ -43,13 +41,10 @@ fn read_mcap<'py>(
         _ => None,
     };
     let skip_unsupported: bool = match skip_unsupported {
-        Some(s) => convert::arg(s, "skip_unsupported", "a bool")?,
-        None => false,
+        Some(s) if !s.is_none() => convert::arg(s, "skip_unsupported", "a bool")?,
+        _ => false,
     };
-    // Decompressing and parsing is pure Rust: release the GIL meanwhile.
-    let result = py.detach(|| mcap_read::read(&path, topics.as_deref(), skip_unsupported));
-    let topics = result.map_err(|e| mcap_read::py::err(&path, e))?;
-    mcap_read::py::topics(py, topics)
+    log::read_mcap(py, path, topics, skip_unsupported)
 }
 
 /// The metadata records of an MCAP file: `{name: {key: value}}` (this project's logs have
@@ -57,27 +52,19 @@ fn read_mcap<'py>(
 #[pyfunction]
 fn read_metadata<'py>(py: Python<'py>, path: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
     let path = convert::path_arg(path, "path")?;
-    let records = py
-        .detach(|| mcap_read::metadata(&path))
-        .map_err(|e| mcap_read::py::err(&path, e))?;
-    let out = PyDict::new(py);
-    for (name, map) in records {
-        let d = PyDict::new(py);
-        for (k, v) in map {
-            d.set_item(k, v)?;
-        }
-        out.set_item(name, d)?;
-    }
-    Ok(out)
+    log::read_metadata(py, path)
 }
 
 /// The extension module `arrc._arrc`.
 #[pymodule]
 fn _arrc(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    // Import numpy's C API now, with the GIL held and no work released yet: a first import
+    // inside a GIL-released call (or while a KeyboardInterrupt is pending) would fail and
+    // panic ("Failed to access NumPy array API capsule").
+    numpy::PyArray1::<f64>::zeros(m.py(), 0, false);
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
-    m.add_class::<controllers::PyArc>()?;
-    m.add_class::<controllers::PyArrc>()?;
-    m.add_class::<controllers::PyDtrc>()?;
+    m.add("MCAP_LOG", log::ENABLED)?;
+    controllers::register(m)?;
     m.add_function(wrap_pyfunction!(read_mcap, m)?)?;
     m.add_function(wrap_pyfunction!(read_metadata, m)?)?;
     sim::register(m)?;

@@ -3,17 +3,17 @@
 use std::path::PathBuf;
 
 use arrc_sim::{
-    apply_override, run, ControllerKind, Hooks, Profile, RunOptions, RunResult, Scenario,
+    apply_override, parameter_names, run_with, ControllerKind, Profile, Recording, RunOptions,
+    RunResult, Scenario,
 };
 use numpy::PyArray1;
-use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::exceptions::{PyAttributeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 
 use crate::controllers::matrix;
-use crate::convert::{arg, opt_f64, path_arg, toml_value};
+use crate::convert::{arg, json_to_py, opt_f64, path_arg, toml_value};
 use crate::error::PySimError;
-use crate::mcap_read::py::json;
 
 /// The names of the scenario presets.
 #[pyfunction]
@@ -70,18 +70,37 @@ fn seed_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<u64>> {
     })
 }
 
+/// `keep_every` as a count >= 1.
+fn keep_every_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<u64> {
+    let Some(obj) = obj.filter(|o| !o.is_none()) else {
+        return Ok(1);
+    };
+    let what = "argument `keep_every` must be an int >= 1 (1 keeps every sample)";
+    if obj.is_instance_of::<pyo3::types::PyBool>() || obj.is_instance_of::<pyo3::types::PyFloat>() {
+        return Err(PyTypeError::new_err(what));
+    }
+    let i: i128 = obj.extract().map_err(|_| PyTypeError::new_err(what))?;
+    match u64::try_from(i) {
+        Ok(n) if n >= 1 => Ok(n),
+        _ => Err(PyValueError::new_err(format!("{what}, got {i}"))),
+    }
+}
+
 /// Runs one simulation and returns a `SimResult` (numpy arrays, metrics, `to_mcap`).
 ///
 /// `scenario`: a preset name (`presets()`) or the path of a scenario TOML file.
 /// `controller`: "arc", "arrc", "dtrc" or "pid". `seed`: the noise seed (None: the scenario's,
-/// 0 for every preset). `duration`: seconds, replacing the scenario's. `**overrides`: a
-/// parameter of the chosen controller (`k=30`, `gamma=[...]`, `decimation=1`) or a scenario
-/// field with levels joined by `__` (`plant__mass=0.03`). The same samples as
-/// `arrc-sim run --scenario S --controller C --seed N --duration D --profile P`. `profile`:
-/// "ideal" (the scenario as it is) or "paper" (the calibrated cogging and noise of
-/// `arrc-sim paper`), applied before the overrides. The GIL is released while it runs.
+/// 0 for every preset). `duration`: seconds, replacing the scenario's. `profile`: "ideal" (the
+/// scenario as it is) or "paper" (the calibrated cogging and noise of `arrc-sim paper`), applied
+/// before the overrides. `keep_every`: keep every n-th sample in the result (the metrics use
+/// every sample). `**overrides`: a field of the chosen controller's settings (the keywords of
+/// its class, `k=30`, `gamma=[...]`, `decimation=1`; None: its default) or a scenario field
+/// with levels joined by `__` or `.` (`plant__mass=0.03`), through `arrc_sim::apply_override`
+/// (the path of the CLI's `--set`). The same samples as `arrc-sim run`. The GIL is released
+/// while it runs; Ctrl-C raises KeyboardInterrupt.
 #[pyfunction]
-#[pyo3(signature = (scenario, controller, *, seed=None, duration=None, profile=None, **overrides))]
+#[pyo3(signature = (scenario, controller, *, seed=None, duration=None, profile=None, keep_every=None, **overrides))]
+#[allow(clippy::too_many_arguments)]
 fn simulate(
     py: Python<'_>,
     scenario: &Bound<'_, PyAny>,
@@ -89,10 +108,12 @@ fn simulate(
     seed: Option<&Bound<'_, PyAny>>,
     duration: Option<&Bound<'_, PyAny>>,
     profile: Option<&Bound<'_, PyAny>>,
+    keep_every: Option<&Bound<'_, PyAny>>,
     overrides: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PySimResult> {
     let controller: String = arg(controller, "controller", "a str (arc, arrc, dtrc, pid)")?;
     let duration = opt_f64(duration, "duration")?;
+    let keep_every = keep_every_arg(keep_every)?;
     let profile = match profile {
         None => Profile::Ideal,
         Some(p) if p.is_none() => Profile::Ideal,
@@ -106,12 +127,18 @@ fn simulate(
         }
     };
     let mut sc = profile.apply(load_scenario(scenario)?);
-    let kind: ControllerKind = controller
-        .parse()
-        .map_err(|e: arrc_sim::SimError| PyValueError::new_err(e.to_string()))?;
+    let kind: ControllerKind = controller.parse().map_err(PySimError)?;
     if let Some(overrides) = overrides {
+        let names = parameter_names(kind, sc.system).map_err(PySimError)?;
         for (key, value) in overrides.iter() {
             let key: String = key.extract()?;
+            if value.is_none() && names.contains(&key) {
+                // None: the controller's default (TOML has no null).
+                if let Some(t) = sc.controller.get_mut(&kind) {
+                    t.remove(&key);
+                }
+                continue;
+            }
             let value = toml_value(&value, &key)?;
             apply_override(&mut sc, kind, &key, value).map_err(PySimError)?;
         }
@@ -128,15 +155,36 @@ fn simulate(
         duration_s: duration,
     };
     // The run is pure Rust and may take seconds: release the GIL so that other Python threads
-    // (e.g. more simulations in a ThreadPoolExecutor) run meanwhile.
-    let result = py
-        .detach(|| run(&sc, kind, &options, Hooks::default()))
-        .map_err(PySimError)?;
+    // run meanwhile, re-taking it every 1000 samples to check for Ctrl-C.
+    let mut interrupt: Option<PyErr> = None;
+    let result = py.detach(|| {
+        let mut progress = |_done: u64, _total: u64| match Python::attach(|py| py.check_signals()) {
+            Ok(()) => true,
+            Err(e) => {
+                interrupt = Some(e);
+                false
+            }
+        };
+        run_with(
+            &sc,
+            kind,
+            &options,
+            Recording {
+                trace_every: Some(keep_every),
+                sinks: Vec::new(),
+                progress: Some(&mut progress),
+            },
+        )
+    });
+    if let Some(e) = interrupt {
+        return Err(e);
+    }
+    let result = result.map_err(PySimError)?;
     PySimResult::new(py, result, options.seed.unwrap_or(sc.seed))
 }
 
-/// The result of `arrc.simulate`: the recorded signals as numpy arrays, the metrics, and the
-/// run itself (for `to_mcap`).
+/// The result of `arrc.simulate`: every recorded signal by its name (numpy, read-only, built on
+/// first use), the metrics, and the run itself (for `to_mcap`).
 #[pyclass(name = "SimResult", module = "arrc._arrc", frozen)]
 pub struct PySimResult {
     result: RunResult,
@@ -146,136 +194,139 @@ pub struct PySimResult {
     seed: u64,
 }
 
-/// The 1-D signals of the trace, by the name Python sees.
-const SIGNALS: [&str; 17] = [
-    "t",
-    "y_d",
-    "v_d",
-    "a_d",
-    "y",
-    "v",
-    "x1",
-    "x2",
-    "e",
-    "e1",
-    "xi",
-    "u",
-    "u_a",
-    "u_s1",
-    "u_s2",
-    "u_applied",
-    "d",
-];
+/// Aliases of trace columns: SPEC §4's `e` is the signal table's `e1`.
+const ALIASES: [(&str, &str); 1] = [("e", "e1")];
 
 impl PySimResult {
     fn new(py: Python<'_>, result: RunResult, seed: u64) -> PyResult<Self> {
-        let tr = &result.trace;
-        let arrays = PyDict::new(py);
-        let columns: [&Vec<f64>; 17] = [
-            &tr.t,
-            &tr.y_d,
-            &tr.v_d,
-            &tr.a_d,
-            &tr.y,
-            &tr.v,
-            &tr.x1,
-            &tr.x2,
-            &tr.e1,
-            &tr.e1,
-            &tr.xi,
-            &tr.u,
-            &tr.u_a,
-            &tr.u_s1,
-            &tr.u_s2,
-            &tr.u_applied,
-            &tr.d,
-        ];
-        // Read-only: `to_mcap` writes the Rust copy, so an edited array would silently not be
-        // what the log holds.
-        for (name, col) in SIGNALS.iter().zip(columns) {
-            let a = PyArray1::from_slice(py, col);
-            a.getattr("flags")?.setattr("writeable", false)?;
-            arrays.set_item(*name, a)?;
-        }
-        let n = tr.t.len();
-        let width = tr.estimate_len;
-        let theta = if width == 0 || tr.theta_hat.len() != n * width {
-            matrix(py, n, 0, Vec::new())?
-        } else {
-            matrix(py, n, width, tr.theta_hat.clone())?
-        };
-        theta.getattr("flags")?.setattr("writeable", false)?;
-        arrays.set_item("theta_hat", theta)?;
         let metrics_json = serde_json::to_value(&result.metrics)
             .map_err(|e| PyValueError::new_err(format!("metrics: {e}")))?;
-        let metrics = json(py, &metrics_json)?.cast_into::<PyDict>()?;
+        let metrics = json_to_py(py, &metrics_json)?.cast_into::<PyDict>()?;
         let scenario_toml = result.scenario.to_toml_string().map_err(PySimError)?;
         Ok(Self {
             result,
-            arrays: arrays.unbind(),
+            arrays: PyDict::new(py).unbind(),
             metrics: metrics.unbind(),
             scenario_toml,
             seed,
         })
     }
 
-    fn get<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyAny>> {
-        match self.arrays.bind(py).get_item(name)? {
-            Some(a) => Ok(a),
-            None => Err(PyValueError::new_err(format!("no signal `{name}`"))),
+    /// Every name an array is available under: the signals, the aliases, the estimate's name
+    /// and `estimate`.
+    fn names(&self) -> Vec<&str> {
+        let tr = &self.result.trace;
+        let mut names: Vec<&str> = tr.signals().iter().map(|s| s.name).collect();
+        names.extend(ALIASES.iter().map(|a| a.0));
+        if let Some(e) = self.result.estimate {
+            names.push(e.name);
         }
+        names.push("estimate");
+        names
+    }
+
+    /// The array `name` (built once, read-only: `to_mcap` writes the Rust copy, so an edited
+    /// array would silently not be what the log holds).
+    fn get<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Option<Bound<'py, PyAny>>> {
+        let cache = self.arrays.bind(py);
+        if let Some(a) = cache.get_item(name)? {
+            return Ok(Some(a));
+        }
+        let column = ALIASES.iter().find(|a| a.0 == name).map_or(name, |a| a.1);
+        let tr = &self.result.trace;
+        let array = if let Some(col) = tr.column(column) {
+            PyArray1::from_slice(py, col).into_any()
+        } else if name == "estimate" || self.result.estimate.is_some_and(|e| e.name == name) {
+            let (width, rows) = tr.estimate().map_or((0, &[][..]), |(e, r)| (e.len, r));
+            matrix(py, tr.len(), width, rows.to_vec())?.into_any()
+        } else {
+            return Ok(None);
+        };
+        array.getattr("flags")?.setattr("writeable", false)?;
+        // One array per name (`r.e is r.e1`).
+        if column != name {
+            if let Some(a) = self.get(py, column)? {
+                cache.set_item(name, &a)?;
+                return Ok(Some(a));
+            }
+        }
+        cache.set_item(name, &array)?;
+        Ok(Some(array))
     }
 }
 
-/// One `#[pymethods]` block (PyO3 allows one per class without `multiple-pymethods`): a getter
-/// per signal, then the methods given after the list.
-macro_rules! sim_result_methods {
-    ([$($name:ident: $doc:literal),* $(,)?] $($rest:tt)*) => {
-        #[pymethods]
-        impl PySimResult {
-            $(
-                #[doc = $doc]
-                #[getter]
-                fn $name<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-                    self.get(py, stringify!($name))
-                }
-            )*
-            $($rest)*
-        }
-    };
-}
+#[pymethods]
+impl PySimResult {
+    /// Every recorded signal by its name (`r.e1`, `r.u`, `r.theta_hat`, `r.u_r`, ...).
+    fn __getattr__<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyAny>> {
+        self.get(py, name)?.ok_or_else(|| {
+            PyAttributeError::new_err(format!(
+                "SimResult of `{}` has no signal `{name}`; it has {}",
+                self.result.controller,
+                self.names().join(", ")
+            ))
+        })
+    }
 
-sim_result_methods! {[
-    t: "Sample times, s.",
-    y_d: "Desired position, m.",
-    v_d: "Desired velocity, m/s.",
-    a_d: "Desired acceleration, m/s².",
-    y: "Measured (quantised, possibly noisy) position, m.",
-    v: "Estimated (measured) velocity, m/s.",
-    x1: "True position, m.",
-    x2: "True velocity, m/s.",
-    e: "Tracking error on the true position, e1 = x1 - y_d, m (what the metrics use).",
-    e1: "Same array as `e`.",
-    xi: "Error metric ξ = ė1 + l1 e1 (44), m/s.",
-    u: "Controller output u, V.",
-    u_a: "Model compensation u_a, V.",
-    u_s1: "Robust feedback u_s1, V.",
-    u_s2: "Robust term u_s2, V.",
-    u_applied: "Saturated input applied to the plant, V.",
-    d: "Disturbance, V.",
-    theta_hat: "Estimates, samples × N: θ̂ (N = 4) for ARC, φ̂_d for ARRC and u_r for DTRC \
-                 (N = 1), none for PID (N = 0).",
-]
-    /// The SPEC §3 metrics: transient, final_error, convergence_time, chattering, period_s,
-    /// per_period (list of dicts).
+    fn __dir__(&self) -> Vec<String> {
+        let mut names: Vec<String> = self.names().iter().map(|s| s.to_string()).collect();
+        names.extend(
+            [
+                "metrics",
+                "arrays",
+                "signals",
+                "scenario",
+                "scenario_name",
+                "controller",
+                "controller_params",
+                "seed",
+                "held",
+                "saturated",
+                "samples",
+                "keep_every",
+                "to_mcap",
+            ]
+            .map(String::from),
+        );
+        names
+    }
+
+    /// Every array by name (a new dict of the same arrays): the signals, `e`, the estimate by
+    /// its name and `estimate`.
+    fn arrays<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for name in self.names() {
+            if let Some(a) = self.get(py, name)? {
+                d.set_item(name, a)?;
+            }
+        }
+        Ok(d)
+    }
+
+    /// `{name: {"unit": ..., "description": ...}}` of every recorded signal and the estimate.
+    #[getter]
+    fn signals<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        let entry = |unit: &str, description: &str| -> PyResult<Bound<'py, PyDict>> {
+            let e = PyDict::new(py);
+            e.set_item("unit", unit)?;
+            e.set_item("description", description)?;
+            Ok(e)
+        };
+        for s in self.result.trace.signals() {
+            d.set_item(s.name, entry(s.unit, s.description)?)?;
+        }
+        if let Some(e) = self.result.estimate {
+            d.set_item(e.name, entry(e.unit, e.description)?)?;
+        }
+        Ok(d)
+    }
+
+    /// The SPEC §3 metrics (of every sample, whatever `keep_every`): transient, final_error,
+    /// convergence_time, chattering, period_s, per_period (list of dicts).
     #[getter]
     fn metrics<'py>(&self, py: Python<'py>) -> Bound<'py, PyDict> {
         self.metrics.bind(py).clone()
-    }
-
-    /// Every array by name (a new dict of the same arrays).
-    fn arrays<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        self.arrays.bind(py).copy()
     }
 
     /// The scenario that ran (with the overrides and duration applied), as TOML text.
@@ -296,7 +347,7 @@ sim_result_methods! {[
         self.result.controller.name()
     }
 
-    /// The controller's parameters, as text (as written in the MCAP metadata).
+    /// The controller's settings as run (defaults filled in), as JSON text (the log's metadata).
     #[getter]
     fn controller_params(&self) -> &str {
         &self.result.controller_params
@@ -308,34 +359,71 @@ sim_result_methods! {[
         self.seed
     }
 
-    /// Number of samples held because of a non-finite value.
+    /// Number of samples the controller held because of a non-finite value.
     #[getter]
     fn held(&self) -> u64 {
-        self.result.trace.held
+        self.result.held
     }
 
-    /// Writes the run as an MCAP log (the same file `arrc-sim run --out` writes).
-    fn to_mcap(&self, py: Python<'_>, path: &Bound<'_, PyAny>) -> PyResult<()> {
-        let path = path_arg(path, "path")?;
-        // Encoding and compressing the log is pure Rust: release the GIL meanwhile.
-        py.detach(|| self.result.write_mcap(&path))
-            .map_err(PySimError)?;
-        Ok(())
+    /// Number of samples whose output the controller clamped.
+    #[getter]
+    fn saturated(&self) -> u64 {
+        self.result.saturated
+    }
+
+    /// Number of samples run (`len(r)` is the number kept).
+    #[getter]
+    fn samples(&self) -> u64 {
+        self.result.samples
+    }
+
+    /// The spacing of the kept samples (row i is sample i · keep_every).
+    #[getter]
+    fn keep_every(&self) -> u64 {
+        self.result.trace.every()
+    }
+
+    /// Writes the kept samples as the run's MCAP log (the file `arrc-sim run --out` writes when
+    /// every sample is kept). `compression`: "zstd" (default), "lz4" or "none"; `precision`:
+    /// "f64" (default) or "f32".
+    #[pyo3(signature = (path, *, compression=None, precision=None))]
+    fn to_mcap(
+        &self,
+        py: Python<'_>,
+        path: &Bound<'_, PyAny>,
+        compression: Option<&Bound<'_, PyAny>>,
+        precision: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let path: PathBuf = path_arg(path, "path")?;
+        let text = |o: Option<&Bound<'_, PyAny>>, name: &str, what: &str| -> PyResult<_> {
+            match o {
+                Some(o) if !o.is_none() => arg::<String>(o, name, what).map(Some),
+                _ => Ok(None),
+            }
+        };
+        let compression = text(
+            compression,
+            "compression",
+            "a str (\"zstd\", \"lz4\", \"none\")",
+        )?;
+        let precision = text(precision, "precision", "a str (\"f64\", \"f32\")")?;
+        crate::log::write_mcap(py, &self.result, path, compression, precision)
     }
 
     fn __len__(&self) -> usize {
-        self.result.trace.t.len()
+        self.result.trace.len()
     }
 
     fn __repr__(&self) -> String {
         let m = &self.result.metrics;
         format!(
-            "SimResult(scenario={:?}, controller={:?}, seed={}, samples={}, transient={:.3e} m, \
-             final_error={:.3e} m, convergence_time={:.4} s)",
+            "SimResult(scenario={:?}, controller={:?}, seed={}, samples={}, kept={}, \
+             transient={:.3e} m, final_error={:.3e} m, convergence_time={:.4} s)",
             self.result.scenario.name,
             self.result.controller.name(),
             self.seed,
-            self.result.trace.t.len(),
+            self.result.samples,
+            self.result.trace.len(),
             m.transient,
             m.final_error,
             m.convergence_time,

@@ -1,0 +1,165 @@
+//! `read_mcap`, `read_metadata` and `SimResult.to_mcap`: thin wrappers over arrc-sim's one MCAP
+//! module (`arrc_sim::mcap_log`); arrc-py parses no MCAP itself.
+//!
+//! SWITCH: the wrappers are compiled with the cargo feature `mcap-log` (the module lands in
+//! arrc-sim with the `log` branch). Without it every function here raises
+//! `NotImplementedError`, and `arrc._arrc.MCAP_LOG` is False (the tests of the log skip).
+
+use std::path::PathBuf;
+
+use arrc_sim::RunResult;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+/// Whether this build has the MCAP wrappers.
+pub const ENABLED: bool = cfg!(feature = "mcap-log");
+
+#[cfg(not(feature = "mcap-log"))]
+mod imp {
+    use super::*;
+    use pyo3::exceptions::PyNotImplementedError;
+
+    fn pending(what: &str) -> PyErr {
+        PyNotImplementedError::new_err(format!(
+            "{what}: this build of arrc has no MCAP log support yet (arrc_sim::mcap_log; build \
+             arrc-py with the `mcap-log` feature)"
+        ))
+    }
+
+    pub fn read_mcap<'py>(
+        _py: Python<'py>,
+        _path: PathBuf,
+        _topics: Option<Vec<String>>,
+        _skip_unsupported: bool,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        Err(pending("read_mcap"))
+    }
+
+    pub fn read_metadata<'py>(_py: Python<'py>, _path: PathBuf) -> PyResult<Bound<'py, PyDict>> {
+        Err(pending("read_metadata"))
+    }
+
+    pub fn write_mcap(
+        _py: Python<'_>,
+        _result: &RunResult,
+        _path: PathBuf,
+        _compression: Option<String>,
+        _precision: Option<String>,
+    ) -> PyResult<()> {
+        Err(pending("SimResult.to_mcap"))
+    }
+}
+
+#[cfg(feature = "mcap-log")]
+mod imp {
+    use super::*;
+    use std::sync::mpsc;
+    use std::time::Duration;
+
+    use arrc_sim::mcap_log::{read_log_with, ReadLimits, ReadOptions, WriteOptions};
+    use numpy::{IntoPyArray, PyArray1};
+    use pyo3::exceptions::PyValueError;
+
+    use crate::controllers::matrix;
+    use crate::error::PySimError;
+
+    /// Runs `f` on a thread of its own while this one checks for Ctrl-C every 20 ms; on an
+    /// interrupt the Python error is returned at once (the reader finishes in the background
+    /// and its result is dropped).
+    fn interruptible<T: Send + 'static>(
+        py: Python<'_>,
+        f: impl FnOnce() -> arrc_sim::Result<T> + Send + 'static,
+    ) -> PyResult<T> {
+        let (tx, rx) = mpsc::channel();
+        std::thread::Builder::new()
+            .name("arrc-read".into())
+            .spawn(move || {
+                let _ = tx.send(f());
+            })
+            .map_err(|e| {
+                pyo3::exceptions::PyOSError::new_err(format!("cannot start a thread: {e}"))
+            })?;
+        loop {
+            match py.detach(|| rx.recv_timeout(Duration::from_millis(20))) {
+                Ok(r) => return r.map_err(|e| PySimError(e).into()),
+                Err(mpsc::RecvTimeoutError::Timeout) => py.check_signals()?,
+                Err(mpsc::RecvTimeoutError::Disconnected) => {
+                    return Err(PyValueError::new_err(
+                        "the MCAP reader stopped unexpectedly",
+                    ))
+                }
+            }
+        }
+    }
+
+    pub fn read_mcap<'py>(
+        py: Python<'py>,
+        path: PathBuf,
+        topics: Option<Vec<String>>,
+        skip_unsupported: bool,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let options = ReadOptions {
+            limits: ReadLimits::default(),
+            skip_unsupported,
+            topics,
+        };
+        let data = interruptible(py, move || read_log_with(&path, &options))?;
+        let out = PyDict::new(py);
+        for (topic, td) in data.topics {
+            let d = PyDict::new(py);
+            let times: Vec<i64> = td
+                .log_time_ns
+                .iter()
+                .map(|&t| i64::try_from(t).unwrap_or(i64::MAX))
+                .collect();
+            d.set_item("log_time", times.into_pyarray(py))?;
+            for (field, col) in td.fields {
+                let rows = col.rows();
+                if col.vector || col.width != 1 {
+                    d.set_item(field, matrix(py, rows, col.width, col.values)?)?;
+                } else {
+                    d.set_item(field, PyArray1::from_vec(py, col.values))?;
+                }
+            }
+            out.set_item(topic, d)?;
+        }
+        Ok(out)
+    }
+
+    pub fn read_metadata<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> {
+        let records = interruptible(py, move || {
+            arrc_sim::mcap_log::read_metadata(&path, &ReadLimits::default())
+        })?;
+        let out = PyDict::new(py);
+        for (name, map) in records {
+            let d = PyDict::new(py);
+            for (k, v) in map {
+                d.set_item(k, v)?;
+            }
+            out.set_item(name, d)?;
+        }
+        Ok(out)
+    }
+
+    pub fn write_mcap(
+        py: Python<'_>,
+        result: &RunResult,
+        path: PathBuf,
+        compression: Option<String>,
+        precision: Option<String>,
+    ) -> PyResult<()> {
+        let mut options = WriteOptions::default();
+        if let Some(c) = compression {
+            options.compression = c.parse().map_err(PySimError)?;
+        }
+        if let Some(p) = precision {
+            options.precision = p.parse().map_err(PySimError)?;
+        }
+        // Encoding and compressing is pure Rust: release the GIL meanwhile.
+        py.detach(|| result.write_mcap(&path, &options))
+            .map_err(PySimError)?;
+        Ok(())
+    }
+}
+
+pub use imp::{read_mcap, read_metadata, write_mcap};
