@@ -205,7 +205,9 @@ fn parse_keywords(
         } else if names.contains(&key) {
             // None: the arrc-core default (TOML has no null).
             if !value.is_none() {
-                table.insert(key.clone(), toml_value(&value, &key)?);
+                let v = toml_value(&value, &key)?;
+                non_finite_refused(spec, &key, &v)?;
+                table.insert(key.clone(), v);
             }
         } else {
             return Err(PyTypeError::new_err(format!(
@@ -223,6 +225,45 @@ fn parse_keywords(
         info.period_s = n as f64 * info.ts;
     }
     Ok((table, info))
+}
+
+/// `e` naming the keyword at fault when it names only `controller.<name>` (a settings type
+/// made of two structs reports no field): the first keyword refused on its own.
+fn culprit(form: &Form, name: &str, table: &toml::Table, e: SimError) -> SimError {
+    match &e {
+        SimError::Inconsistent { field, reason } if *field == format!("controller.{name}") => {
+            for (k, v) in table {
+                let one = toml::Table::from_iter([(k.clone(), v.clone())]);
+                if (form.check)(name, &one).is_err() {
+                    return SimError::Inconsistent {
+                        field: format!("controller.{name}.{k}"),
+                        reason: reason.clone(),
+                    };
+                }
+            }
+            e
+        }
+        _ => e,
+    }
+}
+
+/// A NaN or infinite number refused here, naming the keyword: the settings travel as JSON,
+/// which has no such numbers (they would arrive as `null`), and no parameter may be one.
+fn non_finite_refused(spec: &Spec, key: &str, v: &toml::Value) -> PyResult<()> {
+    let bad = match v {
+        toml::Value::Float(x) => !x.is_finite(),
+        toml::Value::Array(xs) => xs
+            .iter()
+            .any(|x| matches!(x, toml::Value::Float(f) if !f.is_finite())),
+        _ => false,
+    };
+    if bad {
+        return Err(PyValueError::new_err(format!(
+            "{}: `{key}` must be finite, got {v}",
+            spec.class
+        )));
+    }
+    Ok(())
 }
 
 /// The estimate before the first sample: the settings' initial value `<name>0` (`theta_hat0`,
@@ -274,7 +315,8 @@ impl PyController {
         let form = spec.form()?;
         let (table, info) = parse_keywords(spec, kwargs)?;
         let name = spec.kind.name();
-        let params = (form.check)(name, &table).map_err(|e| spec.error(e))?;
+        let params =
+            (form.check)(name, &table).map_err(|e| spec.error(culprit(form, name, &table, e)))?;
         let inner = (form.build)(name, &table, &info).map_err(|e| spec.error(e))?;
         let n_signals = inner.signals().len();
         let initial = inner

@@ -25,20 +25,27 @@ def signals(n: int = N, amplitude: float = 0.05):
     return t, y, v, y_d, v_d, a_d
 
 
-CLASSES = [arrc.ARC, arrc.ARRC, arrc.DTRC]
+CLASSES = [arrc.ARC, arrc.ARRC, arrc.DTRC, arrc.PID, arrc.FirstOrderARC, arrc.FirstOrderARRC]
+# The terms whose sum is u, per class.
+SUM_OF = {"ARC": ("u_a", "u_s1", "u_s2"), "ARRC": ("u_a", "u_s1", "u_s2"),
+          "DTRC": ("u_p", "u_i", "u_d"), "PID": ("u_p", "u_i", "u_d"),
+          "FirstOrderARC": ("u_a", "u_s1", "u_s2"), "FirstOrderARRC": ("u_a", "u_s1", "u_s2")}
 
 
 def test_arc_defaults_are_the_papers() -> None:
-    p = arrc.ARC().params
+    p = arrc.ARC.defaults()
     assert (p["l1"], p["k"], p["k_e"], p["k_a"], p["epsilon"], p["d_max"]) == (
         400.0, 25.0, 25.0, 25.0, 500.0, 1.0)
     assert p["theta_min"] == [-2.0, -2.0, -2.0, 0.0]
     assert p["theta_max"] == [2.0, 2.0, 2.0, 0.15]
     assert p["theta_hat0"] == [0.0, 0.0, 0.0, 0.1]
     assert p["gamma"] == [1000.0, 1000.0, 1000.0, 0.0]
-    assert p["h"] is None and p["ts"] == 1e-4
-    assert p["omega"] == 2 * math.pi and p["sign"] == "smooth" and p["sign_velocity"] == "desired"
+    assert p["h"] is None and p["omega"] is None
+    assert p["sign"] == "smooth" and p["sign_velocity"] == "desired"
+    assert arrc.ARC.loop_defaults() == {"ts": 1e-4, "period": 1.0}
+    assert arrc.ARC().params == {**p, "ts": 1e-4, "period": 1.0}
     np.testing.assert_array_equal(arrc.ARC().theta_hat, [0, 0, 0, 0.1])
+    np.testing.assert_array_equal(arrc.ARC().estimate, [0, 0, 0, 0.1])
 
 
 def test_arrc_defaults_are_the_papers() -> None:
@@ -50,19 +57,40 @@ def test_arrc_defaults_are_the_papers() -> None:
     assert (p["decimation"], p["period_samples"]) == (4, 10000)
     assert c.memory.shape == (2500,) and not c.memory.any()
     assert arrc.ARRC(decimation=1).memory.shape == (10000,)
+    assert c.phi_hat.shape == (1,) and c.signals == ("u", "u_a", "u_s1", "u_s2", "xi", "phi_hat")
 
 
 def test_dtrc_defaults_are_the_papers() -> None:
-    p = arrc.DTRC().params
-    assert p["a"] == [1.0, -1.96, 0.9608] and p["b"] == [0.0151, -0.01431]
-    assert p["q"] == [0.25, 0.5, 0.25] and p["k_r"] == 1.0 and p["n"] == 100
-    # The matched PD design (arrc-core docs: kp ≈ 2040, kd ≈ 9.9, kd_ref ≈ 3.8).
+    d = arrc.DTRC.defaults()
+    assert d["a"] == [1.0, -1.96, 0.9608] and d["b"] == [0.0151, -0.01431]
+    assert d["q"] == [0.25, 0.5, 0.25] and d["k_r"] == 1.0 and d["n"] is None
+    assert d["kp"] is None and d["kd"] is None  # None: matched to B/A on the nominal plant
+    assert arrc.DTRC.loop_defaults() == {"ts": 1e-4, "period_samples": 100,
+                                         "nominal_mass": 0.025, "nominal_damping": 0.1}
+    assert arrc.DTRC().memory.shape == (100,)
+    assert arrc.DTRC(n=50).memory.shape == (50,)
+    assert arrc.DTRC(period_samples=70).memory.shape == (70,)
+    assert arrc.DTRC().signals == ("u", "u_r", "u_p", "u_i", "u_d")
+    assert arrc.DTRC().estimate.shape == (0,)
+    # The PID baseline's defaults are the matched PD design (kp ≈ 2040, kd ≈ 9.9, kd_ref ≈ 3.8).
+    p = arrc.PID.defaults()
     assert p["kp"] == pytest.approx(2040, rel=1e-3)
     assert p["kd"] == pytest.approx(9.9, rel=1e-2)
     assert p["kd_ref"] == pytest.approx(3.8, rel=1e-2)
-    assert arrc.DTRC().history.shape == (100,)
-    q = arrc.DTRC(kp=1000.0, kd=5.0, kd_ref=1.0).params
-    assert (q["kp"], q["kd"], q["kd_ref"]) == (1000.0, 5.0, 1.0)
+    assert arrc.PID().signals == ("u", "u_p", "u_i", "u_d")
+
+
+def test_first_order_forms() -> None:
+    fa = arrc.FirstOrderARC()
+    assert fa.signals == ("u", "u_a", "u_s1", "u_s2", "z", "theta_hat")
+    assert fa.theta_hat.shape == (2 * arrc.FirstOrderARC.defaults()["harmonics"] + 1,)
+    n = 11
+    five = arrc.FirstOrderARC(harmonics=5, gamma=[1.0] * n, theta_min=[-1.0] * n,
+                              theta_max=[1.0] * n, theta_hat0=[0.5] * n)
+    np.testing.assert_array_equal(five.theta_hat, [0.5] * n)  # every element of θ̂(0) honoured
+    fr = arrc.FirstOrderARRC(period_samples=1000)
+    assert fr.signals == ("u", "u_a", "u_s1", "u_s2", "z", "phi_hat")
+    assert fr.memory.shape == (1000,)
 
 
 @pytest.mark.parametrize("cls", CLASSES)
@@ -72,8 +100,8 @@ def test_params_round_trip_and_repr(cls) -> None:
     assert again.params == c.params
     r = repr(c)
     assert r.startswith(cls.__name__ + "(")
-    key = {"ARC": "epsilon=500.0", "ARRC": "decimation=4", "DTRC": "n=100"}[cls.__name__]
-    assert key in r
+    for k in cls.defaults():
+        assert f"{k}=" in r, k
 
 
 @pytest.mark.parametrize("cls", CLASSES)
@@ -87,14 +115,12 @@ def test_step_parts_and_step_array_agree_with_step(cls) -> None:
     np.testing.assert_array_equal(out["u"], [p["u"] for p in parts])
     assert out["u"].dtype == np.float64 and out["u"].shape == (N,)
     assert out["held"].dtype == np.bool_ and not out["held"].any()
-    if cls is not arrc.DTRC:
-        for key in ("u_a", "u_s1", "u_s2", "xi"):
-            np.testing.assert_array_equal(out[key], [p[key] for p in parts])
-        np.testing.assert_allclose(out["u"], out["u_a"] + out["u_s1"] + out["u_s2"], rtol=1e-12, atol=1e-15)
-    else:
-        for key in ("u_r", "u_p", "u_i", "u_d"):
-            np.testing.assert_array_equal(out[key], [p[key] for p in parts])
-        np.testing.assert_allclose(out["u"], out["u_p"] + out["u_i"] + out["u_d"], rtol=1e-12, atol=1e-15)
+    c0 = cls()
+    assert set(out) == set(c0.signals) | {"held"} and set(parts[0]) == set(out)
+    for key in c0.signals:
+        np.testing.assert_array_equal(out[key], [p[key] for p in parts], err_msg=key)
+    terms = SUM_OF[cls.__name__]
+    np.testing.assert_allclose(out["u"], sum(out[k] for k in terms), rtol=1e-12, atol=1e-15)
 
 
 def test_step_array_accepts_lists_and_ints_and_empty() -> None:
@@ -108,6 +134,7 @@ def test_step_array_accepts_lists_and_ints_and_empty() -> None:
     np.testing.assert_array_equal(ref, strided)
     empty = arrc.ARC().step_array(*(np.zeros(0) for _ in range(6)))
     assert empty["u"].shape == (0,) and empty["theta_hat"].shape == (0, 4)
+    assert arrc.DTRC().step_array(*(np.zeros(0) for _ in range(6)))["u"].shape == (0,)
 
 
 def test_arc_estimates_adapt_within_bounds_and_reset() -> None:
@@ -128,31 +155,29 @@ def test_arc_estimates_adapt_within_bounds_and_reset() -> None:
     np.testing.assert_array_equal(again["u"], out["u"])
 
 
-def test_arc_regressor() -> None:
-    arc = arrc.ARC(omega=2.0, sign="exact", sign_velocity="measured")
-    np.testing.assert_allclose(arc.regressor(0.5, v=-1.0), [1, math.cos(1.0), math.sin(1.0), 1.0])
-    smooth = arrc.ARC(sign_velocity_scale=1e-3)
-    np.testing.assert_allclose(smooth.regressor(0.0, v_d=1e-3)[3], -math.tanh(1.0))
-
-
 def test_arrc_memory_learns_and_resets() -> None:
     c = arrc.ARRC(decimation=2, period_samples=1000)
     assert c.memory.shape == (500,)
     out = c.step_array(*signals(1500))
-    np.testing.assert_array_equal(out["phi_hat"], -out["u_a"])
-    assert c.memory.any() and c.index == (1500 // 2) % 500
+    assert out["phi_hat"].shape == (1500, 1)
+    np.testing.assert_array_equal(out["phi_hat"][:, 0], -out["u_a"])
+    np.testing.assert_array_equal(c.phi_hat, out["phi_hat"][-1])
+    assert c.memory.any()
     assert (np.abs(c.memory) <= 2.0).all()
     c.reset()
-    assert not c.memory.any() and c.index == 0
+    assert not c.memory.any()
+    again = c.step_array(*signals(1500))
+    np.testing.assert_array_equal(again["u"], out["u"])
 
 
 def test_dtrc_history_and_reset() -> None:
     d = arrc.DTRC(n=50)
     out = d.step_array(*signals(300))
-    assert d.u_r == out["u_r"][-1]
-    assert d.history.shape == (50,) and d.history.any()
+    assert d.memory.shape == (50,) and d.memory.any() and out["u_r"].any()
     d.reset()
-    assert not d.history.any() and d.u_r == 0.0
+    assert not d.memory.any()
+    again = d.step_array(*signals(300))
+    np.testing.assert_array_equal(again["u_r"], out["u_r"])
 
 
 @pytest.mark.parametrize("cls", CLASSES)
@@ -167,33 +192,42 @@ def test_non_finite_input_is_held(cls) -> None:
 @pytest.mark.parametrize(
     "make, exc, words",
     [
-        (lambda: arrc.ARC(k=-1), ValueError, ["`k`", "> 0"]),
+        (lambda: arrc.ARC(k=-1), ValueError, ["ARC", "`k`", "> 0"]),
         (lambda: arrc.ARC(epsilon=math.nan), ValueError, ["`epsilon`", "finite"]),
-        (lambda: arrc.ARC(theta_min=[1, 2]), ValueError, ["theta_min", "4 elements"]),
+        (lambda: arrc.ARC(theta_min=[1, 2]), ValueError, ["`theta_min`", "4 numbers"]),
         (lambda: arrc.ARC(theta_min=[3, -2, -2, 0]), ValueError, ["theta_min"]),
-        (lambda: arrc.ARC(theta_hat0=[0, 0, 0, 1.0]), ValueError, ["theta_hat0", "bounds"]),
-        (lambda: arrc.ARC(gamma=[1, 1, 1, -1]), ValueError, ["gamma", ">= 0"]),
-        (lambda: arrc.ARC(gamma="abcd"), TypeError, ["gamma"]),
-        (lambda: arrc.ARC(k="x"), TypeError, ["`k`", "real number"]),
+        (lambda: arrc.ARC(theta_hat0=[0, 0, 0, 1.0]), ValueError, ["theta_hat0"]),
+        (lambda: arrc.ARC(gamma=[1, 1, 1, -1]), ValueError, ["gamma"]),
+        (lambda: arrc.ARC(gamma="abcd"), ValueError, ["gamma"]),
+        (lambda: arrc.ARC(k="x"), ValueError, ["`k`"]),
+        (lambda: arrc.ARC(k={"a": 1}), TypeError, ["`k`", "dict"]),
         (lambda: arrc.ARC(omega=0.0), ValueError, ["omega"]),
-        (lambda: arrc.ARC(sign="fuzzy"), ValueError, ["sign", "'smooth'", "'exact'"]),
-        (lambda: arrc.ARC(sign=3), TypeError, ["sign", "str"]),
-        (lambda: arrc.ARC(sign_velocity="x"), ValueError, ["sign_velocity", "'desired'"]),
+        (lambda: arrc.ARC(sign="fuzzy"), ValueError, ["sign", "fuzzy"]),
+        (lambda: arrc.ARC(sign_velocity="x"), ValueError, ["sign_velocity"]),
         (lambda: arrc.ARC(sign_velocity_scale=-1.0), ValueError, ["sign_velocity_scale"]),
-        (lambda: arrc.ARC(nonsense=1), TypeError, ["nonsense"]),
-        (lambda: arrc.ARRC(decimation=3), ValueError, ["period_samples", "multiple", "decimation"]),
-        (lambda: arrc.ARRC(decimation=0), ValueError, ["decimation", ">= 1"]),
-        (lambda: arrc.ARRC(decimation=2.5), TypeError, ["decimation", "int"]),
-        (lambda: arrc.ARRC(period_samples=-4), ValueError, ["period_samples"]),
+        (lambda: arrc.ARC(nonsense=1), TypeError, ["nonsense", "allowed", "theta_hat0", "period"]),
+        (lambda: arrc.ARC(ts=0.0), ValueError, ["`ts`", "> 0"]),
+        (lambda: arrc.ARC(period="1"), TypeError, ["`period`"]),
+        (lambda: arrc.ARRC(decimation=3), ValueError, ["decimation", "divide", "10000"]),
+        (lambda: arrc.ARRC(decimation=0), ValueError, ["decimation", "at least 1"]),
+        (lambda: arrc.ARRC(decimation=2.5), ValueError, ["decimation", "2.5"]),
+        (lambda: arrc.ARRC(period_samples=-4), ValueError, ["period_samples", "-4"]),
+        (lambda: arrc.ARRC(period_samples=2.0), TypeError, ["period_samples", "float"]),
         (lambda: arrc.ARRC(phi_min=3.0), ValueError, ["phi_min"]),
         (lambda: arrc.ARRC(gamma=0.0), ValueError, ["gamma", "> 0"]),
-        (lambda: arrc.DTRC(n=2), ValueError, ["`n`", "3"]),
+        (lambda: arrc.DTRC(n=2), ValueError, ["`n`"]),
         (lambda: arrc.DTRC(n=2**62), ValueError, ["`n`", "at most"]),
-        (lambda: arrc.ARRC(period_samples=2**62), ValueError, ["period_samples", "at most"]),
+        (lambda: arrc.DTRC(n=2**63), ValueError, ["`n`", "64-bit"]),
+        (lambda: arrc.ARRC(period_samples=2**62), ValueError, ["period_samples", "1..=10000000"]),
+        (lambda: arrc.ARRC(period_samples=2**63), ValueError,
+         ["`period_samples` must be an integer in 1..=10000000", "9223372036854775808"]),
         (lambda: arrc.DTRC(b=[0.01, 0.02]), ValueError, ["`b`"]),
-        (lambda: arrc.DTRC(a=[1, 2]), ValueError, ["`a`", "3 elements"]),
-        (lambda: arrc.DTRC(mass=-1.0), ValueError, ["mass"]),
+        (lambda: arrc.DTRC(a=[1, 2]), ValueError, ["`a`", "length 3"]),
+        (lambda: arrc.DTRC(nominal_mass=-1.0), ValueError, ["nominal_mass"]),
         (lambda: arrc.DTRC(k_r=0.0), ValueError, ["k_r"]),
+        (lambda: arrc.PID(kp=-1.0), ValueError, ["PID", "kp"]),
+        (lambda: arrc.FirstOrderARC(harmonics=4), ValueError, ["harmonics", "1, 3, 5, 10, 20"]),
+        (lambda: arrc.FirstOrderARC(harmonics=5), ValueError, ["11"]),
     ],
 )
 def test_bad_parameters(make, exc, words) -> None:
@@ -226,17 +260,8 @@ def test_bad_step_arguments() -> None:
         c.step_array({"a": 1}, *sig[1:])
     # Nothing was stepped by the refused calls.
     np.testing.assert_array_equal(c.theta_hat, [0, 0, 0, 0.1])
-
-
-def test_signatures_show_the_defaults() -> None:
-    import inspect
-
-    sig = inspect.signature(arrc.ARC)
-    assert sig.parameters["epsilon"].default == 500.0
-    assert sig.parameters["sign"].default == "smooth"
-    assert inspect.signature(arrc.ARRC).parameters["decimation"].default == 4
-    assert inspect.signature(arrc.DTRC).parameters["n"].default == 100
-    assert all(p.kind is inspect.Parameter.KEYWORD_ONLY for p in sig.parameters.values())
+    with pytest.raises(AttributeError, match="phi_hat"):
+        c.phi_hat  # noqa: B018 - ARC's estimate is theta_hat
 
 
 def test_step_array_releases_the_gil() -> None:

@@ -3,13 +3,15 @@
 The numbers all come from Rust (the crates arrc-core and arrc-sim, through the extension
 module ``arrc._arrc``); this package only re-exports them.
 
-* ``ARC``, ``ARRC``, ``DTRC``: the paper's controllers, built from keyword parameters whose
-  defaults are the paper's, stepped sample by sample (``step``, ``step_parts``) or over whole
-  numpy arrays (``step_array``).
-* ``simulate(scenario, controller, *, seed=None, duration=None, profile=None, **overrides)``: one
+* ``ARC``, ``ARRC``, ``DTRC``, ``PID``, ``FirstOrderARC``, ``FirstOrderARRC``: the controllers,
+  built from keywords that are the fields of their arrc-core parameter structs (``defaults()``:
+  the paper's values) and a few loop arguments (``loop_defaults()``), stepped sample by sample
+  (``step``, ``step_parts``) or over whole numpy arrays (``step_array``).
+* ``simulate(scenario, controller, *, seed=None, duration=None, profile=None, keep_every=1,
+  **overrides)``: one
   run of the simulator (the same samples as ``arrc-sim run``), numpy arrays out.
-* ``read_mcap(path)`` / ``read_metadata(path)``: any MCAP file with JSON channels as numpy
-  arrays (the logs this project writes, and others).
+* ``read_mcap(path)`` / ``read_metadata(path)``: MCAP files (the logs this project writes,
+  protobuf or JSON channels of others) as numpy arrays, by arrc-sim's reader.
 * ``python -m arrc.figures OUT_DIR``: the paper's Figs 2-8 (needs ``pip install 'arrc[plot]'``).
 """
 
@@ -18,6 +20,11 @@ from ._arrc import (
     ARRC,
     CONTROLLERS,
     DTRC,
+    MCAP_LOG,
+    PID,
+    Controller,
+    FirstOrderARC,
+    FirstOrderARRC,
     SimResult,
     __version__,
     presets,
@@ -31,6 +38,11 @@ __all__ = [
     "ARRC",
     "CONTROLLERS",
     "DTRC",
+    "MCAP_LOG",
+    "PID",
+    "Controller",
+    "FirstOrderARC",
+    "FirstOrderARRC",
     "SimResult",
     "__version__",
     "presets",

@@ -1,205 +1,259 @@
-"""Type stubs of the extension module ``arrc._arrc`` (written by hand, kept beside the code)."""
+"""Type stubs of the extension module ``arrc._arrc`` (written by hand, kept beside the code).
+
+The controller keywords are the fields of the arrc-core parameter structs (``defaults()`` gives
+their values, the paper's) plus a few *loop arguments* (``loop_defaults()``) that the simulator
+takes from the scenario. ``None`` for a settings keyword means its default. A test
+(tests/test_surface.py) checks that these signatures, ``defaults()`` and the keywords
+``simulate`` accepts are the same set.
+"""
 
 import os
-from typing import Any, Literal, Optional, Sequence, TypedDict, Union
+from typing import Any, Literal, Optional, Sequence, Union
 
 import numpy as np
 import numpy.typing as npt
 
 __version__: str
+MCAP_LOG: bool
+"""Whether this build reads and writes MCAP logs (``read_mcap``, ``SimResult.to_mcap``)."""
 CONTROLLERS: tuple[str, ...]
-"""Controller names accepted by ``simulate``: ``("arc", "arrc", "dtrc", "pid")``."""
+"""Controller names accepted by ``simulate``: ``dtrc``, ``arrc``, ``arc``, ``pid``."""
 
 _F64 = npt.NDArray[np.float64]
 _Arr = Union[npt.ArrayLike, Sequence[float]]
 _Path = Union[str, "os.PathLike[str]"]
+_Sign = Literal["smooth", "exact"]
+_SignVelocity = Literal["desired", "measured"]
 
-class StepParts(TypedDict):
-    u: float
-    u_a: float
-    u_s1: float
-    u_s2: float
-    xi: float
-    held: bool
+class Controller:
+    """The common base of the controller classes (not built directly).
 
-class DtrcParts(TypedDict):
-    u: float
-    u_r: float
-    u_p: float
-    u_i: float
-    u_d: float
-    held: bool
+    ``step`` runs one sample; ``step_parts`` returns every signal of the controller by its own
+    name (``signals``: ``u`` first, then its terms, then its estimate), plus ``held``;
+    ``step_array`` runs whole arrays (GIL released, Ctrl-C raises KeyboardInterrupt). A
+    non-finite input returns ``u = 0``, leaves the estimate and is flagged ``held``."""
 
-class ARC:
-    """Smooth-basis adaptive robust controller for the linear motor, paper (48)-(51).
-
-    ``u = -Φᵀθ̂ + u_s1 + u_s2`` with ``Φ = [1, cos ωt, sin ωt, -sgn(v)]``,
-    ``u_s1 = -kξ - k_e e1 - k_a e1²ξ``, ``u_s2 = -(h²/4ε)ξ``, ``ξ = ė1 + l1 e1``, and
-    ``θ̂ ← clamp(θ̂ + ts Γ Φ ξ, θmin, θmax)`` after each sample. ``h=None`` evaluates
-    ``‖θmax-θmin‖·‖Φ‖ + d_max`` at every sample. The friction sign is ``tanh(v/scale)``
-    (``sign="smooth"``) or ``sgn(v)`` (``"exact"``) of the desired or measured velocity.
-    Defaults are the paper's (51) at 10 kHz; ``omega=2π`` suits the 1 s tracking tasks,
-    use ``200π`` for the 100 Hz regulation task. A bad value raises ``ValueError`` naming it.
-    """
-
-    def __init__(
-        self,
-        *,
-        l1: float = 400.0,
-        k: float = 25.0,
-        k_e: float = 25.0,
-        k_a: float = 25.0,
-        epsilon: float = 500.0,
-        d_max: float = 1.0,
-        theta_min: _Arr = (-2.0, -2.0, -2.0, 0.0),
-        theta_max: _Arr = (2.0, 2.0, 2.0, 0.15),
-        theta_hat0: _Arr = (0.0, 0.0, 0.0, 0.1),
-        gamma: _Arr = (1000.0, 1000.0, 1000.0, 0.0),
-        h: Optional[float] = None,
-        ts: float = 1e-4,
-        omega: float = 6.283185307179586,
-        sign: Literal["smooth", "exact"] = "smooth",
-        sign_velocity: Literal["desired", "measured"] = "desired",
-        sign_velocity_scale: float = 1e-3,
-    ) -> None: ...
     def step(self, t: float, y: float, v: float, y_d: float, v_d: float, a_d: float) -> float:
         """One sample (time s, measured position m and velocity m/s, desired position,
-        velocity, acceleration); returns u (V). A non-finite input returns 0 and leaves θ̂."""
+        velocity, acceleration); returns u."""
     def step_parts(
         self, t: float, y: float, v: float, y_d: float, v_d: float, a_d: float
-    ) -> StepParts:
-        """As ``step``, returning u and its parts u_a, u_s1, u_s2, ξ and whether it was held."""
+    ) -> dict[str, Any]:
+        """As ``step``: every signal (float), the estimate by its name (1-D array) and
+        ``held`` (bool)."""
     def step_array(
         self, t: _Arr, y: _Arr, v: _Arr, y_d: _Arr, v_d: _Arr, a_d: _Arr
     ) -> dict[str, npt.NDArray[Any]]:
-        """Steps every sample of equal-length 1-D arrays in order (GIL released). Returns
-        ``u, u_a, u_s1, u_s2, xi`` (float64), ``held`` (bool) and ``theta_hat`` (samples × 4,
-        the estimate after each sample's update)."""
+        """Steps every sample of equal-length 1-D arrays in order: every signal (float64),
+        the estimate by its name (samples × N, the value after each sample) and ``held``."""
     def reset(self) -> None:
-        """θ̂ back to θ̂(0)."""
-    def regressor(self, t: float, v: float = 0.0, v_d: float = 0.0, a_d: float = 0.0) -> _F64:
-        """Φ at one sample, shape (4,)."""
+        """Back to the initial state."""
     @property
-    def theta_hat(self) -> _F64:
-        """A copy of the current estimate θ̂, shape (4,)."""
-    @property
-    def params(self) -> dict[str, Any]:
-        """The parameters; ``ARC(**arc.params)`` builds an equal controller."""
-
-class ARRC:
-    """Point-to-point adaptive robust repetitive controller for the motor: (49) with
-    ``u_a = -φ̂_d(t)`` and the learning law (5) ``φ̂_d(t) = Proj(φ̂_d(t-T) + Γξ)``, parameters
-    (52). The memory has ``period_samples // decimation`` slots (learning every
-    ``decimation``-th sample); ``period_samples`` must be a multiple of ``decimation``."""
-
-    def __init__(
-        self,
-        *,
-        l1: float = 200.0,
-        k: float = 20.0,
-        k_e: float = 20.0,
-        k_a: float = 20.0,
-        epsilon: float = 1.0,
-        gamma: float = 50.0,
-        phi_min: float = -2.0,
-        phi_max: float = 2.0,
-        phi_hat0: float = 0.0,
-        d_max: float = 1.0,
-        h: Optional[float] = None,
-        decimation: int = 4,
-        period_samples: int = 10000,
-    ) -> None: ...
-    def step(self, t: float, y: float, v: float, y_d: float, v_d: float, a_d: float) -> float: ...
-    def step_parts(
-        self, t: float, y: float, v: float, y_d: float, v_d: float, a_d: float
-    ) -> StepParts: ...
-    def step_array(
-        self, t: _Arr, y: _Arr, v: _Arr, y_d: _Arr, v_d: _Arr, a_d: _Arr
-    ) -> dict[str, npt.NDArray[Any]]:
-        """As ``ARC.step_array``; instead of theta_hat, ``phi_hat`` (the φ̂_d used at each
-        sample)."""
-    def reset(self) -> None: ...
+    def estimate(self) -> _F64:
+        """A copy of the current estimate (its initial value before the first sample; empty
+        for DTRC and PID). Also available by its own name (``theta_hat``, ``phi_hat``)."""
     @property
     def memory(self) -> _F64:
-        """A copy of the one-period memory φ̂_d, slot 0 first."""
+        """A copy of the repetitive memory (ARRC's φ̂_d slots, DTRC's history), else empty."""
     @property
-    def phi_hat(self) -> float:
-        """φ̂_d of the slot the next sample uses."""
+    def params(self) -> dict[str, Any]:
+        """Every setting (defaults filled in) and loop argument: ``type(c)(**c.params)``
+        builds an equal controller."""
     @property
-    def index(self) -> int:
-        """The slot the next sample uses."""
-    @property
-    def params(self) -> dict[str, Any]: ...
+    def signals(self) -> tuple[str, ...]:
+        """The keys of ``step_parts`` besides ``held``."""
+    def __getattr__(self, name: str) -> _F64: ...
 
-class DTRC:
-    """Discrete-time repetitive controller (53)
-    ``Gr = k_r q⁻ᴺ A Q / (B (1 - Q q⁻ᴺ))`` around a baseline PD: ``u_r = Gr (y_d - y)`` is added
-    to the PD's reference. Unless ``kp, kd, kd_ref`` are all given, the PD is designed so that
-    its nominal closed loop on ``mass·ÿ = u - damping·ẏ`` has the poles and zero of B/A."""
+class ARC(Controller):
+    """Smooth-basis ARC for the linear motor, (48)-(51): ``u = -Φᵀθ̂ + u_s1 + u_s2``,
+    ``Φ = [1, cos ωt, sin ωt, -sgn(v)]``. Signals u, u_a, u_s1, u_s2, xi; estimate
+    ``theta_hat`` (4). Loop arguments: ``ts`` (s), ``period`` (s; ω = 2π/period when ``omega``
+    is None), defaults from the ``tracking`` preset."""
 
     def __init__(
         self,
         *,
-        a: _Arr = (1.0, -1.96, 0.9608),
-        b: _Arr = (0.0151, -0.01431),
-        q: _Arr = (0.25, 0.5, 0.25),
-        k_r: float = 1.0,
-        n: int = 100,
-        kp: Optional[float] = None,
-        kd: Optional[float] = None,
-        kd_ref: Optional[float] = None,
-        ki: float = 0.0,
-        integral_limit: Optional[float] = None,
-        mass: float = 0.025,
-        damping: float = 0.1,
-        ts: float = 1e-4,
+        d_max: Optional[float] = ...,
+        epsilon: Optional[float] = ...,
+        gamma: Optional[_Arr] = ...,
+        h: Optional[float] = ...,
+        k: Optional[float] = ...,
+        k_a: Optional[float] = ...,
+        k_e: Optional[float] = ...,
+        l1: Optional[float] = ...,
+        omega: Optional[float] = ...,
+        sign: Optional[_Sign] = ...,
+        sign_velocity: Optional[_SignVelocity] = ...,
+        sign_velocity_scale: Optional[float] = ...,
+        theta_hat0: Optional[_Arr] = ...,
+        theta_max: Optional[_Arr] = ...,
+        theta_min: Optional[_Arr] = ...,
+        ts: float = ...,
+        period: float = ...,
     ) -> None: ...
-    def step(self, t: float, y: float, v: float, y_d: float, v_d: float, a_d: float) -> float: ...
-    def step_parts(
-        self, t: float, y: float, v: float, y_d: float, v_d: float, a_d: float
-    ) -> DtrcParts: ...
-    def step_array(
-        self, t: _Arr, y: _Arr, v: _Arr, y_d: _Arr, v_d: _Arr, a_d: _Arr
-    ) -> dict[str, npt.NDArray[Any]]:
-        """Returns ``u, u_r, u_p, u_i, u_d`` (float64) and ``held`` (bool)."""
-    def reset(self) -> None: ...
+    @classmethod
+    def defaults(cls) -> dict[str, Any]: ...
+    @classmethod
+    def loop_defaults(cls) -> dict[str, Any]: ...
     @property
-    def u_r(self) -> float:
-        """The last repetitive offset u_r (m)."""
+    def theta_hat(self) -> _F64: ...
+
+class ARRC(Controller):
+    """Point-to-point ARRC for the linear motor, (5), (52): (49) with ``u_a = -φ̂_d(t)``.
+    Signals u, u_a, u_s1, u_s2, xi; estimate ``phi_hat`` (1). Loop arguments: ``ts`` (s),
+    ``period_samples`` (the memory has period_samples // decimation slots), defaults from the
+    ``tracking`` preset."""
+
+    def __init__(
+        self,
+        *,
+        d_max: Optional[float] = ...,
+        decimation: Optional[int] = ...,
+        epsilon: Optional[float] = ...,
+        gamma: Optional[float] = ...,
+        h: Optional[float] = ...,
+        k: Optional[float] = ...,
+        k_a: Optional[float] = ...,
+        k_e: Optional[float] = ...,
+        l1: Optional[float] = ...,
+        phi_hat0: Optional[float] = ...,
+        phi_max: Optional[float] = ...,
+        phi_min: Optional[float] = ...,
+        ts: float = ...,
+        period_samples: int = ...,
+    ) -> None: ...
+    @classmethod
+    def defaults(cls) -> dict[str, Any]: ...
+    @classmethod
+    def loop_defaults(cls) -> dict[str, Any]: ...
     @property
-    def history(self) -> _F64:
-        """A copy of the internal-model memory over the last N samples (ring order)."""
+    def phi_hat(self) -> _F64: ...
+
+class DTRC(Controller):
+    """DTRC (53) ``Gr = k_r q⁻ᴺ A Q / (B (1 - Q q⁻ᴺ))`` on its baseline PD: ``u_r = Gr (y_d -
+    y)`` is added to the PD's reference. Signals u, u_r (m), u_p, u_i, u_d; no estimate. The
+    baseline gains left None are matched to B/A on ``nominal_mass``/``nominal_damping``; ``n``
+    None is ``period_samples``. Loop arguments: ``ts``, ``period_samples``, ``nominal_mass``,
+    ``nominal_damping``, defaults from the ``regulation`` preset."""
+
+    def __init__(
+        self,
+        *,
+        a: Optional[_Arr] = ...,
+        b: Optional[_Arr] = ...,
+        integral_limit: Optional[float] = ...,
+        k_r: Optional[float] = ...,
+        kd: Optional[float] = ...,
+        kd_ref: Optional[float] = ...,
+        ki: Optional[float] = ...,
+        kp: Optional[float] = ...,
+        n: Optional[int] = ...,
+        q: Optional[_Arr] = ...,
+        ts: float = ...,
+        period_samples: int = ...,
+        nominal_mass: float = ...,
+        nominal_damping: float = ...,
+    ) -> None: ...
+    @classmethod
+    def defaults(cls) -> dict[str, Any]: ...
+    @classmethod
+    def loop_defaults(cls) -> dict[str, Any]: ...
+
+class PID(Controller):
+    """The baseline PD/PID loop alone: ``u = u_p + u_i + u_d``. Loop argument: ``ts``."""
+
+    def __init__(
+        self,
+        *,
+        integral_limit: Optional[float] = ...,
+        kd: Optional[float] = ...,
+        kd_ref: Optional[float] = ...,
+        ki: Optional[float] = ...,
+        kp: Optional[float] = ...,
+        ts: float = ...,
+    ) -> None: ...
+    @classmethod
+    def defaults(cls) -> dict[str, Any]: ...
+    @classmethod
+    def loop_defaults(cls) -> dict[str, Any]: ...
+
+class FirstOrderARC(Controller):
+    """First-order ARC (38)-(39) on system (1) with a Fourier basis (33) of ``harmonics`` m
+    (N = 2m + 1 entries per vector). Signals u, u_a, u_s1, u_s2, z; estimate ``theta_hat``
+    (N). Loop arguments: ``ts``, ``period`` (ω = 2π/period when ``omega`` is None), defaults
+    from the ``first-order`` preset."""
+
+    def __init__(
+        self,
+        *,
+        d_max: Optional[float] = ...,
+        epsilon: Optional[float] = ...,
+        gamma: Optional[_Arr] = ...,
+        h: Optional[float] = ...,
+        harmonics: Optional[int] = ...,
+        k_s1: Optional[float] = ...,
+        omega: Optional[float] = ...,
+        theta_hat0: Optional[_Arr] = ...,
+        theta_max: Optional[_Arr] = ...,
+        theta_min: Optional[_Arr] = ...,
+        ts: float = ...,
+        period: float = ...,
+    ) -> None: ...
+    @classmethod
+    def defaults(cls) -> dict[str, Any]: ...
+    @classmethod
+    def loop_defaults(cls) -> dict[str, Any]: ...
     @property
-    def params(self) -> dict[str, Any]: ...
+    def theta_hat(self) -> _F64: ...
+
+class FirstOrderARRC(Controller):
+    """First-order ARRC (5), (9) on system (1). Signals u, u_a, u_s1, u_s2, z; estimate
+    ``phi_hat`` (1). Loop arguments: ``ts``, ``period_samples``, defaults from the
+    ``first-order`` preset."""
+
+    def __init__(
+        self,
+        *,
+        d_max: Optional[float] = ...,
+        decimation: Optional[int] = ...,
+        epsilon: Optional[float] = ...,
+        gamma: Optional[float] = ...,
+        h: Optional[float] = ...,
+        k_s1: Optional[float] = ...,
+        phi_hat0: Optional[float] = ...,
+        phi_max: Optional[float] = ...,
+        phi_min: Optional[float] = ...,
+        ts: float = ...,
+        period_samples: int = ...,
+    ) -> None: ...
+    @classmethod
+    def defaults(cls) -> dict[str, Any]: ...
+    @classmethod
+    def loop_defaults(cls) -> dict[str, Any]: ...
+    @property
+    def phi_hat(self) -> _F64: ...
 
 class SimResult:
-    """One simulation run. Arrays have one entry per sample (``len(result)``) and are read-only
-    (``to_mcap`` writes the run itself; copy an array to change it)."""
+    """One simulation run. Every recorded signal is an attribute by its name (``signals``:
+    the loop's t, y_d, v_d, a_d, y, v, x1, x2, e1, d, u_applied, then the controller's own, e.g.
+    u, u_a, u_s1, u_s2, xi for ARC/ARRC, u, u_r, u_p, u_i, u_d for DTRC), plus ``e`` (= e1),
+    the estimate by its name (``theta_hat`` for ARC, ``phi_hat`` for ARRC; samples × N) and
+    ``estimate`` (samples × N, N = 0 for DTRC and PID). Arrays have ``len(result)`` rows (every
+    ``keep_every``-th sample) and are read-only."""
 
     t: _F64
-    y_d: _F64
-    v_d: _F64
-    a_d: _F64
     y: _F64
-    v: _F64
-    x1: _F64
-    x2: _F64
+    y_d: _F64
     e: _F64
     """Tracking error on the true position, ``x1 - y_d`` (m): what the metrics use."""
     e1: _F64
-    xi: _F64
     u: _F64
-    u_a: _F64
-    u_s1: _F64
-    u_s2: _F64
-    u_applied: _F64
-    d: _F64
-    theta_hat: _F64
-    """Estimates, samples × N."""
+    estimate: _F64
     metrics: dict[str, Any]
     """transient, final_error, convergence_time, chattering (m, m, s, V), period_s and
-    per_period (list of dicts: index, start_time, samples, complete, max_abs_e1, rms_e1,
-    rms_du)."""
+    per_period (list of dicts), of every sample whatever ``keep_every``."""
+    signals: dict[str, dict[str, str]]
+    """``{name: {"unit": ..., "description": ...}}`` of every signal and the estimate."""
     scenario: str
     """The scenario that ran, as TOML text."""
     scenario_name: str
@@ -207,9 +261,20 @@ class SimResult:
     controller_params: str
     seed: int
     held: int
+    saturated: int
+    samples: int
+    keep_every: int
+    def __getattr__(self, name: str) -> _F64: ...
     def arrays(self) -> dict[str, _F64]: ...
-    def to_mcap(self, path: _Path) -> None:
-        """Writes the run's MCAP log (the same file as ``arrc-sim run --out``)."""
+    def to_mcap(
+        self,
+        path: _Path,
+        *,
+        compression: Optional[Literal["zstd", "lz4", "none"]] = None,
+        precision: Optional[Literal["f64", "f32"]] = None,
+    ) -> None:
+        """Writes the kept samples as the run's MCAP log (the file of ``arrc-sim run --out``).
+        I/O errors raise ``OSError``."""
     def __len__(self) -> int: ...
 
 def simulate(
@@ -219,18 +284,20 @@ def simulate(
     seed: Optional[int] = None,
     duration: Optional[float] = None,
     profile: Optional[Literal["ideal", "paper"]] = None,
-    **overrides: Union[bool, int, float, str, Sequence[float]],
+    keep_every: int = 1,
+    **overrides: Union[None, bool, int, float, str, Sequence[float]],
 ) -> SimResult:
-    """Runs a preset (``presets()``) or a scenario TOML file with one controller (GIL released).
+    """Runs a preset (``presets()``) or a scenario TOML file with one controller (GIL
+    released; Ctrl-C raises ``KeyboardInterrupt``).
 
-    ``seed``: the noise seed; ``None`` (default) keeps the scenario's own (0 for every preset).
-    ``duration`` (s) replaces the scenario's.
-    ``profile``: ``"ideal"`` (default: the scenario as it is) or ``"paper"`` (the calibrated
-    cogging and noise of ``arrc-sim paper``), applied before the overrides.
-    ``overrides``: a parameter of the chosen controller (``k=30``, ``gamma=[...]``,
-    ``decimation=1``) or a scenario field, levels joined by ``__`` (``plant__mass=0.03``,
-    ``sensors__position_noise_std=1e-6``). Unknown names raise ``ValueError`` listing the
-    allowed ones."""
+    ``seed``: the noise seed; ``None`` keeps the scenario's own (0 for every preset).
+    ``duration`` (s) replaces the scenario's. ``profile``: ``"ideal"`` (default) or
+    ``"paper"`` (the calibrated cogging and noise of ``arrc-sim paper``), before the overrides.
+    ``keep_every``: keep every n-th sample in the result. ``overrides``: a keyword of the
+    controller's class (its settings; ``None``: the default) or a scenario field, levels joined
+    by ``__`` or ``.`` (``plant__mass=0.03``), the path of the CLI's ``--set``. Unknown names
+    raise ``ValueError`` listing the allowed ones; a trace that does not fit in memory
+    ``MemoryError``."""
 
 def presets() -> list[str]:
     """The scenario preset names."""
@@ -238,15 +305,11 @@ def presets() -> list[str]:
 def read_mcap(
     path: _Path, *, topics: Optional[Sequence[str]] = None, skip_unsupported: bool = False
 ) -> dict[str, dict[str, Any]]:
-    """Reads the JSON channels of any MCAP file: ``{topic: {field: array, "log_time": int64 ns}}``.
-
-    Nested objects are flattened with ``.``; numbers → float64 (NaN where null or absent),
-    booleans → bool (float64 with NaN if absent somewhere), arrays of numbers → 2-D float64
-    (samples × length; different lengths → ``ValueError`` naming the field), strings →
-    ``list[str | None]``, anything else → a list of Python objects. Messages are in log-time
-    order. A non-json channel raises ``ValueError`` naming its topic and encoding unless
-    ``skip_unsupported=True``; a file that is not MCAP (or is truncated) raises ``ValueError``
-    naming it; a missing file ``FileNotFoundError``."""
+    """Reads an MCAP file by arrc-sim's reader: ``{topic: {field: array, "log_time": int64
+    ns}}``; scalar fields 1-D float64, vector fields 2-D (samples × length). Every CRC is
+    checked: a corrupt or truncated file raises ``ValueError``, a missing one
+    ``FileNotFoundError``; a channel that is neither protobuf nor JSON raises ``ValueError``
+    unless ``skip_unsupported=True``."""
 
 def read_metadata(path: _Path) -> dict[str, dict[str, str]]:
     """The metadata records of an MCAP file by name (this project's logs have ``"arrc"``:
