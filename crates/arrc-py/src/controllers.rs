@@ -206,7 +206,7 @@ fn parse_keywords(
             // None: the arrc-core default (TOML has no null).
             if !value.is_none() {
                 let v = toml_value(&value, &key)?;
-                non_finite_refused(spec, &key, &v)?;
+                refuse_non_finite(&format!("{}: `{key}`", spec.class), &v)?;
                 table.insert(key.clone(), v);
             }
         } else {
@@ -249,7 +249,7 @@ fn culprit(form: &Form, name: &str, table: &toml::Table, e: SimError) -> SimErro
 
 /// A NaN or infinite number refused here, naming the keyword: the settings travel as JSON,
 /// which has no such numbers (they would arrive as `null`), and no parameter may be one.
-fn non_finite_refused(spec: &Spec, key: &str, v: &toml::Value) -> PyResult<()> {
+pub(crate) fn refuse_non_finite(what: &str, v: &toml::Value) -> PyResult<()> {
     let bad = match v {
         toml::Value::Float(x) => !x.is_finite(),
         toml::Value::Array(xs) => xs
@@ -259,8 +259,7 @@ fn non_finite_refused(spec: &Spec, key: &str, v: &toml::Value) -> PyResult<()> {
     };
     if bad {
         return Err(PyValueError::new_err(format!(
-            "{}: `{key}` must be finite, got {v}",
-            spec.class
+            "{what} must be finite, got {v}"
         )));
     }
     Ok(())

@@ -140,6 +140,10 @@ fn simulate(
                 continue;
             }
             let value = toml_value(&value, &key)?;
+            if names.contains(&key) {
+                let what = format!("`controller.{kind}.{key}`");
+                crate::controllers::refuse_non_finite(&what, &value)?;
+            }
             apply_override(&mut sc, kind, &key, value).map_err(PySimError)?;
         }
     }

@@ -15,23 +15,26 @@ import sys, time
 import numpy as np
 import arrc
 what = sys.argv[1]
+z = np.zeros(2_000_000)  # one ARRC step_array of these: about 0.3 s
 print("start", flush=True)
-t0 = None
 try:
     if what == "simulate":
         arrc.simulate("tracking", "arc", duration=3000.0, keep_every=1000)
     else:
-        n = 50_000_000
-        z = np.zeros(n)
-        arrc.ARC().step_array(z, z, z, z, z, z)
+        c = arrc.ARRC()
+        while True:
+            c.step_array(z, z, z, z, z, z)
     print("finished", flush=True)
 except KeyboardInterrupt:
     print("interrupted", time.monotonic(), flush=True)
 """
 
 
-@pytest.mark.parametrize("what", ["simulate", "step_array"])
-def test_ctrl_c_raises_keyboard_interrupt_quickly(what) -> None:
+# The bound of the delay between SIGINT and KeyboardInterrupt: the brief's 0.5 s for
+# simulate; for step_array below one call's duration, so that an interrupt seen only between
+# calls would fail it most of the time.
+@pytest.mark.parametrize("what, bound", [("simulate", 0.5), ("step_array", 0.15)])
+def test_ctrl_c_raises_keyboard_interrupt_quickly(what, bound) -> None:
     proc = subprocess.Popen([sys.executable, "-c", CHILD, what], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
     assert proc.stdout is not None
@@ -43,4 +46,20 @@ def test_ctrl_c_raises_keyboard_interrupt_quickly(what) -> None:
     lines = out.split()
     assert "PanicException" not in err and "panicked" not in err, err
     assert lines[:1] == ["interrupted"], (out, err)
-    assert float(lines[1]) - sent < 0.5, float(lines[1]) - sent
+    assert float(lines[1]) - sent < bound, float(lines[1]) - sent
+
+
+def test_no_panic_when_interrupted_at_import() -> None:
+    """SIGINT pending while the first numpy array is made (module import time)."""
+    code = ("import os, signal\n"
+            "signal.signal(signal.SIGINT, signal.default_int_handler)\n"
+            "try:\n"
+            "    os.kill(os.getpid(), signal.SIGINT)\n"
+            "    import arrc\n"
+            "except KeyboardInterrupt:\n"
+            "    pass\n"
+            "import arrc\n"
+            "print(arrc.simulate('tracking', 'arc', duration=0.01).u.shape)\n")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert "PanicException" not in proc.stderr and "panicked" not in proc.stderr, proc.stderr
+    assert proc.stdout.strip() == "(100,)", (proc.stdout, proc.stderr)

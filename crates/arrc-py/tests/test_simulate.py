@@ -3,6 +3,7 @@ with the controllers stepped from Python, and across threads."""
 
 from __future__ import annotations
 
+import json
 import math
 import pathlib
 import subprocess
@@ -15,19 +16,16 @@ import pytest
 
 import arrc
 
-SIGNALS = ["t", "y_d", "v_d", "a_d", "y", "v", "x1", "x2", "e", "xi", "u", "u_a", "u_s1",
-           "u_s2", "u_applied", "d"]
-TOPIC_OF = {
-    "y_d": "/reference", "v_d": "/reference", "a_d": "/reference",
-    "y": "/measurement", "v": "/measurement", "x1": "/state", "x2": "/state",
-    "e": ("/error", "e1"), "xi": "/error", "u": "/control", "u_a": "/control",
-    "u_s1": "/control", "u_s2": "/control", "u_applied": "/control", "d": "/disturbance",
-    "theta_hat": "/estimate",
-}
+LOOP = ["t", "y_d", "v_d", "a_d", "y", "v", "x1", "x2", "e1", "d", "u_applied"]
+OWN = {"arc": ["u", "u_a", "u_s1", "u_s2", "xi"], "arrc": ["u", "u_a", "u_s1", "u_s2", "xi"],
+       "dtrc": ["u", "u_r", "u_p", "u_i", "u_d"], "pid": ["u", "u_p", "u_i", "u_d"]}
+FIRST_ORDER_OWN = ["u", "u_a", "u_s1", "u_s2", "z"]
+ESTIMATE = {"arc": "theta_hat", "arrc": "phi_hat", "dtrc": None, "pid": None}
 
 
 def assert_same_run(a: arrc.SimResult, b: arrc.SimResult) -> None:
-    for name in SIGNALS + ["theta_hat"]:
+    assert a.signals == b.signals
+    for name in list(a.signals) + ["estimate"]:
         np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
     assert a.metrics == b.metrics
 
@@ -35,16 +33,22 @@ def assert_same_run(a: arrc.SimResult, b: arrc.SimResult) -> None:
 def test_result_arrays_and_metrics(tracking_arc) -> None:
     r = tracking_arc
     n = len(r)
-    assert n == 5000
-    for name in SIGNALS:
+    assert n == 5000 and r.samples == n and r.keep_every == 1
+    assert list(r.signals) == LOOP + OWN["arc"] + ["theta_hat"]
+    assert r.signals["u"]["unit"] == "V" and "(49)" in r.signals["u"]["description"]
+    for name in LOOP + OWN["arc"] + ["e"]:
         a = getattr(r, name)
         assert isinstance(a, np.ndarray) and a.dtype == np.float64 and a.shape == (n,), name
     assert r.theta_hat.shape == (n, 4)
+    assert r.estimate is r.theta_hat or np.array_equal(r.estimate, r.theta_hat)
+    assert r.e is r.e1
+    with pytest.raises(AttributeError, match="phi_hat"):
+        r.phi_hat  # noqa: B018 - ARC's estimate is theta_hat
     np.testing.assert_array_equal(r.t, np.arange(n) / 1e4)
     np.testing.assert_array_equal(r.e, r.x1 - r.y_d)
     np.testing.assert_array_equal(r.e1, r.e)
     np.testing.assert_allclose(r.y_d, 0.05 * (1 - np.cos(2 * np.pi * r.t)), atol=1e-15)
-    assert set(r.arrays()) >= set(SIGNALS) | {"theta_hat"}
+    assert set(r.arrays()) == set(LOOP + OWN["arc"]) | {"e", "theta_hat", "estimate"}
     assert r.u is r.u  # built once
     with pytest.raises(ValueError):
         r.u[0] = 1.0  # read-only: to_mcap writes the run, not edited arrays
@@ -60,7 +64,8 @@ def test_result_arrays_and_metrics(tracking_arc) -> None:
     (p0,) = m["per_period"]
     assert p0["index"] == 0 and p0["samples"] == n and p0["complete"] is False
     assert p0["max_abs_e1"] == m["transient"]
-    assert r.controller == "arc" and r.scenario_name == "tracking" and r.seed == 0 and r.held == 0
+    assert r.controller == "arc" and r.scenario_name == "tracking" and r.seed == 0
+    assert r.held == 0 and r.saturated == 0
     assert "duration_s = 0.5" in r.scenario
     assert '"l1":400.0' in r.controller_params.replace(" ", "")
     assert "tracking" in repr(r) and "arc" in repr(r)
@@ -75,9 +80,35 @@ def test_every_preset_and_controller_runs(scenario, controller) -> None:
         return
     r = arrc.simulate(scenario, controller, duration=0.05)
     assert len(r) == 500 and np.isfinite(r.u).all()
-    width = {"arc": None, "arrc": 1, "dtrc": 1, "pid": 0}[controller]
-    if width is not None:
-        assert r.theta_hat.shape == (500, width)
+    own = FIRST_ORDER_OWN if scenario == "first-order" else OWN[controller]
+    est = ESTIMATE[controller]
+    assert list(r.signals) == LOOP + own + ([est] if est else [])
+    width = {"arc": 11 if scenario == "first-order" else 4, "arrc": 1, "dtrc": 0, "pid": 0}
+    assert r.estimate.shape == (500, width[controller])
+    if est:
+        np.testing.assert_array_equal(getattr(r, est), r.estimate)
+    for absent in {"xi", "theta_hat", "phi_hat", "u_r", "z"} - set(r.signals):
+        with pytest.raises(AttributeError):
+            getattr(r, absent)
+
+
+def test_keep_every() -> None:
+    full = arrc.simulate("tracking", "arc", duration=0.1)
+    every = arrc.simulate("tracking", "arc", duration=0.1, keep_every=7)
+    assert len(every) == len(range(0, 1000, 7)) and every.keep_every == 7 and every.samples == 1000
+    for name in list(full.signals) + ["estimate"]:
+        np.testing.assert_array_equal(getattr(every, name), getattr(full, name)[::7], err_msg=name)
+    assert every.metrics == full.metrics  # online, of every sample
+    for bad, exc in [(0, ValueError), (-3, ValueError), (1.5, TypeError), (True, TypeError)]:
+        with pytest.raises(exc, match="keep_every"):
+            arrc.simulate("tracking", "arc", duration=0.01, keep_every=bad)
+
+
+def test_a_trace_that_cannot_be_kept() -> None:
+    with pytest.raises(ValueError, match="keep every n-th sample"):
+        arrc.simulate("tracking", "arc", duration=6000.0)
+    r = arrc.simulate("tracking", "pid", duration=1.0, keep_every=10**6)
+    assert len(r) == 1
 
 
 def test_paper_result_arc_beats_arrc_on_tracking() -> None:
@@ -102,6 +133,9 @@ def test_overrides() -> None:
     assert '"k":50.0' in k.controller_params.replace(" ", "") and not np.array_equal(base.u, k.u)
     g = arrc.simulate("tracking", "arc", duration=0.2, gamma=np.array([0.0, 0, 0, 0]))
     assert (g.theta_hat == [0, 0, 0, 0.1]).all()
+    assert_same_run(arrc.simulate("tracking", "arc", duration=0.2, k=50, h=None), k)
+    dtrc_ki = arrc.simulate("regulation", "dtrc", duration=0.05, ki=1.0, integral_limit=5.0)
+    assert '"ki":1.0' in dtrc_ki.controller_params.replace(" ", "")
     mass = arrc.simulate("tracking", "arc", duration=0.2, plant__mass=0.05)
     assert "mass = 0.05" in mass.scenario
     noise = arrc.simulate("tracking", "arc", duration=0.2, **{"sensors.position_noise_std": 1e-6})
@@ -134,13 +168,14 @@ def test_scenario_file(tmp_path, tracking_arc) -> None:
     "call, exc, words",
     [
         (lambda: arrc.simulate("nope", "arc"), ValueError, ["nope", "regulation", "tracking-step"]),
-        (lambda: arrc.simulate("tracking", "lqr"), ValueError, ["lqr", "arc, arrc, dtrc, pid"]),
+        (lambda: arrc.simulate("tracking", "lqr"), ValueError, ["lqr", "dtrc, arrc, arc, pid"]),
         (lambda: arrc.simulate(3, "arc"), TypeError, ["scenario"]),
         (lambda: arrc.simulate("tracking", 3), TypeError, ["controller"]),
         (lambda: arrc.simulate("tracking", "arc", bogus=1), ValueError, ["bogus", "gamma"]),
         (lambda: arrc.simulate("tracking", "arc", decimation=2), ValueError, ["decimation"]),
         (lambda: arrc.simulate("tracking", "arc", k={"a": 1}), TypeError, ["`k`", "dict"]),
-        (lambda: arrc.simulate("tracking", "arc", k=None), TypeError, ["`k`"]),
+        (lambda: arrc.simulate("tracking", "arc", plant__mass=None), TypeError, ["plant__mass"]),
+        (lambda: arrc.simulate("tracking", "arc", xi=1.0), ValueError, ["xi", "theta_hat0"]),
         (lambda: arrc.simulate("tracking", "arc", k=-1.0), ValueError, ["`k`", "> 0"]),
         (lambda: arrc.simulate("tracking", "arrc", decimation=3), ValueError, ["decimation"]),
         (lambda: arrc.simulate("tracking", "arc", plant__mass=-1.0), ValueError, ["plant.mass"]),
@@ -155,6 +190,7 @@ def test_scenario_file(tmp_path, tracking_arc) -> None:
         (lambda: arrc.simulate("first-order", "arc", theta_min=[float("nan")] * 4,
                                theta_max=[float("nan")] * 4), ValueError, ["theta_min"]),
         (lambda: arrc.simulate("regulation", "dtrc", n=2**62), ValueError, ["controller.dtrc.n"]),
+        (lambda: arrc.simulate("regulation", "pid", kp=-1.0), ValueError, ["controller.pid.kp"]),
     ],
 )
 def test_bad_arguments(call, exc, words) -> None:
@@ -178,6 +214,21 @@ def test_paper_profile_adds_noise_and_cogging() -> None:
     assert "position_noise_std = 0.0" in quiet.scenario
 
 
+NEEDS_LOG = pytest.mark.skipif(not arrc.MCAP_LOG, reason="MCAP log module not in this build "
+                               "(arrc-py feature `mcap-log`)")
+
+
+def test_to_mcap_pending_or_typed(tmp_path, tracking_arc) -> None:
+    if not arrc.MCAP_LOG:
+        with pytest.raises(NotImplementedError, match="mcap-log"):
+            tracking_arc.to_mcap(tmp_path / "x.mcap")
+        with pytest.raises(NotImplementedError):
+            arrc.read_mcap(tmp_path / "x.mcap")
+    with pytest.raises(TypeError, match="`path`"):
+        tracking_arc.to_mcap(None)
+
+
+@NEEDS_LOG
 def test_to_mcap_errors(tmp_path, tracking_arc) -> None:
     with pytest.raises(FileNotFoundError):
         tracking_arc.to_mcap(tmp_path / "no" / "such" / "dir" / "x.mcap")
@@ -197,6 +248,7 @@ CLI_RUNS = [
 ]
 
 
+@NEEDS_LOG
 @pytest.mark.parametrize("scenario, controller, seed, duration, profile", CLI_RUNS)
 def test_equal_to_the_rust_cli(
     arrc_sim_bin, tmp_path, scenario, controller, seed, duration, profile
@@ -212,13 +264,16 @@ def test_equal_to_the_rust_cli(
     r = arrc.simulate(scenario, controller, seed=seed, duration=duration, profile=profile)
     assert len(logs["/control"]["log_time"]) == len(r)
     np.testing.assert_array_equal(logs["/control"]["log_time"], np.round(r.t * 1e9).astype(np.int64))
-    for name, where in TOPIC_OF.items():
-        topic, field = where if isinstance(where, tuple) else (where, name)
-        got = logs[topic][field]
-        want = getattr(r, name)
-        if name == "theta_hat" and want.shape[1] == 0:
-            want = np.zeros((len(r), 0))
-        np.testing.assert_array_equal(got, want, err_msg=f"{topic} {field}")
+    np.testing.assert_array_equal(logs["/loop"]["log_time"], logs["/control"]["log_time"])
+    # Topics and fields follow the signal table: /loop has every loop signal but t (the log
+    # time), /control the controller's own signals and its estimate.
+    own = [n for n in r.signals if n not in LOOP]
+    assert set(logs["/loop"]) == set(LOOP[1:]) | {"log_time"}
+    assert set(logs["/control"]) == set(own) | {"log_time"}
+    for name in LOOP[1:]:
+        np.testing.assert_array_equal(logs["/loop"][name], getattr(r, name), err_msg=name)
+    for name in own:
+        np.testing.assert_array_equal(logs["/control"][name], getattr(r, name), err_msg=name)
     meta = arrc.read_metadata(out)["arrc"]
     assert meta["scenario"] == r.scenario and meta["controller_params"] == r.controller_params
     # The same run written from Python gives the same bytes (deterministic logs).
@@ -227,25 +282,31 @@ def test_equal_to_the_rust_cli(
     assert mine.read_bytes() == out.read_bytes()
 
 
+def preset_params(scenario: str, controller: str) -> dict:
+    """The settings a preset runs its controller with."""
+    return json.loads(arrc.simulate(scenario, controller, duration=1e-4).controller_params)
+
+
 def test_python_stepped_controllers_equal_simulate() -> None:
     """Feeding a run's recorded measurements back into a fresh controller gives its u exactly."""
     cases = [
-        ("tracking", "arc", arrc.ARC(), "theta_hat"),
-        ("regulation", "arc", arrc.ARC(omega=200 * math.pi), "theta_hat"),
-        ("tracking", "arrc", arrc.ARRC(), "phi_hat"),
-        ("regulation", "arrc", arrc.ARRC(period_samples=100), "phi_hat"),
-        ("regulation", "dtrc", arrc.DTRC(), "u_r"),
-        ("noise", "arc", arrc.ARC(), "theta_hat"),
+        ("tracking", "arc", arrc.ARC()),
+        ("regulation", "arc", arrc.ARC(period=0.01)),
+        ("regulation", "arc", arrc.ARC(omega=200 * math.pi)),
+        ("tracking", "arrc", arrc.ARRC()),
+        ("regulation", "arrc", arrc.ARRC(period_samples=100)),
+        ("regulation", "dtrc", arrc.DTRC()),
+        ("tracking", "pid", arrc.PID()),
+        ("noise", "arc", arrc.ARC()),
+        ("first-order", "arc", arrc.FirstOrderARC(**preset_params("first-order", "arc"))),
+        ("first-order", "arrc", arrc.FirstOrderARRC(**preset_params("first-order", "arrc"))),
     ]
-    for scenario, name, ctrl, est in cases:
+    for scenario, name, ctrl in cases:
         r = arrc.simulate(scenario, name, duration=0.5 if scenario != "regulation" else 0.1)
         out = ctrl.step_array(r.t, r.y, r.v, r.y_d, r.v_d, r.a_d)
-        np.testing.assert_array_equal(out["u"], r.u, err_msg=f"{scenario}/{name}")
-        est_arr = out[est] if out[est].ndim == 2 else out[est][:, None]
-        np.testing.assert_array_equal(est_arr, r.theta_hat, err_msg=f"{scenario}/{name} {est}")
-        if name != "dtrc":
-            for part in ("u_a", "u_s1", "u_s2", "xi"):
-                np.testing.assert_array_equal(out[part], getattr(r, part), err_msg=part)
+        assert set(out) - {"held"} == set(ctrl.signals)
+        for part in ctrl.signals:
+            np.testing.assert_array_equal(out[part], getattr(r, part), err_msg=f"{scenario}/{name} {part}")
     # Sample by sample with step(), too.
     r = arrc.simulate("tracking", "arc", duration=0.05)
     arc = arrc.ARC()
