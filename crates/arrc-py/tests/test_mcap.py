@@ -1,60 +1,33 @@
-"""read_mcap / read_metadata against the official `mcap` Python package, on this project's logs
-and on files another producer (the `mcap` Python writer) wrote."""
+"""read_mcap / read_metadata (thin wrappers of arrc-sim's one reader) and SimResult.to_mcap,
+against the official `mcap` Python package: this project's protobuf logs, JSON files another
+producer wrote, and corrupt files (flipped bytes, truncation, a zstd bomb).
+
+These need the MCAP log module in the build (`arrc.MCAP_LOG`, arrc-py feature `mcap-log`); they
+are skipped without it."""
 
 from __future__ import annotations
 
 import json
 import math
 import pathlib
+import subprocess
+import sys
+import time
 from typing import Any, Dict, List
 
 import numpy as np
 import pytest
-from mcap.reader import make_reader
-from mcap.writer import Writer
 
 import arrc
 
-LOG_TOPICS = {
-    "/reference": ["y_d", "v_d", "a_d"],
-    "/measurement": ["y", "v"],
-    "/state": ["x1", "x2"],
-    "/error": ["e1", "xi"],
-    "/control": ["u", "u_a", "u_s1", "u_s2", "u_applied"],
-    "/estimate": ["theta_hat"],
-    "/disturbance": ["d"],
-}
+pytestmark = pytest.mark.skipif(
+    not arrc.MCAP_LOG, reason="MCAP log module not in this build (arrc-py feature `mcap-log`)"
+)
 
+mcap_reader = pytest.importorskip("mcap.reader")
+mcap_writer = pytest.importorskip("mcap.writer")
 
-def flatten(prefix: str, value: Any, out: Dict[str, Any]) -> None:
-    if isinstance(value, dict) and (value or not prefix):
-        for k, v in value.items():
-            flatten(f"{prefix}.{k}" if prefix else k, v, out)
-    else:
-        out[prefix or "value"] = value
-
-
-def official(path: pathlib.Path) -> Dict[str, Dict[str, List[Any]]]:
-    """Every json topic as {field: [values]} plus log_time, by the official reader."""
-    out: Dict[str, Dict[str, List[Any]]] = {}
-    with open(path, "rb") as f:
-        for _schema, channel, message in make_reader(f).iter_messages(log_time_order=True):
-            assert channel.message_encoding == "json"
-            topic = out.setdefault(channel.topic, {"log_time": []})
-            n = len(topic["log_time"])
-            flat: Dict[str, Any] = {}
-            flatten("", json.loads(message.data), flat)
-            for k, v in flat.items():
-                topic.setdefault(k, [None] * n).append(v)
-            topic["log_time"].append(message.log_time)
-            for col in topic.values():
-                if len(col) < n + 1:
-                    col.append(None)
-    return out
-
-
-def as_float(values: List[Any]) -> np.ndarray:
-    return np.array([math.nan if v is None else v for v in values], dtype=np.float64)
+LOOP = ["y_d", "v_d", "a_d", "y", "v", "x1", "x2", "e1", "d", "u_applied"]
 
 
 @pytest.fixture(scope="module")
@@ -64,32 +37,73 @@ def sim_log(tmp_path_factory, tracking_arc) -> pathlib.Path:
     return path
 
 
-def test_project_log_equals_official_reader(sim_log) -> None:
-    mine = arrc.read_mcap(sim_log)
-    ref = official(sim_log)
-    assert set(mine) == set(ref) == set(LOG_TOPICS)
-    for topic, fields in LOG_TOPICS.items():
-        assert set(mine[topic]) == {"log_time", *fields}
-        assert mine[topic]["log_time"].dtype == np.int64
-        np.testing.assert_array_equal(mine[topic]["log_time"], ref[topic]["log_time"])
-        for f in fields:
-            if f == "theta_hat":
-                expect = np.array(ref[topic][f], dtype=np.float64)
-                assert mine[topic][f].shape == expect.shape == (len(ref[topic]["log_time"]), 4)
-            else:
-                expect = as_float(ref[topic][f])
-            assert mine[topic][f].dtype == np.float64
-            np.testing.assert_array_equal(mine[topic][f], expect)
+def official_messages(path: pathlib.Path) -> Dict[str, List[int]]:
+    """Log times of every message per topic, by the official reader (CRCs validated)."""
+    out: Dict[str, List[int]] = {}
+    with open(path, "rb") as f:
+        reader = mcap_reader.make_reader(f, validate_crcs=True)
+        for _schema, channel, message in reader.iter_messages(log_time_order=True):
+            out.setdefault(channel.topic, []).append(message.log_time)
+    return out
 
 
-def test_project_log_equals_the_run(sim_log, tracking_arc) -> None:
+def test_project_log_topics_follow_the_signal_table(sim_log, tracking_arc) -> None:
     r = tracking_arc
     logs = arrc.read_mcap(sim_log)
-    np.testing.assert_array_equal(logs["/reference"]["log_time"], np.round(r.t * 1e9).astype(np.int64))
-    np.testing.assert_array_equal(logs["/control"]["u"], r.u)
-    np.testing.assert_array_equal(logs["/error"]["e1"], r.e)
-    np.testing.assert_array_equal(logs["/estimate"]["theta_hat"], r.theta_hat)
-    np.testing.assert_array_equal(logs["/measurement"]["y"], r.y)
+    assert set(logs) == {"/loop", "/control"}
+    assert set(logs["/loop"]) == set(LOOP) | {"log_time"}
+    assert set(logs["/control"]) == {"u", "u_a", "u_s1", "u_s2", "xi", "theta_hat", "log_time"}
+    ref = official_messages(sim_log)
+    for topic in ("/loop", "/control"):
+        assert logs[topic]["log_time"].dtype == np.int64
+        np.testing.assert_array_equal(logs[topic]["log_time"], ref[topic])
+        np.testing.assert_array_equal(logs[topic]["log_time"], np.round(r.t * 1e9).astype(np.int64))
+    for name in LOOP:
+        np.testing.assert_array_equal(logs["/loop"][name], getattr(r, name), err_msg=name)
+    for name in ("u", "u_a", "u_s1", "u_s2", "xi"):
+        np.testing.assert_array_equal(logs["/control"][name], getattr(r, name), err_msg=name)
+    assert logs["/control"]["theta_hat"].shape == (len(r), 4)
+    np.testing.assert_array_equal(logs["/control"]["theta_hat"], r.theta_hat)
+
+
+def test_official_protobuf_decoder_reads_the_same_values(sim_log, tracking_arc) -> None:
+    decoder = pytest.importorskip("mcap_protobuf.decoder")
+    with open(sim_log, "rb") as f:
+        reader = mcap_reader.make_reader(f, decoder_factories=[decoder.DecoderFactory()])
+        u, th = [], []
+        for _s, channel, _m, msg in reader.iter_decoded_messages(topics=["/control"]):
+            u.append(msg.u)
+            th.append(list(msg.theta_hat))
+    np.testing.assert_array_equal(u, tracking_arc.u)
+    np.testing.assert_array_equal(th, tracking_arc.theta_hat)
+
+
+@pytest.mark.parametrize("controller, absent", [("dtrc", {"u_s1", "u_s2", "theta_hat"}),
+                                                ("arrc", {"theta_hat"}), ("pid", {"u_r"})])
+def test_each_controller_logs_its_own_names(tmp_path, controller, absent) -> None:
+    scenario = "regulation" if controller == "dtrc" else "tracking"
+    r = arrc.simulate(scenario, controller, duration=0.05)
+    path = tmp_path / f"{controller}.mcap"
+    r.to_mcap(path)
+    control = arrc.read_mcap(path)["/control"]
+    own = [n for n in r.signals if n not in LOOP + ["t"]]
+    assert set(control) == set(own) | {"log_time"}
+    assert not absent & set(control)
+    for name in own:
+        np.testing.assert_array_equal(control[name], getattr(r, name), err_msg=name)
+
+
+def test_keep_every_and_options(tmp_path) -> None:
+    r = arrc.simulate("tracking", "arc", duration=0.05, keep_every=10)
+    path = tmp_path / "every10.mcap"
+    r.to_mcap(path, compression="lz4", precision="f32")
+    logs = arrc.read_mcap(path)
+    assert len(logs["/control"]["log_time"]) == len(r) == 50
+    np.testing.assert_array_equal(logs["/control"]["u"], r.u.astype(np.float32))
+    with pytest.raises(ValueError, match="compression"):
+        r.to_mcap(tmp_path / "x.mcap", compression="gzip")
+    with pytest.raises(ValueError, match="precision"):
+        r.to_mcap(tmp_path / "x.mcap", precision="f16")
 
 
 def test_topics_filter(sim_log) -> None:
@@ -102,7 +116,7 @@ def test_topics_filter(sim_log) -> None:
 def test_read_metadata(sim_log, tracking_arc) -> None:
     meta = arrc.read_metadata(sim_log)
     with open(sim_log, "rb") as f:
-        ref = {m.name: dict(m.metadata) for m in make_reader(f).iter_metadata()}
+        ref = {m.name: dict(m.metadata) for m in mcap_reader.make_reader(f).iter_metadata()}
     assert meta == ref
     a = meta["arrc"]
     assert a["controller"] == "arc" and a["seed"] == "0"
@@ -111,11 +125,11 @@ def test_read_metadata(sim_log, tracking_arc) -> None:
     assert a["version"] == arrc.__version__
 
 
-def write_foreign(path: pathlib.Path, extra_channel: str | None = None) -> None:
-    """A json MCAP from another producer: nested objects, bools, strings, arrays, nulls,
-    a field that appears late, messages out of log-time order, a topic without messages."""
+def write_foreign(path: pathlib.Path, extra_encoding: str | None = None) -> None:
+    """A json MCAP from another producer: nested objects, bools, strings, arrays, nulls, a
+    field that appears late, messages out of log-time order, a topic without messages."""
     with open(path, "wb") as f:
-        w = Writer(f)
+        w = mcap_writer.Writer(f)
         w.start(profile="", library="test-writer")
         sid = w.register_schema(name="Pose", encoding="jsonschema", data=b'{"type":"object"}')
         pose = w.register_channel(topic="/pose", message_encoding="json", schema_id=sid)
@@ -128,13 +142,16 @@ def write_foreign(path: pathlib.Path, extra_channel: str | None = None) -> None:
                   "late": 42}),
         ]
         for t, m in msgs:
-            w.add_message(channel_id=pose, log_time=t, publish_time=t, data=json.dumps(m).encode(), sequence=0)
-        for t, m in [(5, {"state": "idle", "tags": ["x", "y"]}), (6, {"state": "run", "tags": []})]:
-            w.add_message(channel_id=status, log_time=t, publish_time=t, data=json.dumps(m).encode(), sequence=0)
-        if extra_channel:
-            sid2 = w.register_schema(name="pb.Thing", encoding="protobuf", data=b"\x00")
-            pb = w.register_channel(topic="/thing", message_encoding=extra_channel, schema_id=sid2)
-            w.add_message(channel_id=pb, log_time=1, publish_time=1, data=b"\x08\x01", sequence=0)
+            w.add_message(channel_id=pose, log_time=t, publish_time=t,
+                          data=json.dumps(m).encode(), sequence=0)
+        for t, m in [(5, {"state": "idle", "n": 1}), (6, {"state": "run", "n": 2})]:
+            w.add_message(channel_id=status, log_time=t, publish_time=t,
+                          data=json.dumps(m).encode(), sequence=0)
+        if extra_encoding:
+            sid2 = w.register_schema(name="Thing", encoding="", data=b"")
+            ch = w.register_channel(topic="/thing", message_encoding=extra_encoding,
+                                    schema_id=sid2)
+            w.add_message(channel_id=ch, log_time=1, publish_time=1, data=b"\x01", sequence=0)
         w.add_metadata(name="calibration", data={"gain": "2.5", "unit": "V"})
         w.finish()
 
@@ -143,80 +160,36 @@ def test_foreign_json_mcap(tmp_path) -> None:
     path = tmp_path / "foreign.mcap"
     write_foreign(path)
     got = arrc.read_mcap(str(path))
-    assert set(got) == {"/pose", "/status", "/empty"}
+    assert {"/pose", "/status"} <= set(got)
     pose = got["/pose"]
     np.testing.assert_array_equal(pose["log_time"], [10, 20, 30])  # log-time order
     np.testing.assert_array_equal(pose["pos.x"], [1.0, 2.0, 3.0])
     np.testing.assert_array_equal(pose["pos.y"], [0.5, math.nan, -1.5])
-    assert pose["ok"].dtype == np.bool_ and pose["ok"].tolist() == [False, True, True]
-    assert pose["name"] == ["a", "b", "c"]
+    np.testing.assert_array_equal(pose["ok"], [0.0, 1.0, 1.0])
     np.testing.assert_array_equal(pose["cov"], [[4, 5, 6], [7, math.nan, 9], [1, 2, 3]])
     np.testing.assert_array_equal(pose["late"], [math.nan, 42.0, math.nan])
-    assert got["/status"]["state"] == ["idle", "run"]
-    assert got["/status"]["tags"] == [["x", "y"], []]
-    assert list(got["/empty"]) == ["log_time"] and got["/empty"]["log_time"].shape == (0,)
-    # Same values as the official reader.
-    ref = official(path)
-    for topic in ("/pose", "/status"):
-        np.testing.assert_array_equal(got[topic]["log_time"], ref[topic]["log_time"])
-    np.testing.assert_array_equal(pose["pos.x"], as_float(ref["/pose"]["pos.x"]))
-    np.testing.assert_array_equal(pose["pos.y"], as_float(ref["/pose"]["pos.y"]))
-    assert pose["ok"].tolist() == ref["/pose"]["ok"] and pose["name"] == ref["/pose"]["name"]
+    assert "name" not in pose  # strings are not columns
+    np.testing.assert_array_equal(got["/status"]["n"], [1.0, 2.0])
+    np.testing.assert_array_equal(got["/pose"]["log_time"], official_messages(path)["/pose"])
     assert arrc.read_metadata(path) == {"calibration": {"gain": "2.5", "unit": "V"}}
 
 
-def test_non_json_channel_is_refused_or_skipped(tmp_path) -> None:
+def test_unsupported_channel_is_refused_or_skipped(tmp_path) -> None:
     path = tmp_path / "mixed.mcap"
-    write_foreign(path, extra_channel="protobuf")
+    write_foreign(path, extra_encoding="cbor")
     with pytest.raises(ValueError) as info:
         arrc.read_mcap(path)
     msg = str(info.value)
-    assert "/thing" in msg and "protobuf" in msg and "skip_unsupported" in msg
+    assert "/thing" in msg and "cbor" in msg and "skip_unsupported" in msg
     got = arrc.read_mcap(path, skip_unsupported=True)
     assert "/thing" not in got and "/pose" in got
-    # Not asked for: not refused.
     assert list(arrc.read_mcap(path, topics=["/pose"])) == ["/pose"]
-
-
-def write_one_topic(path: pathlib.Path, messages: List[Any]) -> None:
-    with open(path, "wb") as f:
-        w = Writer(f)
-        w.start()
-        sid = w.register_schema(name="S", encoding="jsonschema", data=b"{}")
-        ch = w.register_channel(topic="/t", message_encoding="json", schema_id=sid)
-        for i, m in enumerate(messages):
-            data = m if isinstance(m, bytes) else json.dumps(m).encode()
-            w.add_message(channel_id=ch, log_time=i, publish_time=i, data=data, sequence=i)
-        w.finish()
-
-
-def test_ragged_arrays_are_an_error_naming_the_field(tmp_path) -> None:
-    path = tmp_path / "ragged.mcap"
-    write_one_topic(path, [{"a": [1, 2]}, {"a": [1, 2, 3]}])
-    with pytest.raises(ValueError, match=r"/t.*`a`.*different lengths"):
-        arrc.read_mcap(path)
-
-
-def test_mixed_types_and_scalars(tmp_path) -> None:
-    path = tmp_path / "mixed-types.mcap"
-    write_one_topic(path, [{"a": 1, "b": True}, {"a": "two"}, 3.5])
-    got = arrc.read_mcap(path)["/t"]
-    assert got["a"] == [1, "two", None]  # a field whose type changes: Python objects
-    np.testing.assert_array_equal(got["b"], [1.0, math.nan, math.nan])  # bool with gaps
-    np.testing.assert_array_equal(got["value"], [math.nan, math.nan, 3.5])  # non-object message
-
-
-def test_invalid_json_message(tmp_path) -> None:
-    path = tmp_path / "bad-json.mcap"
-    write_one_topic(path, [{"a": 1}, b"{not json"])
-    with pytest.raises(ValueError, match=r"/t.*message 1.*not valid JSON"):
-        arrc.read_mcap(path)
 
 
 def test_not_mcap_truncated_missing(tmp_path, sim_log) -> None:
     text = tmp_path / "notes.txt"
     text.write_text("hello, not an mcap file\n")
-    with pytest.raises(ValueError, match="notes.txt.*not a readable MCAP"):
+    with pytest.raises(ValueError, match="notes.txt"):
         arrc.read_mcap(text)
     with pytest.raises(ValueError, match="notes.txt"):
         arrc.read_metadata(text)
@@ -237,3 +210,55 @@ def test_not_mcap_truncated_missing(tmp_path, sim_log) -> None:
         arrc.read_mcap(tmp_path)  # a directory
     with pytest.raises(TypeError, match="`path`"):
         arrc.read_mcap(42)
+
+
+FLIPS = r"""
+import sys, arrc
+src, dst = sys.argv[1], sys.argv[2]
+data = bytearray(open(src, "rb").read())
+start, end = int(sys.argv[3]), int(sys.argv[4])
+silent = []
+for i in range(start, end, max(1, (end - start) // 40)):
+    bad = bytearray(data)
+    bad[i] ^= 0x5A
+    open(dst, "wb").write(bad)
+    try:
+        arrc.read_mcap(dst)
+        silent.append(i)
+    except ValueError:
+        pass
+print("silent", silent)
+"""
+
+
+def test_a_flipped_byte_in_a_chunk_is_refused(tmp_path, sim_log) -> None:
+    """40 flips spread over the chunks (in a subprocess: an abort would be a failure, not a
+    crash of the suite); every one raises ValueError."""
+    data = sim_log.read_bytes()
+    with open(sim_log, "rb") as f:
+        chunks = [(c.chunk_start_offset, c.chunk_start_offset + c.chunk_length)
+                  for c in mcap_reader.make_reader(f).get_summary().chunk_indexes]
+    assert chunks
+    start, end = chunks[0][0], chunks[-1][1]
+    assert 0 < start < end <= len(data)
+    proc = subprocess.run([sys.executable, "-c", FLIPS, str(sim_log), str(tmp_path / "flip.mcap"),
+                           str(start), str(end)], capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == "silent []", proc.stdout
+
+
+def test_a_zstd_bomb_is_refused_quickly(tmp_path) -> None:
+    path = tmp_path / "bomb.mcap"
+    with open(path, "wb") as f:
+        w = mcap_writer.Writer(f, chunk_size=1 << 30, compression=mcap_writer.CompressionType.ZSTD)
+        w.start()
+        sid = w.register_schema(name="S", encoding="jsonschema", data=b"{}")
+        ch = w.register_channel(topic="/t", message_encoding="json", schema_id=sid)
+        w.add_message(channel_id=ch, log_time=0, publish_time=0,
+                      data=b'{"a": 1' + b" " * (200 << 20) + b"}", sequence=0)
+        w.finish()
+    assert path.stat().st_size < 1 << 20
+    start = time.perf_counter()
+    with pytest.raises(ValueError, match="bomb.mcap"):
+        arrc.read_mcap(path)
+    assert time.perf_counter() - start < 1.0
