@@ -63,6 +63,17 @@ mod imp {
     use crate::controllers::matrix;
     use crate::error::PySimError;
 
+    /// A directory is an `OSError` (`IsADirectoryError`), as `open()` has it.
+    fn refuse_directory(path: &std::path::Path) -> PyResult<()> {
+        if path.is_dir() {
+            return Err(pyo3::exceptions::PyIsADirectoryError::new_err(format!(
+                "cannot read `{}`: it is a directory",
+                path.display()
+            )));
+        }
+        Ok(())
+    }
+
     /// Runs `f` on a thread of its own while this one checks for Ctrl-C every 20 ms; on an
     /// interrupt the Python error is returned at once (the reader finishes in the background
     /// and its result is dropped).
@@ -79,17 +90,18 @@ mod imp {
             .map_err(|e| {
                 pyo3::exceptions::PyOSError::new_err(format!("cannot start a thread: {e}"))
             })?;
-        loop {
-            match py.detach(|| rx.recv_timeout(Duration::from_millis(20))) {
-                Ok(r) => return r.map_err(|e| PySimError(e).into()),
-                Err(mpsc::RecvTimeoutError::Timeout) => py.check_signals()?,
+        let r = py.detach(move || loop {
+            match rx.recv_timeout(Duration::from_millis(20)) {
+                Ok(r) => return Ok(r),
+                Err(mpsc::RecvTimeoutError::Timeout) => Python::attach(|py| py.check_signals())?,
                 Err(mpsc::RecvTimeoutError::Disconnected) => {
                     return Err(PyValueError::new_err(
                         "the MCAP reader stopped unexpectedly",
                     ))
                 }
             }
-        }
+        })?;
+        r.map_err(|e| PySimError(e).into())
     }
 
     pub fn read_mcap<'py>(
@@ -98,6 +110,7 @@ mod imp {
         topics: Option<Vec<String>>,
         skip_unsupported: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
+        refuse_directory(&path)?;
         let options = ReadOptions {
             limits: ReadLimits::default(),
             skip_unsupported,
@@ -127,6 +140,7 @@ mod imp {
     }
 
     pub fn read_metadata<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> {
+        refuse_directory(&path)?;
         let records = interruptible(py, move || {
             arrc_sim::mcap_log::read_metadata(&path, &ReadLimits::default())
         })?;
