@@ -7,6 +7,7 @@ import json
 import math
 import pathlib
 import subprocess
+import sys
 import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
@@ -351,3 +352,35 @@ def test_gil_is_released_during_a_run() -> None:
         th.join()
     # With the GIL held for the whole run the counter could not move at all.
     assert during >= min(5, int(elapsed / 0.004)), (during, elapsed)
+
+
+def test_a_trace_memory_cannot_hold_is_memory_error() -> None:
+    """Under a 2 GB address-space limit, a 4000 s trace (about 5 GB) is refused with
+    MemoryError, never an abort."""
+    code = ("import resource, arrc\n"
+            "resource.setrlimit(resource.RLIMIT_AS, (2 << 30, 2 << 30))\n"
+            "try:\n"
+            "    arrc.simulate('tracking', 'arc', duration=4000.0)\n"
+            "    print('ran')\n"
+            "except MemoryError as e:\n"
+            "    print('MemoryError', e)\n")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.startswith("MemoryError") and "trace" in proc.stdout, proc.stdout
+
+
+@NEEDS_LOG
+def test_disk_full_is_os_error(tmp_path, tracking_arc) -> None:
+    """to_mcap on a full 64 KiB tmpfs: OSError saying so, and no file left behind."""
+    mnt = tmp_path / "small"
+    mnt.mkdir()
+    if subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64k", "tmpfs", str(mnt)],
+                      capture_output=True).returncode != 0:
+        pytest.skip("cannot mount a tmpfs here")
+    try:
+        with pytest.raises(OSError, match="(?i)no space left on device") as info:
+            tracking_arc.to_mcap(mnt / "full.mcap")
+        assert not isinstance(info.value, (FileNotFoundError, PermissionError))
+        assert list(mnt.iterdir()) == []
+    finally:
+        subprocess.run(["umount", str(mnt)], check=False)
