@@ -94,6 +94,22 @@ pub struct Spec {
 }
 
 impl Spec {
+    const fn new(
+        class: &'static str,
+        kind: ControllerKind,
+        system: System,
+        preset: &'static str,
+        loop_args: &'static [LoopArg],
+    ) -> Self {
+        Self {
+            class,
+            kind,
+            system,
+            preset,
+            loop_args,
+        }
+    }
+
     fn form(&self) -> PyResult<&'static Form> {
         Ok(form(self.kind, self.system).map_err(PySimError)?)
     }
@@ -659,48 +675,33 @@ macro_rules! controller_class {
 
 use LoopArg::{NominalDamping, NominalMass, Period, PeriodSamples, Ts};
 
-static ARC: Spec = Spec {
-    class: "ARC",
-    kind: ControllerKind::Arc,
-    system: System::Motor,
-    preset: "tracking",
-    loop_args: &[Ts, Period],
-};
-static ARRC: Spec = Spec {
-    class: "ARRC",
-    kind: ControllerKind::Arrc,
-    system: System::Motor,
-    preset: "tracking",
-    loop_args: &[Ts, PeriodSamples],
-};
-static DTRC: Spec = Spec {
-    class: "DTRC",
-    kind: ControllerKind::Dtrc,
-    system: System::Motor,
-    preset: "regulation",
-    loop_args: &[Ts, PeriodSamples, NominalMass, NominalDamping],
-};
-static PID: Spec = Spec {
-    class: "PID",
-    kind: ControllerKind::Pid,
-    system: System::Motor,
-    preset: "tracking",
-    loop_args: &[Ts],
-};
-static FO_ARC: Spec = Spec {
-    class: "FirstOrderARC",
-    kind: ControllerKind::Arc,
-    system: System::FirstOrder,
-    preset: "first-order",
-    loop_args: &[Ts, Period],
-};
-static FO_ARRC: Spec = Spec {
-    class: "FirstOrderARRC",
-    kind: ControllerKind::Arrc,
-    system: System::FirstOrder,
-    preset: "first-order",
-    loop_args: &[Ts, PeriodSamples],
-};
+use ControllerKind::{Arc, Arrc, Dtrc, Pid};
+use System::{FirstOrder, Motor};
+
+static ARC: Spec = Spec::new("ARC", Arc, Motor, "tracking", &[Ts, Period]);
+static ARRC: Spec = Spec::new("ARRC", Arrc, Motor, "tracking", &[Ts, PeriodSamples]);
+static DTRC: Spec = Spec::new(
+    "DTRC",
+    Dtrc,
+    Motor,
+    "regulation",
+    &[Ts, PeriodSamples, NominalMass, NominalDamping],
+);
+static PID: Spec = Spec::new("PID", Pid, Motor, "tracking", &[Ts]);
+static FO_ARC: Spec = Spec::new(
+    "FirstOrderARC",
+    Arc,
+    FirstOrder,
+    "first-order",
+    &[Ts, Period],
+);
+static FO_ARRC: Spec = Spec::new(
+    "FirstOrderARRC",
+    Arrc,
+    FirstOrder,
+    "first-order",
+    &[Ts, PeriodSamples],
+);
 
 controller_class!(
     PyArc,
