@@ -34,7 +34,6 @@ impl From<PySimError> for PyErr {
         let msg = e.0.to_string();
         match &e.0 {
             SimError::Io { source, .. } => io_error(source.kind(), msg),
-            #[cfg(feature = "mcap-log")]
             SimError::UnsafeLogTarget { .. } => PyOSError::new_err(msg),
             SimError::OutOfMemory { .. } => PyMemoryError::new_err(msg),
             SimError::Interrupted { .. } => PyKeyboardInterrupt::new_err(msg),

@@ -63,7 +63,6 @@ fn _arrc(m: &Bound<'_, PyModule>) -> PyResult<()> {
     // panic ("Failed to access NumPy array API capsule").
     numpy::PyArray1::<f64>::zeros(m.py(), 0, false);
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
-    m.add("MCAP_LOG", log::ENABLED)?;
     controllers::register(m)?;
     m.add_function(wrap_pyfunction!(read_mcap, m)?)?;
     m.add_function(wrap_pyfunction!(read_metadata, m)?)?;

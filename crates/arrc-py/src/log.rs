@@ -1,9 +1,5 @@
 //! `read_mcap`, `read_metadata` and `SimResult.to_mcap`: thin wrappers over arrc-sim's one MCAP
 //! module (`arrc_sim::mcap_log`); arrc-py parses no MCAP itself.
-//!
-//! SWITCH: the wrappers are compiled with the cargo feature `mcap-log` (the module lands in
-//! arrc-sim with the `log` branch). Without it every function here raises
-//! `NotImplementedError`, and `arrc._arrc.MCAP_LOG` is False (the tests of the log skip).
 
 use std::path::PathBuf;
 
@@ -11,46 +7,6 @@ use arrc_sim::RunResult;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-/// Whether this build has the MCAP wrappers.
-pub const ENABLED: bool = cfg!(feature = "mcap-log");
-
-#[cfg(not(feature = "mcap-log"))]
-mod imp {
-    use super::*;
-    use pyo3::exceptions::PyNotImplementedError;
-
-    fn pending(what: &str) -> PyErr {
-        PyNotImplementedError::new_err(format!(
-            "{what}: this build of arrc has no MCAP log support yet (arrc_sim::mcap_log; build \
-             arrc-py with the `mcap-log` feature)"
-        ))
-    }
-
-    pub fn read_mcap<'py>(
-        _py: Python<'py>,
-        _path: PathBuf,
-        _topics: Option<Vec<String>>,
-        _skip_unsupported: bool,
-    ) -> PyResult<Bound<'py, PyDict>> {
-        Err(pending("read_mcap"))
-    }
-
-    pub fn read_metadata<'py>(_py: Python<'py>, _path: PathBuf) -> PyResult<Bound<'py, PyDict>> {
-        Err(pending("read_metadata"))
-    }
-
-    pub fn write_mcap(
-        _py: Python<'_>,
-        _result: &RunResult,
-        _path: PathBuf,
-        _compression: Option<String>,
-        _precision: Option<String>,
-    ) -> PyResult<()> {
-        Err(pending("SimResult.to_mcap"))
-    }
-}
-
-#[cfg(feature = "mcap-log")]
 mod imp {
     use super::*;
     use std::sync::mpsc;

@@ -2,8 +2,7 @@
 against the official `mcap` Python package: this project's protobuf logs, JSON files another
 producer wrote, and corrupt files (flipped bytes, truncation, a zstd bomb).
 
-These need the MCAP log module in the build (`arrc.MCAP_LOG`, arrc-py feature `mcap-log`); they
-are skipped without it."""
+"""
 
 from __future__ import annotations
 
@@ -20,9 +19,6 @@ import pytest
 
 import arrc
 
-pytestmark = pytest.mark.skipif(
-    not arrc.MCAP_LOG, reason="MCAP log module not in this build (arrc-py feature `mcap-log`)"
-)
 
 mcap_reader = pytest.importorskip("mcap.reader")
 mcap_writer = pytest.importorskip("mcap.writer")

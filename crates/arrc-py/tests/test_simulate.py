@@ -215,21 +215,11 @@ def test_paper_profile_adds_noise_and_cogging() -> None:
     assert "position_noise_std = 0.0" in quiet.scenario
 
 
-NEEDS_LOG = pytest.mark.skipif(not arrc.MCAP_LOG, reason="MCAP log module not in this build "
-                               "(arrc-py feature `mcap-log`)")
-
-
-def test_to_mcap_pending_or_typed(tmp_path, tracking_arc) -> None:
-    if not arrc.MCAP_LOG:
-        with pytest.raises(NotImplementedError, match="mcap-log"):
-            tracking_arc.to_mcap(tmp_path / "x.mcap")
-        with pytest.raises(NotImplementedError):
-            arrc.read_mcap(tmp_path / "x.mcap")
+def test_to_mcap_path_is_typed(tracking_arc) -> None:
     with pytest.raises(TypeError, match="`path`"):
         tracking_arc.to_mcap(None)
 
 
-@NEEDS_LOG
 def test_to_mcap_errors(tmp_path, tracking_arc) -> None:
     with pytest.raises(FileNotFoundError):
         tracking_arc.to_mcap(tmp_path / "no" / "such" / "dir" / "x.mcap")
@@ -249,7 +239,6 @@ CLI_RUNS = [
 ]
 
 
-@NEEDS_LOG
 @pytest.mark.parametrize("scenario, controller, seed, duration, profile", CLI_RUNS)
 def test_equal_to_the_rust_cli(
     arrc_sim_bin, tmp_path, scenario, controller, seed, duration, profile
@@ -369,7 +358,6 @@ def test_a_trace_memory_cannot_hold_is_memory_error() -> None:
     assert proc.stdout.startswith("MemoryError") and "trace" in proc.stdout, proc.stdout
 
 
-@NEEDS_LOG
 def test_disk_full_is_os_error(tmp_path, tracking_arc) -> None:
     """to_mcap on a full 64 KiB tmpfs: OSError saying so, and no file left behind."""
     mnt = tmp_path / "small"

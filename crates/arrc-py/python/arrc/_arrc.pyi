@@ -14,7 +14,6 @@ import numpy as np
 import numpy.typing as npt
 
 __version__: str
-MCAP_LOG: bool
 """Whether this build reads and writes MCAP logs (``read_mcap``, ``SimResult.to_mcap``)."""
 CONTROLLERS: tuple[str, ...]
 """Controller names accepted by ``simulate``: ``dtrc``, ``arrc``, ``arc``, ``pid``."""
