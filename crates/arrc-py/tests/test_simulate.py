@@ -19,9 +19,10 @@ import arrc
 
 LOOP = ["t", "y_d", "v_d", "a_d", "y", "v", "x1", "x2", "e1", "d", "u_applied"]
 OWN = {"arc": ["u", "u_a", "u_s1", "u_s2", "xi"], "arrc": ["u", "u_a", "u_s1", "u_s2", "xi"],
+       "arrc-q": ["u", "u_a", "u_s1", "u_s2", "xi"],
        "dtrc": ["u", "u_r", "u_p", "u_i", "u_d"], "pid": ["u", "u_p", "u_i", "u_d"]}
 FIRST_ORDER_OWN = ["u", "u_a", "u_s1", "u_s2", "z"]
-ESTIMATE = {"arc": "theta_hat", "arrc": "phi_hat", "dtrc": None, "pid": None}
+ESTIMATE = {"arc": "theta_hat", "arrc": "phi_hat", "arrc-q": "phi_hat", "dtrc": None, "pid": None}
 
 
 def assert_same_run(a: arrc.SimResult, b: arrc.SimResult) -> None:
@@ -75,7 +76,7 @@ def test_result_arrays_and_metrics(tracking_arc) -> None:
 @pytest.mark.parametrize("scenario", arrc.presets())
 @pytest.mark.parametrize("controller", arrc.CONTROLLERS)
 def test_every_preset_and_controller_runs(scenario, controller) -> None:
-    if scenario == "first-order" and controller in ("dtrc", "pid"):
+    if scenario == "first-order" and controller in ("dtrc", "pid", "arrc-q"):
         with pytest.raises(ValueError, match="first-order"):
             arrc.simulate(scenario, controller, duration=0.05)
         return
@@ -84,7 +85,8 @@ def test_every_preset_and_controller_runs(scenario, controller) -> None:
     own = FIRST_ORDER_OWN if scenario == "first-order" else OWN[controller]
     est = ESTIMATE[controller]
     assert list(r.signals) == LOOP + own + ([est] if est else [])
-    width = {"arc": 11 if scenario == "first-order" else 4, "arrc": 1, "dtrc": 0, "pid": 0}
+    width = {"arc": 11 if scenario == "first-order" else 4, "arrc": 1, "arrc-q": 1, "dtrc": 0,
+             "pid": 0}
     assert r.estimate.shape == (500, width[controller])
     if est:
         np.testing.assert_array_equal(getattr(r, est), r.estimate)
@@ -169,7 +171,7 @@ def test_scenario_file(tmp_path, tracking_arc) -> None:
     "call, exc, words",
     [
         (lambda: arrc.simulate("nope", "arc"), ValueError, ["nope", "regulation", "tracking-step"]),
-        (lambda: arrc.simulate("tracking", "lqr"), ValueError, ["lqr", "dtrc, arrc, arc, pid"]),
+        (lambda: arrc.simulate("tracking", "lqr"), ValueError, ["lqr", "dtrc, arrc, arrc-q, arc, pid"]),
         (lambda: arrc.simulate(3, "arc"), TypeError, ["scenario"]),
         (lambda: arrc.simulate("tracking", 3), TypeError, ["controller"]),
         (lambda: arrc.simulate("tracking", "arc", bogus=1), ValueError, ["bogus", "gamma"]),

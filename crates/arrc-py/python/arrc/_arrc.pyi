@@ -72,6 +72,7 @@ class ARC(Controller):
     def __init__(
         self,
         *,
+        u_max: Optional[float] = ...,
         d_max: Optional[float] = ...,
         epsilon: Optional[float] = ...,
         gamma: Optional[_Arr] = ...,
@@ -106,6 +107,9 @@ class ARRC(Controller):
     def __init__(
         self,
         *,
+        u_max: Optional[float] = ...,
+        outlier_ratio: Optional[float] = ...,
+        q: Optional[_Arr] = ...,
         d_max: Optional[float] = ...,
         decimation: Optional[int] = ...,
         epsilon: Optional[float] = ...,
@@ -138,6 +142,8 @@ class DTRC(Controller):
     def __init__(
         self,
         *,
+        u_max: Optional[float] = ...,
+        outlier_ratio: Optional[float] = ...,
         a: Optional[_Arr] = ...,
         b: Optional[_Arr] = ...,
         integral_limit: Optional[float] = ...,
@@ -164,6 +170,7 @@ class PID(Controller):
     def __init__(
         self,
         *,
+        u_max: Optional[float] = ...,
         integral_limit: Optional[float] = ...,
         kd: Optional[float] = ...,
         kd_ref: Optional[float] = ...,
@@ -185,6 +192,7 @@ class FirstOrderARC(Controller):
     def __init__(
         self,
         *,
+        u_max: Optional[float] = ...,
         d_max: Optional[float] = ...,
         epsilon: Optional[float] = ...,
         gamma: Optional[_Arr] = ...,
@@ -213,6 +221,9 @@ class FirstOrderARRC(Controller):
     def __init__(
         self,
         *,
+        u_max: Optional[float] = ...,
+        outlier_ratio: Optional[float] = ...,
+        q: Optional[_Arr] = ...,
         d_max: Optional[float] = ...,
         decimation: Optional[int] = ...,
         epsilon: Optional[float] = ...,

@@ -71,9 +71,44 @@ where
                 )));
             }
         }
-        let a = A::deserialize(Value::Object(a)).map_err(D::Error::custom)?;
-        let b = B::deserialize(Value::Object(b)).map_err(D::Error::custom)?;
-        Ok(Flat(a, b))
+        Ok(Flat(part::<A, D::Error>(a)?, part::<B, D::Error>(b)?))
+    }
+}
+
+/// Separates a field path from the message in the errors of [`Flat`] (a path is lost when a
+/// deserialiser is given a `serde_json::Value`, so it travels in the message).
+const PATH_MARK: &str = " \u{1f} ";
+
+/// One part of a [`Flat`], its error prefixed with the path of the field it is about.
+fn part<T: DeserializeOwned, E: serde::de::Error>(map: Map<String, Value>) -> std::result::Result<T, E> {
+    let mut track = serde_path_to_error::Track::new();
+    let de = serde_path_to_error::Deserializer::new(Value::Object(map), &mut track);
+    T::deserialize(de).map_err(|e| {
+        let path = track.path().to_string();
+        if path.is_empty() || path == "." {
+            E::custom(e)
+        } else {
+            E::custom(format!("{path}{PATH_MARK}{e}"))
+        }
+    })
+}
+
+/// Refuses a non-finite number anywhere in `table` (JSON, through which tables are read, has
+/// none: NaN would arrive as `null`), naming its path.
+fn check_finite(name: &str, prefix: &str, v: &toml::Value) -> Result<()> {
+    match v {
+        toml::Value::Float(x) if !x.is_finite() => Err(SimError::Inconsistent {
+            field: format!("controller.{name}.{prefix}"),
+            reason: format!("must be a finite number, got {x}"),
+        }),
+        toml::Value::Array(items) => items
+            .iter()
+            .enumerate()
+            .try_for_each(|(i, x)| check_finite(name, &format!("{prefix}[{i}]"), x)),
+        toml::Value::Table(t) => t
+            .iter()
+            .try_for_each(|(k, x)| check_finite(name, &format!("{prefix}.{k}"), x)),
+        _ => Ok(()),
     }
 }
 
@@ -84,6 +119,9 @@ pub fn from_table<T: DeserializeOwned + Serialize>(
     table: &toml::Table,
     defaults: &T,
 ) -> Result<T> {
+    for (k, v) in table {
+        check_finite(name, k, v)?;
+    }
     let mut merged = match serde_json::to_value(defaults) {
         Ok(Value::Object(m)) => m,
         _ => Map::new(),
@@ -98,16 +136,22 @@ pub fn from_table<T: DeserializeOwned + Serialize>(
     let mut track = serde_path_to_error::Track::new();
     let de = serde_path_to_error::Deserializer::new(Value::Object(merged), &mut track);
     T::deserialize(de).map_err(|e| {
-        let path = track.path().to_string();
+        let mut path = track.path().to_string();
+        let mut reason = e.to_string().trim().to_string();
+        if let Some((inner, msg)) = reason.split_once(PATH_MARK) {
+            path = if path.is_empty() || path == "." {
+                inner.to_string()
+            } else {
+                format!("{path}.{inner}")
+            };
+            reason = msg.to_string();
+        }
         let field = if path.is_empty() || path == "." {
             format!("controller.{name}")
         } else {
             format!("controller.{name}.{path}")
         };
-        SimError::Inconsistent {
-            field,
-            reason: e.to_string().trim().to_string(),
-        }
+        SimError::Inconsistent { field, reason }
     })
 }
 
@@ -147,5 +191,41 @@ fn param_name(e: &arrc_core::ParamError) -> &'static str {
         | P::Invalid { name, .. } => name,
         #[allow(unreachable_patterns)]
         _ => "",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::controllers::{ArcSettings, DtrcSettings, Settings};
+
+    fn err<T: DeserializeOwned + Serialize>(text: &str, defaults: &T) -> String {
+        let table: toml::Table = text.parse().unwrap();
+        match from_table("arc", &table, defaults) {
+            Ok(_) => panic!("accepted {text}"),
+            Err(e) => e.to_string(),
+        }
+    }
+
+    #[test]
+    fn errors_name_the_field_inside_a_flat_pair() {
+        let d = ArcSettings::defaults();
+        let e = err("theta_min = [1.0, 2.0]", &d);
+        assert!(e.contains("controller.arc.theta_min"), "{e}");
+        let e = err("sign = \"round\"", &d);
+        assert!(e.contains("controller.arc.sign") && e.contains("smooth"), "{e}");
+        let e = err("kk = 1.0", &d);
+        assert!(e.contains("kk") && e.contains("`k`"), "{e}");
+        let e = err("kp = \"x\"", &DtrcSettings::defaults());
+        assert!(e.contains("controller.arc.kp"), "{e}");
+    }
+
+    #[test]
+    fn non_finite_values_are_refused_by_path() {
+        let d = ArcSettings::defaults();
+        let e = err("k = nan", &d);
+        assert!(e.contains("controller.arc.k") && e.contains("finite"), "{e}");
+        let e = err("gamma = [1.0, inf, 1.0, 0.0]", &d);
+        assert!(e.contains("controller.arc.gamma[1]"), "{e}");
     }
 }
