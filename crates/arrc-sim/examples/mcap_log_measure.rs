@@ -1,0 +1,143 @@
+//! Measures `arrc_sim::mcap_log` on a realistic stream: the tracking preset, ARC, 10 s at
+//! 10 kHz, written as `/plant` (10 scalars) and `/control` (5 scalars + θ̂[4]) for every
+//! compression and precision; prints bytes per sample, write and read times (medians).
+//!
+//! `cargo run --release -p arrc-sim --example mcap_log_measure [-- OUT_DIR]`
+//! (OUT_DIR keeps the logs, e.g. for the official Python reader).
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use arrc_sim::mcap_log::{
+    read_log, Compression, FieldShape, FieldSpec, LogWriter, Precision, ReadLimits, TopicSpec,
+    WriteOptions,
+};
+use arrc_sim::{ControllerKind, Hooks, RunOptions, Scenario, Trace};
+
+const PLANT: [&str; 10] = ["y_d", "v_d", "a_d", "y", "v", "x1", "x2", "e1", "d", "u_applied"];
+const CONTROL: [&str; 5] = ["u", "u_a", "u_s1", "u_s2", "xi"];
+
+fn spec(n_theta: usize) -> Vec<TopicSpec> {
+    let f = |name: &str, shape| FieldSpec {
+        name: name.into(),
+        unit: String::new(),
+        description: String::new(),
+        shape,
+    };
+    let mut control: Vec<FieldSpec> = CONTROL.iter().map(|n| f(n, FieldShape::Scalar)).collect();
+    control.push(f("theta_hat", FieldShape::Vector(n_theta)));
+    vec![
+        TopicSpec {
+            topic: "/plant".into(),
+            message: "arrc.Plant".into(),
+            fields: PLANT.iter().map(|n| f(n, FieldShape::Scalar)).collect(),
+        },
+        TopicSpec {
+            topic: "/control".into(),
+            message: "arrc.Control".into(),
+            fields: control,
+        },
+    ]
+}
+
+fn write(trace: &Trace, path: &PathBuf, options: &WriteOptions, fs: u64) -> f64 {
+    let t0 = Instant::now();
+    let mut w = LogWriter::create(path, &spec(trace.estimate_len), &BTreeMap::new(), options).unwrap();
+    let n = trace.t.len();
+    let w_theta = trace.estimate_len;
+    let mut plant = [0.0; 10];
+    let mut control = vec![0.0; 5 + w_theta];
+    for k in 0..n {
+        let time = (k as u64 * 1_000_000_000) / fs;
+        plant = [
+            trace.y_d[k], trace.v_d[k], trace.a_d[k], trace.y[k], trace.v[k], trace.x1[k],
+            trace.x2[k], trace.e1[k], trace.d[k], trace.u_applied[k],
+        ];
+        w.write(0, time, &plant).unwrap();
+        control[..5].copy_from_slice(&[trace.u[k], trace.u_a[k], trace.u_s1[k], trace.u_s2[k], trace.xi[k]]);
+        control[5..].copy_from_slice(&trace.theta_hat[k * w_theta..(k + 1) * w_theta]);
+        w.write(1, time, &control).unwrap();
+    }
+    let _ = plant;
+    w.finish().unwrap();
+    t0.elapsed().as_secs_f64()
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn main() {
+    let keep = std::env::args().nth(1).map(PathBuf::from);
+    let dir = keep.clone().unwrap_or_else(|| std::env::temp_dir().join("arrc-mcap-measure"));
+    std::fs::create_dir_all(&dir).unwrap();
+    let scenario = Scenario::preset("tracking").unwrap();
+    let options = RunOptions {
+        duration_s: Some(10.0),
+        ..Default::default()
+    };
+    let mut sim = Vec::new();
+    let mut result = None;
+    for _ in 0..5 {
+        let t0 = Instant::now();
+        let r = arrc_sim::run(&scenario, ControllerKind::Arc, &options, Hooks::default()).unwrap();
+        sim.push(t0.elapsed().as_secs_f64());
+        result = Some(r);
+    }
+    let r = result.unwrap();
+    let fs = r.scenario.sample_rate_hz as u64;
+    let n = r.trace.t.len();
+    let sim = median(sim);
+    println!("unlogged run: {:.1} ms ({n} samples, {:.0}x real time)", sim * 1e3, 10.0 / sim);
+    println!("| compression | precision | chunk | B/sample | write ms | run+write x real time | read ms |");
+    println!("|---|---|---|---|---|---|---|");
+    let mut cases = Vec::new();
+    for c in [Compression::Zstd, Compression::Lz4, Compression::None] {
+        for p in [Precision::F64, Precision::F32] {
+            cases.push((c, p, 1u64 << 20));
+        }
+    }
+    cases.push((Compression::Zstd, Precision::F64, 256 << 10));
+    cases.push((Compression::Zstd, Precision::F64, 4 << 20));
+    for (compression, precision, chunk_size) in cases {
+        let path = dir.join(format!("tracking-{compression}-{precision}-{}k.mcap", chunk_size >> 10));
+        let options = WriteOptions {
+            compression,
+            precision,
+            chunk_size,
+            ..WriteOptions::default()
+        };
+        let wt = median((0..5).map(|_| write(&r.trace, &path, &options, fs)).collect());
+        let size = std::fs::metadata(&path).unwrap().len();
+        let rt = median(
+            (0..5)
+                .map(|_| {
+                    let t0 = Instant::now();
+                    let log = read_log(&path, &ReadLimits::default()).unwrap();
+                    assert_eq!(log.topics["/plant"].len(), n);
+                    t0.elapsed().as_secs_f64()
+                })
+                .collect(),
+        );
+        println!(
+            "| {compression} | {precision} | {} KiB | {:.1} | {:.1} | {:.0}x | {:.1} |",
+            chunk_size >> 10,
+            size as f64 / n as f64,
+            wt * 1e3,
+            10.0 / (sim + wt),
+            rt * 1e3
+        );
+    }
+    // Values read back equal the trace (f64, zstd).
+    let path = dir.join("tracking-zstd-f64-1024k.mcap");
+    let log = read_log(&path, &ReadLimits::default()).unwrap();
+    assert_eq!(log.field("/plant", "e1").unwrap().values, r.trace.e1);
+    assert_eq!(log.field("/control", "theta_hat").unwrap().values, r.trace.theta_hat);
+    println!("read-back of tracking-zstd-f64 equals the trace");
+    if keep.is_none() {
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
