@@ -16,7 +16,18 @@ use arrc_sim::mcap_log::{
 };
 use arrc_sim::{ControllerKind, Hooks, RunOptions, Scenario, Trace};
 
-const PLANT: [&str; 10] = ["y_d", "v_d", "a_d", "y", "v", "x1", "x2", "e1", "d", "u_applied"];
+const PLANT: [&str; 10] = [
+    "y_d",
+    "v_d",
+    "a_d",
+    "y",
+    "v",
+    "x1",
+    "x2",
+    "e1",
+    "d",
+    "u_applied",
+];
 const CONTROL: [&str; 5] = ["u", "u_a", "u_s1", "u_s2", "xi"];
 
 fn spec(n_theta: usize) -> Vec<TopicSpec> {
@@ -44,7 +55,8 @@ fn spec(n_theta: usize) -> Vec<TopicSpec> {
 
 fn write(trace: &Trace, path: &PathBuf, options: &WriteOptions, fs: u64) -> f64 {
     let t0 = Instant::now();
-    let mut w = LogWriter::create(path, &spec(trace.estimate_len), &BTreeMap::new(), options).unwrap();
+    let mut w =
+        LogWriter::create(path, &spec(trace.estimate_len), &BTreeMap::new(), options).unwrap();
     let n = trace.t.len();
     let w_theta = trace.estimate_len;
     let mut plant = [0.0; 10];
@@ -52,11 +64,25 @@ fn write(trace: &Trace, path: &PathBuf, options: &WriteOptions, fs: u64) -> f64 
     for k in 0..n {
         let time = (k as u64 * 1_000_000_000) / fs;
         plant = [
-            trace.y_d[k], trace.v_d[k], trace.a_d[k], trace.y[k], trace.v[k], trace.x1[k],
-            trace.x2[k], trace.e1[k], trace.d[k], trace.u_applied[k],
+            trace.y_d[k],
+            trace.v_d[k],
+            trace.a_d[k],
+            trace.y[k],
+            trace.v[k],
+            trace.x1[k],
+            trace.x2[k],
+            trace.e1[k],
+            trace.d[k],
+            trace.u_applied[k],
         ];
         w.write(0, time, &plant).unwrap();
-        control[..5].copy_from_slice(&[trace.u[k], trace.u_a[k], trace.u_s1[k], trace.u_s2[k], trace.xi[k]]);
+        control[..5].copy_from_slice(&[
+            trace.u[k],
+            trace.u_a[k],
+            trace.u_s1[k],
+            trace.u_s2[k],
+            trace.xi[k],
+        ]);
         control[5..].copy_from_slice(&trace.theta_hat[k * w_theta..(k + 1) * w_theta]);
         w.write(1, time, &control).unwrap();
     }
@@ -72,7 +98,9 @@ fn median(mut v: Vec<f64>) -> f64 {
 
 fn main() {
     let keep = std::env::args().nth(1).map(PathBuf::from);
-    let dir = keep.clone().unwrap_or_else(|| std::env::temp_dir().join("arrc-mcap-measure"));
+    let dir = keep
+        .clone()
+        .unwrap_or_else(|| std::env::temp_dir().join("arrc-mcap-measure"));
     std::fs::create_dir_all(&dir).unwrap();
     let scenario = Scenario::preset("tracking").unwrap();
     let options = RunOptions {
@@ -91,7 +119,11 @@ fn main() {
     let fs = r.scenario.sample_rate_hz as u64;
     let n = r.trace.t.len();
     let sim = median(sim);
-    println!("unlogged run: {:.1} ms ({n} samples, {:.0}x real time)", sim * 1e3, 10.0 / sim);
+    println!(
+        "unlogged run: {:.1} ms ({n} samples, {:.0}x real time)",
+        sim * 1e3,
+        10.0 / sim
+    );
     println!("| compression | precision | chunk | B/sample | write ms | run+write x real time | read ms |");
     println!("|---|---|---|---|---|---|---|");
     let mut cases = Vec::new();
@@ -103,14 +135,21 @@ fn main() {
     cases.push((Compression::Zstd, Precision::F64, 256 << 10));
     cases.push((Compression::Zstd, Precision::F64, 4 << 20));
     for (compression, precision, chunk_size) in cases {
-        let path = dir.join(format!("tracking-{compression}-{precision}-{}k.mcap", chunk_size >> 10));
+        let path = dir.join(format!(
+            "tracking-{compression}-{precision}-{}k.mcap",
+            chunk_size >> 10
+        ));
         let options = WriteOptions {
             compression,
             precision,
             chunk_size,
             ..WriteOptions::default()
         };
-        let wt = median((0..5).map(|_| write(&r.trace, &path, &options, fs)).collect());
+        let wt = median(
+            (0..5)
+                .map(|_| write(&r.trace, &path, &options, fs))
+                .collect(),
+        );
         let size = std::fs::metadata(&path).unwrap().len();
         let rt = median(
             (0..5)
@@ -135,7 +174,10 @@ fn main() {
     let path = dir.join("tracking-zstd-f64-1024k.mcap");
     let log = read_log(&path, &ReadLimits::default()).unwrap();
     assert_eq!(log.field("/plant", "e1").unwrap().values, r.trace.e1);
-    assert_eq!(log.field("/control", "theta_hat").unwrap().values, r.trace.theta_hat);
+    assert_eq!(
+        log.field("/control", "theta_hat").unwrap().values,
+        r.trace.theta_hat
+    );
     println!("read-back of tracking-zstd-f64 equals the trace");
     if keep.is_none() {
         let _ = std::fs::remove_dir_all(&dir);

@@ -3,7 +3,7 @@
 
 use std::collections::BTreeMap;
 use std::fmt;
-use std::io::BufWriter;
+use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
@@ -133,16 +133,101 @@ impl Default for WriteOptions {
     }
 }
 
-type Sink = BufWriter<NamedTempFile>;
+/// The output file with the count and CRC of the bytes written.
+struct Out {
+    file: BufWriter<NamedTempFile>,
+    pos: u64,
+    crc: crc32fast::Hasher,
+}
+
+impl Out {
+    fn put(&mut self, b: &[u8]) -> io::Result<()> {
+        self.file.write_all(b)?;
+        self.crc.update(b);
+        self.pos += b.len() as u64;
+        Ok(())
+    }
+
+    /// Writes one record; returns its offset.
+    fn record(&mut self, op: u8, body: &[u8]) -> io::Result<u64> {
+        let at = self.pos;
+        self.put(&[op])?;
+        self.put(&(body.len() as u64).to_le_bytes())?;
+        self.put(body)?;
+        Ok(at)
+    }
+}
+
+fn put_str(buf: &mut Vec<u8>, s: &str) {
+    buf.extend_from_slice(&(s.len() as u32).to_le_bytes());
+    buf.extend_from_slice(s.as_bytes());
+}
+
+fn put_u16(buf: &mut Vec<u8>, x: u16) {
+    buf.extend_from_slice(&x.to_le_bytes());
+}
+
+fn put_u32(buf: &mut Vec<u8>, x: u32) {
+    buf.extend_from_slice(&x.to_le_bytes());
+}
+
+fn put_u64(buf: &mut Vec<u8>, x: u64) {
+    buf.extend_from_slice(&x.to_le_bytes());
+}
+
+/// A length-prefixed (u32 bytes) map body built by `f`.
+fn put_map(buf: &mut Vec<u8>, f: impl FnOnce(&mut Vec<u8>)) {
+    let at = buf.len();
+    put_u32(buf, 0);
+    f(buf);
+    let n = (buf.len() - at - 4) as u32;
+    if let Some(slot) = buf.get_mut(at..at + 4) {
+        slot.copy_from_slice(&n.to_le_bytes());
+    }
+}
+
+const OP_HEADER: u8 = 0x01;
+const OP_FOOTER: u8 = 0x02;
+const OP_SCHEMA: u8 = 0x03;
+const OP_CHANNEL: u8 = 0x04;
+const OP_MESSAGE: u8 = 0x05;
+const OP_CHUNK: u8 = 0x06;
+const OP_MESSAGE_INDEX: u8 = 0x07;
+const OP_CHUNK_INDEX: u8 = 0x08;
+const OP_STATISTICS: u8 = 0x0B;
+const OP_METADATA: u8 = 0x0C;
+const OP_METADATA_INDEX: u8 = 0x0D;
+const OP_SUMMARY_OFFSET: u8 = 0x0E;
+const OP_DATA_END: u8 = 0x0F;
+const MAGIC: [u8; 8] = [0x89, b'M', b'C', b'A', b'P', 0x30, b'\r', b'\n'];
 
 #[derive(Debug)]
 struct Channel {
-    id: u16,
-    /// (field number, shape) in order.
+    /// Field shapes in order (field numbers 1, 2, ...).
     shapes: Vec<FieldShape>,
     width: usize,
     sequence: u32,
     topic: String,
+    /// Messages in the whole log.
+    count: u64,
+    /// (log time, offset in the chunk) of this chunk's messages.
+    index: Vec<(u64, u64)>,
+}
+
+/// The summary's ChunkIndex record bodies and statistics.
+#[derive(Debug, Default)]
+struct Summary {
+    chunk_indexes: Vec<Vec<u8>>,
+    metadata_index: Vec<u8>,
+    schemas: Vec<Vec<u8>>,
+    channels: Vec<Vec<u8>>,
+    time: Option<(u64, u64)>,
+}
+
+enum Compressor {
+    Zstd(Box<zstd::bulk::Compressor<'static>>),
+    Lz4(u32),
+    None,
 }
 
 /// Writes one MCAP log of protobuf messages (see the module docs for the format).
@@ -153,10 +238,17 @@ struct Channel {
 pub struct LogWriter {
     path: PathBuf,
     protect: Vec<PathBuf>,
-    writer: Option<mcap::Writer<Sink>>,
+    out: Option<Out>,
     channels: Vec<Channel>,
     f32: bool,
-    buf: Vec<u8>,
+    chunk_size: usize,
+    /// The open chunk's records, uncompressed.
+    chunk: Vec<u8>,
+    chunk_time: Option<(u64, u64)>,
+    compressed: Vec<u8>,
+    compressor: Compressor,
+    compression: Compression,
+    summary: Summary,
     messages: u64,
 }
 
@@ -170,19 +262,11 @@ impl fmt::Debug for LogWriter {
     }
 }
 
-/// An MCAP library error while writing `path`, with I/O errors kept as [`SimError::Io`] (so the
-/// `io::ErrorKind` stays reachable, e.g. for Python's `OSError`).
-fn write_error(path: &Path, e: mcap::McapError) -> SimError {
-    match e {
-        mcap::McapError::Io(source) => SimError::Io {
-            action: safe_file::storage_action(&source, "cannot write the log"),
-            path: path.to_path_buf(),
-            source,
-        },
-        source => SimError::Mcap {
-            path: path.to_path_buf(),
-            source,
-        },
+fn io_error(path: &Path, source: io::Error) -> SimError {
+    SimError::Io {
+        action: safe_file::storage_action(&source, "cannot write the log"),
+        path: path.to_path_buf(),
+        source,
     }
 }
 
@@ -210,58 +294,82 @@ impl LogWriter {
                 ),
             });
         }
+        let compressor = match options.compression {
+            // Single-threaded (no workers): equal input gives equal bytes on any machine.
+            Compression::Zstd => Compressor::Zstd(Box::new(
+                zstd::bulk::Compressor::new(ZSTD_LEVEL as i32).map_err(|e| io_error(path, e))?,
+            )),
+            Compression::Lz4 => Compressor::Lz4(0),
+            Compression::None => Compressor::None,
+        };
         let tmp = safe_file::create_temp(path, &options.protect)?;
-        let compression = match options.compression {
-            Compression::Zstd => Some(mcap::Compression::Zstd),
-            Compression::Lz4 => Some(mcap::Compression::Lz4),
-            Compression::None => None,
+        let mut out = Out {
+            file: BufWriter::with_capacity(1 << 16, tmp),
+            pos: 0,
+            crc: crc32fast::Hasher::new(),
         };
-        let level = match options.compression {
-            Compression::Zstd => ZSTD_LEVEL,
-            _ => 0,
-        };
-        let err = |e| write_error(path, e);
-        let mut writer = mcap::WriteOptions::new()
-            .compression(compression)
-            .compression_level(level)
-            // Single-threaded: equal runs give equal bytes whatever the machine.
-            .compression_threads(0)
-            .chunk_size(Some(options.chunk_size))
-            .profile("")
-            .library(concat!("arrc-sim/", env!("CARGO_PKG_VERSION")))
-            .create(BufWriter::with_capacity(1 << 16, tmp))
-            .map_err(err)?;
         let f32 = options.precision == Precision::F32;
+        let mut summary = Summary::default();
         let mut channels = Vec::with_capacity(topics.len());
-        for t in topics {
+        let io = |e| io_error(path, e);
+        out.put(&MAGIC).map_err(io)?;
+        let mut body = Vec::new();
+        put_str(&mut body, "");
+        put_str(&mut body, concat!("arrc-sim/", env!("CARGO_PKG_VERSION")));
+        out.record(OP_HEADER, &body).map_err(io)?;
+        for (i, t) in topics.iter().enumerate() {
             let set = schema::file_descriptor_set(t, f32);
-            let schema_id = writer
-                .add_schema(&t.message, "protobuf", &set)
-                .map_err(err)?;
-            let id = writer
-                .add_channel(schema_id, &t.topic, "protobuf", &BTreeMap::new())
-                .map_err(err)?;
+            let mut schema = Vec::new();
+            put_u16(&mut schema, i as u16 + 1);
+            put_str(&mut schema, &t.message);
+            put_str(&mut schema, "protobuf");
+            put_u32(&mut schema, set.len() as u32);
+            schema.extend_from_slice(&set);
+            out.record(OP_SCHEMA, &schema).map_err(io)?;
+            let mut channel = Vec::new();
+            put_u16(&mut channel, i as u16);
+            put_u16(&mut channel, i as u16 + 1);
+            put_str(&mut channel, &t.topic);
+            put_str(&mut channel, "protobuf");
+            put_map(&mut channel, |_| {});
+            out.record(OP_CHANNEL, &channel).map_err(io)?;
+            summary.schemas.push(schema);
+            summary.channels.push(channel);
             channels.push(Channel {
-                id,
                 shapes: t.fields.iter().map(|f| f.shape).collect(),
                 width: t.width(),
                 sequence: 0,
                 topic: t.topic.clone(),
+                count: 0,
+                index: Vec::new(),
             });
         }
-        writer
-            .write_metadata(&mcap::records::Metadata {
-                name: METADATA_NAME.to_string(),
-                metadata: metadata.clone(),
-            })
-            .map_err(err)?;
+        let mut meta = Vec::new();
+        put_str(&mut meta, METADATA_NAME);
+        put_map(&mut meta, |b| {
+            for (k, v) in metadata {
+                put_str(b, k);
+                put_str(b, v);
+            }
+        });
+        let at = out.record(OP_METADATA, &meta).map_err(io)?;
+        put_u64(&mut summary.metadata_index, at);
+        put_u64(&mut summary.metadata_index, out.pos - at);
+        put_str(&mut summary.metadata_index, METADATA_NAME);
+        let chunk_size = usize::try_from(options.chunk_size).unwrap_or(1 << 20);
         Ok(LogWriter {
             path: path.to_path_buf(),
             protect: options.protect.clone(),
-            writer: Some(writer),
+            out: Some(out),
             channels,
             f32,
-            buf: Vec::with_capacity(256),
+            chunk_size,
+            chunk: Vec::with_capacity(chunk_size + 4096),
+            chunk_time: None,
+            compressed: Vec::new(),
+            compressor,
+            compression: options.compression,
+            summary,
             messages: 0,
         })
     }
@@ -300,8 +408,22 @@ impl LogWriter {
                 ),
             });
         }
-        let buf = &mut self.buf;
-        buf.clear();
+        if self.out.is_none() {
+            return Err(io_error(
+                &self.path,
+                io::Error::other("an earlier write of this log failed"),
+            ));
+        }
+        // The Message record, straight into the open chunk: opcode, length (patched below),
+        // channel, sequence, log and publish time, then the protobuf payload.
+        let buf = &mut self.chunk;
+        let at = buf.len();
+        buf.push(OP_MESSAGE);
+        put_u64(buf, 0);
+        put_u16(buf, topic as u16);
+        put_u32(buf, ch.sequence);
+        put_u64(buf, log_time_ns);
+        put_u64(buf, log_time_ns);
         let mut rest = values;
         for (j, shape) in ch.shapes.iter().enumerate() {
             let number = j as u32 + 1;
@@ -339,20 +461,120 @@ impl LogWriter {
                 }
             }
         }
-        let header = mcap::records::MessageHeader {
-            channel_id: ch.id,
-            sequence: ch.sequence,
-            log_time: log_time_ns,
-            publish_time: log_time_ns,
-        };
+        let len = (buf.len() - at - 9) as u64;
+        if let Some(slot) = buf.get_mut(at + 1..at + 9) {
+            slot.copy_from_slice(&len.to_le_bytes());
+        }
         ch.sequence = ch.sequence.wrapping_add(1);
-        let Some(writer) = self.writer.as_mut() else {
+        ch.count += 1;
+        ch.index.push((log_time_ns, at as u64));
+        let (lo, hi) = self.chunk_time.unwrap_or((log_time_ns, log_time_ns));
+        self.chunk_time = Some((lo.min(log_time_ns), hi.max(log_time_ns)));
+        self.messages += 1;
+        if self.chunk.len() >= self.chunk_size {
+            self.flush_chunk()?;
+        }
+        Ok(())
+    }
+
+    /// Compresses and writes the open chunk, then its message indexes. After an error the
+    /// temporary is removed and every later call fails.
+    fn flush_chunk(&mut self) -> Result<()> {
+        let r = self.flush_chunk_inner();
+        if r.is_err() {
+            self.out = None;
+        }
+        r
+    }
+
+    fn flush_chunk_inner(&mut self) -> Result<()> {
+        let Some((start, end)) = self.chunk_time.take() else {
             return Ok(());
         };
-        writer
-            .write_to_known_channel(&header, &self.buf)
-            .map_err(|e| write_error(&self.path, e))?;
-        self.messages += 1;
+        let Some(out) = self.out.as_mut() else {
+            return Ok(());
+        };
+        let path = &self.path;
+        let crc = crc32fast::hash(&self.chunk);
+        let data: &[u8] = match &mut self.compressor {
+            Compressor::Zstd(z) => {
+                self.compressed.clear();
+                self.compressed
+                    .reserve(zstd::zstd_safe::compress_bound(self.chunk.len()));
+                z.compress_to_buffer(&self.chunk, &mut self.compressed)
+                    .map_err(|e| io_error(path, e))?;
+                &self.compressed
+            }
+            Compressor::Lz4(level) => {
+                self.compressed.clear();
+                let mut enc = lz4::EncoderBuilder::new()
+                    .level(*level)
+                    .block_checksum(lz4::liblz4::BlockChecksum::NoBlockChecksum)
+                    .build(&mut self.compressed)
+                    .map_err(|e| io_error(path, e))?;
+                enc.write_all(&self.chunk).map_err(|e| io_error(path, e))?;
+                let (_, r) = enc.finish();
+                r.map_err(|e| io_error(path, e))?;
+                &self.compressed
+            }
+            Compressor::None => &self.chunk,
+        };
+        let name = match self.compression {
+            Compression::Zstd => "zstd",
+            Compression::Lz4 => "lz4",
+            Compression::None => "",
+        };
+        let mut head = Vec::with_capacity(64);
+        put_u64(&mut head, start);
+        put_u64(&mut head, end);
+        put_u64(&mut head, self.chunk.len() as u64);
+        put_u32(&mut head, crc);
+        put_str(&mut head, name);
+        put_u64(&mut head, data.len() as u64);
+        let io = |e| io_error(path, e);
+        let chunk_at = out.pos;
+        out.put(&[OP_CHUNK]).map_err(io)?;
+        out.put(&((head.len() + data.len()) as u64).to_le_bytes())
+            .map_err(io)?;
+        out.put(&head).map_err(io)?;
+        out.put(data).map_err(io)?;
+        let chunk_len = out.pos - chunk_at;
+        let index_start = out.pos;
+        let mut offsets = Vec::new();
+        let mut body = Vec::new();
+        for (id, ch) in self.channels.iter_mut().enumerate() {
+            if ch.index.is_empty() {
+                continue;
+            }
+            body.clear();
+            put_u16(&mut body, id as u16);
+            put_u32(&mut body, (ch.index.len() * 16) as u32);
+            for &(t, o) in &ch.index {
+                put_u64(&mut body, t);
+                put_u64(&mut body, o);
+            }
+            ch.index.clear();
+            offsets.push((id as u16, out.record(OP_MESSAGE_INDEX, &body).map_err(io)?));
+        }
+        let mut ci = Vec::new();
+        put_u64(&mut ci, start);
+        put_u64(&mut ci, end);
+        put_u64(&mut ci, chunk_at);
+        put_u64(&mut ci, chunk_len);
+        put_map(&mut ci, |b| {
+            for (id, o) in &offsets {
+                put_u16(b, *id);
+                put_u64(b, *o);
+            }
+        });
+        put_u64(&mut ci, out.pos - index_start);
+        put_str(&mut ci, name);
+        put_u64(&mut ci, data.len() as u64);
+        put_u64(&mut ci, self.chunk.len() as u64);
+        self.summary.chunk_indexes.push(ci);
+        let (lo, hi) = self.summary.time.unwrap_or((start, end));
+        self.summary.time = Some((lo.min(start), hi.max(end)));
+        self.chunk.clear();
         Ok(())
     }
 
@@ -361,11 +583,78 @@ impl LogWriter {
     /// the target is untouched.
     pub fn finish(mut self) -> Result<PathBuf> {
         let path = self.path.clone();
-        let Some(mut writer) = self.writer.take() else {
+        if self.out.is_none() {
+            return Err(io_error(
+                &path,
+                io::Error::other("an earlier write of this log failed"),
+            ));
+        }
+        self.flush_chunk()?;
+        let Some(mut out) = self.out.take() else {
             return Ok(path);
         };
-        writer.finish().map_err(|e| write_error(&path, e))?;
-        let tmp = writer.into_inner().into_inner().map_err(|e| SimError::Io {
+        let io = |e| io_error(&path, e);
+        let data_crc = out.crc.clone().finalize();
+        out.record(OP_DATA_END, &data_crc.to_le_bytes())
+            .map_err(io)?;
+        let summary_start = out.pos;
+        out.crc = crc32fast::Hasher::new();
+        let mut groups = Vec::new();
+        let mut group = |out: &mut Out, op: u8, bodies: &[Vec<u8>]| -> io::Result<()> {
+            if bodies.is_empty() {
+                return Ok(());
+            }
+            let at = out.pos;
+            for b in bodies {
+                out.record(op, b)?;
+            }
+            groups.push((op, at, out.pos - at));
+            Ok(())
+        };
+        group(&mut out, OP_SCHEMA, &self.summary.schemas).map_err(io)?;
+        group(&mut out, OP_CHANNEL, &self.summary.channels).map_err(io)?;
+        let mut stats = Vec::new();
+        let (t0, t1) = self.summary.time.unwrap_or((0, 0));
+        put_u64(&mut stats, self.messages);
+        put_u16(&mut stats, self.channels.len() as u16);
+        put_u32(&mut stats, self.channels.len() as u32);
+        put_u32(&mut stats, 0); // attachments
+        put_u32(&mut stats, 1); // metadata
+        put_u32(&mut stats, self.summary.chunk_indexes.len() as u32);
+        put_u64(&mut stats, t0);
+        put_u64(&mut stats, t1);
+        put_map(&mut stats, |b| {
+            for (id, ch) in self.channels.iter().enumerate() {
+                put_u16(b, id as u16);
+                put_u64(b, ch.count);
+            }
+        });
+        group(&mut out, OP_STATISTICS, &[stats]).map_err(io)?;
+        group(
+            &mut out,
+            OP_METADATA_INDEX,
+            std::slice::from_ref(&self.summary.metadata_index),
+        )
+        .map_err(io)?;
+        group(&mut out, OP_CHUNK_INDEX, &self.summary.chunk_indexes).map_err(io)?;
+        let offsets_start = out.pos;
+        for (op, at, len) in groups {
+            let mut b = Vec::with_capacity(17);
+            b.push(op);
+            put_u64(&mut b, at);
+            put_u64(&mut b, len);
+            out.record(OP_SUMMARY_OFFSET, &b).map_err(io)?;
+        }
+        let mut footer = Vec::with_capacity(29);
+        footer.push(OP_FOOTER);
+        put_u64(&mut footer, 20);
+        put_u64(&mut footer, summary_start);
+        put_u64(&mut footer, offsets_start);
+        out.put(&footer).map_err(io)?;
+        let summary_crc = out.crc.clone().finalize();
+        out.put(&summary_crc.to_le_bytes()).map_err(io)?;
+        out.put(&MAGIC).map_err(io)?;
+        let tmp = out.file.into_inner().map_err(|e| SimError::Io {
             action: safe_file::storage_action(e.error(), "cannot write the log"),
             path: path.clone(),
             source: e.into_error(),
@@ -376,11 +665,8 @@ impl LogWriter {
 }
 
 impl Drop for LogWriter {
-    /// An unfinished log's temporary is removed (the MCAP writer is taken apart without writing
-    /// its summary).
+    /// An unfinished log's temporary is removed (by `NamedTempFile`'s own drop).
     fn drop(&mut self) {
-        if let Some(writer) = self.writer.take() {
-            drop(writer.into_inner());
-        }
+        drop(self.out.take());
     }
 }
