@@ -87,7 +87,14 @@ fn write(trace: &Trace, path: &PathBuf, options: &WriteOptions, fs: u64) -> f64 
         w.write(1, time, &control).unwrap();
     }
     let _ = plant;
+    let t1 = Instant::now();
     w.finish().unwrap();
+    if std::env::var_os("SHOW_FINISH").is_some() {
+        eprintln!(
+            "  finish (summary, sync, rename): {:.1} ms",
+            t1.elapsed().as_secs_f64() * 1e3
+        );
+    }
     t0.elapsed().as_secs_f64()
 }
 
@@ -97,6 +104,14 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 fn main() {
+    if let Some(path) = std::env::var_os("READ_ONLY") {
+        for _ in 0..20 {
+            let t0 = Instant::now();
+            read_log(std::path::Path::new(&path), &ReadLimits::default()).unwrap();
+            eprintln!("read {:.1} ms", t0.elapsed().as_secs_f64() * 1e3);
+        }
+        return;
+    }
     let keep = std::env::args().nth(1).map(PathBuf::from);
     let dir = keep
         .clone()

@@ -244,8 +244,11 @@ impl ColAcc {
             pending: 0,
             dropped: false,
         };
+        if !vector {
+            budget.take(rows_before)?;
+        }
         for _ in 0..rows_before {
-            c.push_missing(budget)?;
+            c.push_missing()?;
         }
         Ok(c)
     }
@@ -255,17 +258,20 @@ impl ColAcc {
         self.values = Vec::new();
     }
 
-    fn push_scalar(&mut self, x: f64, budget: &mut Budget) -> R<()> {
+    /// Appends a scalar (the output budget is taken per row, in [`TopicAcc::end_row`]).
+    #[inline]
+    fn push_scalar(&mut self, x: f64) -> R<()> {
         self.rows += 1;
-        if self.dropped {
+        if self.dropped || self.vector {
+            if !self.dropped {
+                self.drop_values();
+            }
             return Ok(());
         }
-        if self.vector {
-            self.drop_values();
-            return Ok(());
+        if self.values.len() == self.values.capacity() {
+            let extra = self.values.len().max(256);
+            reserve(&mut self.values, extra)?;
         }
-        budget.take(1)?;
-        reserve(&mut self.values, 1)?;
         self.values.push(x);
         Ok(())
     }
@@ -298,13 +304,15 @@ impl ColAcc {
             }
             Some(_) => {}
         }
-        budget.take(row.len())?;
-        reserve(&mut self.values, row.len())?;
+        if self.values.capacity() - self.values.len() < row.len() {
+            let extra = self.values.len().max(row.len()).max(256);
+            reserve(&mut self.values, extra)?;
+        }
         self.values.extend_from_slice(row);
         Ok(())
     }
 
-    fn push_missing(&mut self, budget: &mut Budget) -> R<()> {
+    fn push_missing(&mut self) -> R<()> {
         self.rows += 1;
         if self.dropped {
             return Ok(());
@@ -312,7 +320,6 @@ impl ColAcc {
         match self.width {
             None => self.pending += 1,
             Some(w) => {
-                budget.take(w)?;
                 reserve(&mut self.values, w)?;
                 self.values.extend(std::iter::repeat_n(f64::NAN, w));
             }
@@ -342,16 +349,23 @@ impl TopicAcc {
         Ok(i)
     }
 
-    /// Completes message `log_time`: pads the columns it did not fill.
+    /// Completes message `log_time`: pads the columns it did not fill, and takes the row's
+    /// values from the output budget.
+    #[inline]
     fn end_row(&mut self, log_time: u64, budget: &mut Budget) -> R<()> {
         let n = self.log_time.len() + 1;
+        let mut values = 1;
         for c in &mut self.cols {
             if c.rows < n {
-                c.push_missing(budget)?;
+                c.push_missing()?;
             }
+            values += c.width.unwrap_or(0);
         }
-        budget.take(1)?;
-        reserve(&mut self.log_time, 1)?;
+        budget.take(values)?;
+        if self.log_time.len() == self.log_time.capacity() {
+            let extra = self.log_time.len().max(256);
+            reserve(&mut self.log_time, extra)?;
+        }
         self.log_time.push(log_time);
         Ok(())
     }
@@ -442,6 +456,7 @@ impl Kind {
         })
     }
 
+    #[inline]
     fn value(self, v: Value<'_>) -> std::result::Result<f64, String> {
         Ok(match (self, v) {
             (Kind::Double, Value::Fixed64(b)) => f64::from_bits(b),
@@ -546,6 +561,7 @@ impl ProtoDecoder {
         })
     }
 
+    #[inline]
     fn decode(&mut self, data: &[u8], topic: &mut TopicAcc, budget: &mut Budget) -> R<()> {
         for x in &mut self.scalar {
             *x = 0.0;
@@ -554,10 +570,18 @@ impl ProtoDecoder {
             r.clear();
         }
         let mut r = wire::Reader::new(data);
+        let mut next = 0;
         while let Some((number, v)) = r.field()? {
-            let Ok(i) = self.fields.binary_search_by_key(&number, |f| f.number) else {
-                continue;
+            // Fields usually come in number order: try the one after the last first.
+            let i = if self.fields.get(next).is_some_and(|f| f.number == number) {
+                next
+            } else {
+                match self.fields.binary_search_by_key(&number, |f| f.number) {
+                    Ok(i) => i,
+                    Err(_) => continue,
+                }
             };
+            next = i + 1;
             let Some(f) = self.fields.get(i) else {
                 continue;
             };
@@ -590,7 +614,7 @@ impl ProtoDecoder {
                 let row = self.repeated.get(i).map(Vec::as_slice).unwrap_or_default();
                 col.push_row(row, budget)?;
             } else {
-                col.push_scalar(self.scalar.get(i).copied().unwrap_or(0.0), budget)?;
+                col.push_scalar(self.scalar.get(i).copied().unwrap_or(0.0))?;
             }
         }
         Ok(())
@@ -675,7 +699,7 @@ fn decode_json(
             continue; // the same dotted name twice in one message: the first wins
         }
         match leaf {
-            Leaf::Scalar(x) => c.push_scalar(x, budget)?,
+            Leaf::Scalar(x) => c.push_scalar(x)?,
             Leaf::Row => c.push_row(row, budget)?,
             Leaf::Skip => {}
         }
@@ -708,7 +732,8 @@ struct State<'o> {
     path: PathBuf,
     options: &'o ReadOptions,
     schemas: HashMap<u16, SchemaRec>,
-    channels: HashMap<u16, ChannelState>,
+    /// By channel id.
+    channels: Vec<Option<ChannelState>>,
     topics: Vec<(String, TopicAcc)>,
     topic_index: HashMap<String, usize>,
     metadata: BTreeMap<String, BTreeMap<String, String>>,
@@ -782,7 +807,7 @@ impl<'o> State<'o> {
             path: path.to_path_buf(),
             options,
             schemas: HashMap::new(),
-            channels: HashMap::new(),
+            channels: Vec::new(),
             topics: Vec::new(),
             topic_index: HashMap::new(),
             metadata: BTreeMap::new(),
@@ -852,7 +877,7 @@ impl<'o> State<'o> {
                 let meta_len = b.u32("channel metadata")?;
                 b.take(u64::from(meta_len), "channel metadata")?;
                 let key = (schema_id, topic.to_string(), encoding.to_string());
-                if let Some(c) = self.channels.get(&id) {
+                if let Some(Some(c)) = self.channels.get(usize::from(id)) {
                     if c.key != key {
                         return Err(E::Corrupt(format!(
                             "channel {id} is declared twice with different contents"
@@ -903,14 +928,17 @@ impl<'o> State<'o> {
                     Decoder::Skip => usize::MAX,
                     _ => self.topic(topic),
                 };
-                self.channels.insert(
-                    id,
-                    ChannelState {
+                let slot = usize::from(id);
+                if self.channels.len() <= slot {
+                    self.channels.resize_with(slot + 1, || None);
+                }
+                if let Some(s) = self.channels.get_mut(slot) {
+                    *s = Some(ChannelState {
                         key,
                         topic: topic_i,
                         decoder,
-                    },
-                );
+                    });
+                }
             }
             OP_MESSAGE => {
                 let channel = b.u16("message channel id")?;
@@ -918,7 +946,7 @@ impl<'o> State<'o> {
                 let log_time = b.u64("message log time")?;
                 let _publish_time = b.u64("message publish time")?;
                 let data = b.rest();
-                let Some(ch) = self.channels.get_mut(&channel) else {
+                let Some(Some(ch)) = self.channels.get_mut(usize::from(channel)) else {
                     return Err(E::Corrupt(format!(
                         "a message is on channel {channel}, not declared before it"
                     )));
@@ -1036,8 +1064,9 @@ impl<'o> State<'o> {
         }
         let size = usize::try_from(size)
             .map_err(|_| E::Limit(format!("chunk of {size} bytes does not fit in memory")))?;
-        dec.clear();
-        dec.try_reserve_exact(size)
+        // Reuse the buffer: only its growth is zero-filled.
+        dec.truncate(size);
+        dec.try_reserve_exact(size - dec.len())
             .map_err(|_| E::Limit(format!("cannot allocate {size} bytes for a chunk")))?;
         dec.resize(size, 0);
         match compression {
@@ -1164,12 +1193,13 @@ impl Src {
             });
         }
         let n = usize::try_from(n).unwrap_or(usize::MAX);
-        out.clear();
-        out.try_reserve_exact(n).map_err(|_| SimError::LogLimit {
-            path: self.path.clone(),
-            offset,
-            reason: format!("cannot allocate {n} bytes for a record"),
-        })?;
+        out.truncate(n);
+        out.try_reserve_exact(n - out.len())
+            .map_err(|_| SimError::LogLimit {
+                path: self.path.clone(),
+                offset,
+                reason: format!("cannot allocate {n} bytes for a record"),
+            })?;
         out.resize(n, 0);
         self.fill(out)
     }

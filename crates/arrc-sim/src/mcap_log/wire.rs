@@ -71,7 +71,14 @@ impl<'a> Reader<'a> {
     }
 
     /// Reads a varint (at most 10 bytes).
+    #[inline]
     pub(crate) fn varint(&mut self) -> Result<u64, String> {
+        if let Some(&b) = self.data.get(self.pos) {
+            if b < 0x80 {
+                self.pos += 1;
+                return Ok(u64::from(b));
+            }
+        }
         let mut v: u64 = 0;
         for i in 0..10u32 {
             let Some(&b) = self.data.get(self.pos) else {
@@ -86,6 +93,7 @@ impl<'a> Reader<'a> {
         Err("a protobuf varint is longer than 10 bytes".into())
     }
 
+    #[inline]
     fn take(&mut self, n: usize) -> Result<&'a [u8], String> {
         let end = self
             .pos
@@ -103,6 +111,7 @@ impl<'a> Reader<'a> {
     }
 
     /// Reads 8 little-endian bytes.
+    #[inline]
     pub(crate) fn fixed64(&mut self) -> Result<u64, String> {
         let b = self.take(8)?;
         let mut a = [0u8; 8];
@@ -111,6 +120,7 @@ impl<'a> Reader<'a> {
     }
 
     /// Reads 4 little-endian bytes.
+    #[inline]
     pub(crate) fn fixed32(&mut self) -> Result<u32, String> {
         let b = self.take(4)?;
         let mut a = [0u8; 4];
@@ -119,6 +129,7 @@ impl<'a> Reader<'a> {
     }
 
     /// Reads the next field: `(number, value)`, or `None` at the end of the message.
+    #[inline]
     pub(crate) fn field(&mut self) -> Result<Option<(u32, Value<'a>)>, String> {
         if self.is_empty() {
             return Ok(None);
