@@ -6,6 +6,9 @@ use std::fmt;
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{mpsc, Arc};
+use std::thread;
 
 use serde::{Deserialize, Serialize};
 use tempfile::NamedTempFile;
@@ -115,6 +118,10 @@ pub struct WriteOptions {
     /// Paths the log must never replace (e.g. the run's scenario file); compared by device and
     /// inode, so another spelling or a hard link of a protected file is refused too.
     pub protect: Vec<PathBuf>,
+    /// Compress and write chunks on a second thread (default true): the caller's thread only
+    /// encodes messages. The bytes are identical either way (each chunk is compressed alone,
+    /// in order); see the module docs for the measured gain.
+    pub background: bool,
 }
 
 /// Default [`WriteOptions::chunk_size`].
@@ -129,6 +136,7 @@ impl Default for WriteOptions {
             precision: Precision::default(),
             chunk_size: DEFAULT_CHUNK_SIZE,
             protect: Vec::new(),
+            background: true,
         }
     }
 }
@@ -217,11 +225,208 @@ struct Channel {
 /// The summary's ChunkIndex record bodies and statistics.
 #[derive(Debug, Default)]
 struct Summary {
-    chunk_indexes: Vec<Vec<u8>>,
     metadata_index: Vec<u8>,
     schemas: Vec<Vec<u8>>,
     channels: Vec<Vec<u8>>,
+}
+
+/// One full chunk to be written: its records, time range and per-channel message index.
+struct Job {
+    chunk: Vec<u8>,
+    time: (u64, u64),
+    index: Vec<(u16, Vec<(u64, u64)>)>,
+}
+
+/// Compresses chunks and writes them with their message indexes; keeps the chunk indexes.
+struct Sink {
+    out: Out,
+    compressor: Compressor,
+    name: &'static str,
+    compressed: Vec<u8>,
+    chunk_indexes: Vec<Vec<u8>>,
     time: Option<(u64, u64)>,
+}
+
+impl Sink {
+    fn write_chunk(&mut self, job: &Job) -> io::Result<()> {
+        let (start, end) = job.time;
+        let crc = crc32fast::hash(&job.chunk);
+        let data: &[u8] = match &mut self.compressor {
+            Compressor::Zstd(z) => {
+                self.compressed.clear();
+                self.compressed
+                    .reserve(zstd::zstd_safe::compress_bound(job.chunk.len()));
+                z.compress_to_buffer(&job.chunk, &mut self.compressed)?;
+                &self.compressed
+            }
+            Compressor::Lz4(level) => {
+                self.compressed.clear();
+                let mut enc = lz4::EncoderBuilder::new()
+                    .level(*level)
+                    .block_checksum(lz4::liblz4::BlockChecksum::NoBlockChecksum)
+                    .build(&mut self.compressed)?;
+                enc.write_all(&job.chunk)?;
+                let (_, r) = enc.finish();
+                r?;
+                &self.compressed
+            }
+            Compressor::None => &job.chunk,
+        };
+        let out = &mut self.out;
+        let mut head = Vec::with_capacity(64);
+        put_u64(&mut head, start);
+        put_u64(&mut head, end);
+        put_u64(&mut head, job.chunk.len() as u64);
+        put_u32(&mut head, crc);
+        put_str(&mut head, self.name);
+        put_u64(&mut head, data.len() as u64);
+        let chunk_at = out.pos;
+        out.put(&[OP_CHUNK])?;
+        out.put(&((head.len() + data.len()) as u64).to_le_bytes())?;
+        out.put(&head)?;
+        out.put(data)?;
+        let chunk_len = out.pos - chunk_at;
+        let index_start = out.pos;
+        let mut offsets = Vec::new();
+        let mut body = Vec::new();
+        for (id, index) in &job.index {
+            body.clear();
+            put_u16(&mut body, *id);
+            put_u32(&mut body, (index.len() * 16) as u32);
+            for &(t, o) in index {
+                put_u64(&mut body, t);
+                put_u64(&mut body, o);
+            }
+            offsets.push((*id, out.record(OP_MESSAGE_INDEX, &body)?));
+        }
+        let mut ci = Vec::new();
+        put_u64(&mut ci, start);
+        put_u64(&mut ci, end);
+        put_u64(&mut ci, chunk_at);
+        put_u64(&mut ci, chunk_len);
+        put_map(&mut ci, |b| {
+            for (id, o) in &offsets {
+                put_u16(b, *id);
+                put_u64(b, *o);
+            }
+        });
+        put_u64(&mut ci, out.pos - index_start);
+        put_str(&mut ci, self.name);
+        put_u64(&mut ci, data.len() as u64);
+        put_u64(&mut ci, job.chunk.len() as u64);
+        self.chunk_indexes.push(ci);
+        let (lo, hi) = self.time.unwrap_or((start, end));
+        self.time = Some((lo.min(start), hi.max(end)));
+        Ok(())
+    }
+}
+
+/// Where full chunks go.
+enum Backend {
+    Inline(Option<Box<Sink>>),
+    Thread {
+        jobs: Option<mpsc::SyncSender<Job>>,
+        free: mpsc::Receiver<Vec<u8>>,
+        handle: Option<thread::JoinHandle<io::Result<Sink>>>,
+        abort: Arc<AtomicBool>,
+    },
+}
+
+impl Backend {
+    fn start(sink: Sink, background: bool) -> io::Result<Backend> {
+        if !background {
+            return Ok(Backend::Inline(Some(Box::new(sink))));
+        }
+        let (jobs, rx) = mpsc::sync_channel::<Job>(2);
+        let (free_tx, free) = mpsc::channel();
+        let abort = Arc::new(AtomicBool::new(false));
+        let stop = Arc::clone(&abort);
+        let mut sink = sink;
+        let handle = thread::Builder::new()
+            .name("arrc-mcap-writer".into())
+            .spawn(move || -> io::Result<Sink> {
+                for job in rx {
+                    if stop.load(Ordering::Relaxed) {
+                        break;
+                    }
+                    sink.write_chunk(&job)?;
+                    let mut buf = job.chunk;
+                    buf.clear();
+                    let _ = free_tx.send(buf);
+                }
+                Ok(sink)
+            })?;
+        Ok(Backend::Thread {
+            jobs: Some(jobs),
+            free,
+            handle: Some(handle),
+            abort,
+        })
+    }
+
+    /// Hands over `job`; returns the buffer to fill next.
+    fn submit(&mut self, job: Job) -> io::Result<Vec<u8>> {
+        match self {
+            Backend::Inline(Some(sink)) => {
+                sink.write_chunk(&job)?;
+                let mut buf = job.chunk;
+                buf.clear();
+                Ok(buf)
+            }
+            Backend::Inline(None) => Err(io::Error::other("an earlier write of this log failed")),
+            Backend::Thread { jobs, free, .. } => {
+                let capacity = job.chunk.capacity();
+                let sent = jobs.as_ref().map(|j| j.send(job));
+                match sent {
+                    Some(Ok(())) => Ok(free
+                        .try_recv()
+                        .unwrap_or_else(|_| Vec::with_capacity(capacity))),
+                    // The thread stopped on an error: return that error.
+                    _ => Err(self
+                        .take_sink()
+                        .err()
+                        .unwrap_or_else(|| io::Error::other("the log writer thread stopped"))),
+                }
+            }
+        }
+    }
+
+    /// Waits for every chunk to be written; returns the sink (once).
+    fn take_sink(&mut self) -> io::Result<Sink> {
+        match self {
+            Backend::Inline(sink) => sink
+                .take()
+                .map(|s| *s)
+                .ok_or_else(|| io::Error::other("an earlier write of this log failed")),
+            Backend::Thread { jobs, handle, .. } => {
+                drop(jobs.take());
+                match handle.take().map(thread::JoinHandle::join) {
+                    Some(Ok(result)) => result,
+                    Some(Err(_)) => Err(io::Error::other("the log writer thread panicked")),
+                    None => Err(io::Error::other("an earlier write of this log failed")),
+                }
+            }
+        }
+    }
+}
+
+impl Drop for Backend {
+    /// Stops the thread without writing what is queued; the temporary goes with the sink.
+    fn drop(&mut self) {
+        if let Backend::Thread {
+            jobs,
+            handle,
+            abort,
+            ..
+        } = self
+        {
+            abort.store(true, Ordering::Relaxed);
+            drop(jobs.take());
+            if let Some(h) = handle.take() {
+                let _ = h.join();
+            }
+        }
+    }
 }
 
 enum Compressor {
@@ -238,16 +443,13 @@ enum Compressor {
 pub struct LogWriter {
     path: PathBuf,
     protect: Vec<PathBuf>,
-    out: Option<Out>,
+    backend: Option<Backend>,
     channels: Vec<Channel>,
     f32: bool,
     chunk_size: usize,
     /// The open chunk's records, uncompressed.
     chunk: Vec<u8>,
     chunk_time: Option<(u64, u64)>,
-    compressed: Vec<u8>,
-    compressor: Compressor,
-    compression: Compression,
     summary: Summary,
     messages: u64,
 }
@@ -357,18 +559,34 @@ impl LogWriter {
         put_u64(&mut summary.metadata_index, out.pos - at);
         put_str(&mut summary.metadata_index, METADATA_NAME);
         let chunk_size = usize::try_from(options.chunk_size).unwrap_or(1 << 20);
+        let name = match options.compression {
+            Compression::Zstd => "zstd",
+            Compression::Lz4 => "lz4",
+            Compression::None => "",
+        };
+        let sink = Sink {
+            out,
+            compressor,
+            name,
+            compressed: Vec::new(),
+            chunk_indexes: Vec::new(),
+            time: None,
+        };
         Ok(LogWriter {
             path: path.to_path_buf(),
             protect: options.protect.clone(),
-            out: Some(out),
+            backend: Some(
+                Backend::start(sink, options.background).map_err(|e| SimError::Io {
+                    action: "cannot start the log writer thread for",
+                    path: path.to_path_buf(),
+                    source: e,
+                })?,
+            ),
             channels,
             f32,
             chunk_size,
             chunk: Vec::with_capacity(chunk_size + 4096),
             chunk_time: None,
-            compressed: Vec::new(),
-            compressor,
-            compression: options.compression,
             summary,
             messages: 0,
         })
@@ -408,7 +626,7 @@ impl LogWriter {
                 ),
             });
         }
-        if self.out.is_none() {
+        if self.backend.is_none() {
             return Err(io_error(
                 &self.path,
                 io::Error::other("an earlier write of this log failed"),
@@ -477,105 +695,37 @@ impl LogWriter {
         Ok(())
     }
 
-    /// Compresses and writes the open chunk, then its message indexes. After an error the
-    /// temporary is removed and every later call fails.
+    /// Hands the open chunk to the backend. After an error the temporary is removed and
+    /// every later call fails.
     fn flush_chunk(&mut self) -> Result<()> {
-        let r = self.flush_chunk_inner();
-        if r.is_err() {
-            self.out = None;
-        }
-        r
-    }
-
-    fn flush_chunk_inner(&mut self) -> Result<()> {
         let Some((start, end)) = self.chunk_time.take() else {
             return Ok(());
         };
-        let Some(out) = self.out.as_mut() else {
+        let Some(backend) = self.backend.as_mut() else {
             return Ok(());
         };
-        let path = &self.path;
-        let crc = crc32fast::hash(&self.chunk);
-        let data: &[u8] = match &mut self.compressor {
-            Compressor::Zstd(z) => {
-                self.compressed.clear();
-                self.compressed
-                    .reserve(zstd::zstd_safe::compress_bound(self.chunk.len()));
-                z.compress_to_buffer(&self.chunk, &mut self.compressed)
-                    .map_err(|e| io_error(path, e))?;
-                &self.compressed
-            }
-            Compressor::Lz4(level) => {
-                self.compressed.clear();
-                let mut enc = lz4::EncoderBuilder::new()
-                    .level(*level)
-                    .block_checksum(lz4::liblz4::BlockChecksum::NoBlockChecksum)
-                    .build(&mut self.compressed)
-                    .map_err(|e| io_error(path, e))?;
-                enc.write_all(&self.chunk).map_err(|e| io_error(path, e))?;
-                let (_, r) = enc.finish();
-                r.map_err(|e| io_error(path, e))?;
-                &self.compressed
-            }
-            Compressor::None => &self.chunk,
+        let index = self
+            .channels
+            .iter_mut()
+            .enumerate()
+            .filter(|(_, c)| !c.index.is_empty())
+            .map(|(id, c)| (id as u16, std::mem::take(&mut c.index)))
+            .collect();
+        let job = Job {
+            chunk: std::mem::take(&mut self.chunk),
+            time: (start, end),
+            index,
         };
-        let name = match self.compression {
-            Compression::Zstd => "zstd",
-            Compression::Lz4 => "lz4",
-            Compression::None => "",
-        };
-        let mut head = Vec::with_capacity(64);
-        put_u64(&mut head, start);
-        put_u64(&mut head, end);
-        put_u64(&mut head, self.chunk.len() as u64);
-        put_u32(&mut head, crc);
-        put_str(&mut head, name);
-        put_u64(&mut head, data.len() as u64);
-        let io = |e| io_error(path, e);
-        let chunk_at = out.pos;
-        out.put(&[OP_CHUNK]).map_err(io)?;
-        out.put(&((head.len() + data.len()) as u64).to_le_bytes())
-            .map_err(io)?;
-        out.put(&head).map_err(io)?;
-        out.put(data).map_err(io)?;
-        let chunk_len = out.pos - chunk_at;
-        let index_start = out.pos;
-        let mut offsets = Vec::new();
-        let mut body = Vec::new();
-        for (id, ch) in self.channels.iter_mut().enumerate() {
-            if ch.index.is_empty() {
-                continue;
+        match backend.submit(job) {
+            Ok(buf) => {
+                self.chunk = buf;
+                Ok(())
             }
-            body.clear();
-            put_u16(&mut body, id as u16);
-            put_u32(&mut body, (ch.index.len() * 16) as u32);
-            for &(t, o) in &ch.index {
-                put_u64(&mut body, t);
-                put_u64(&mut body, o);
+            Err(e) => {
+                self.backend = None;
+                Err(io_error(&self.path, e))
             }
-            ch.index.clear();
-            offsets.push((id as u16, out.record(OP_MESSAGE_INDEX, &body).map_err(io)?));
         }
-        let mut ci = Vec::new();
-        put_u64(&mut ci, start);
-        put_u64(&mut ci, end);
-        put_u64(&mut ci, chunk_at);
-        put_u64(&mut ci, chunk_len);
-        put_map(&mut ci, |b| {
-            for (id, o) in &offsets {
-                put_u16(b, *id);
-                put_u64(b, *o);
-            }
-        });
-        put_u64(&mut ci, out.pos - index_start);
-        put_str(&mut ci, name);
-        put_u64(&mut ci, data.len() as u64);
-        put_u64(&mut ci, self.chunk.len() as u64);
-        self.summary.chunk_indexes.push(ci);
-        let (lo, hi) = self.summary.time.unwrap_or((start, end));
-        self.summary.time = Some((lo.min(start), hi.max(end)));
-        self.chunk.clear();
-        Ok(())
     }
 
     /// Writes the summary and footer, syncs the file, checks the target again and renames the
@@ -583,17 +733,20 @@ impl LogWriter {
     /// the target is untouched.
     pub fn finish(mut self) -> Result<PathBuf> {
         let path = self.path.clone();
-        if self.out.is_none() {
-            return Err(io_error(
-                &path,
-                io::Error::other("an earlier write of this log failed"),
-            ));
-        }
         self.flush_chunk()?;
-        let Some(mut out) = self.out.take() else {
-            return Ok(path);
-        };
         let io = |e| io_error(&path, e);
+        let sink = match self.backend.take() {
+            Some(mut b) => b.take_sink().map_err(io)?,
+            None => {
+                return Err(io(io::Error::other("an earlier write of this log failed")));
+            }
+        };
+        let Sink {
+            mut out,
+            chunk_indexes,
+            time,
+            ..
+        } = sink;
         let data_crc = out.crc.clone().finalize();
         out.record(OP_DATA_END, &data_crc.to_le_bytes())
             .map_err(io)?;
@@ -614,13 +767,13 @@ impl LogWriter {
         group(&mut out, OP_SCHEMA, &self.summary.schemas).map_err(io)?;
         group(&mut out, OP_CHANNEL, &self.summary.channels).map_err(io)?;
         let mut stats = Vec::new();
-        let (t0, t1) = self.summary.time.unwrap_or((0, 0));
+        let (t0, t1) = time.unwrap_or((0, 0));
         put_u64(&mut stats, self.messages);
         put_u16(&mut stats, self.channels.len() as u16);
         put_u32(&mut stats, self.channels.len() as u32);
         put_u32(&mut stats, 0); // attachments
         put_u32(&mut stats, 1); // metadata
-        put_u32(&mut stats, self.summary.chunk_indexes.len() as u32);
+        put_u32(&mut stats, chunk_indexes.len() as u32);
         put_u64(&mut stats, t0);
         put_u64(&mut stats, t1);
         put_map(&mut stats, |b| {
@@ -636,7 +789,7 @@ impl LogWriter {
             std::slice::from_ref(&self.summary.metadata_index),
         )
         .map_err(io)?;
-        group(&mut out, OP_CHUNK_INDEX, &self.summary.chunk_indexes).map_err(io)?;
+        group(&mut out, OP_CHUNK_INDEX, &chunk_indexes).map_err(io)?;
         let offsets_start = out.pos;
         for (op, at, len) in groups {
             let mut b = Vec::with_capacity(17);
@@ -665,8 +818,8 @@ impl LogWriter {
 }
 
 impl Drop for LogWriter {
-    /// An unfinished log's temporary is removed (by `NamedTempFile`'s own drop).
+    /// An unfinished log's temporary is removed (with the backend's file).
     fn drop(&mut self) {
-        drop(self.out.take());
+        drop(self.backend.take());
     }
 }

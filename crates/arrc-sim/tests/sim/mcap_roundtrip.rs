@@ -154,11 +154,22 @@ fn f32_precision_rounds_to_f32() {
 }
 
 #[test]
-fn equal_input_gives_equal_bytes() {
+fn equal_input_gives_equal_bytes_with_or_without_the_background_thread() {
     let dir = temp_dir("mcap_deterministic");
-    let a = write_log(&dir.join("a.mcap"), 3000, &WriteOptions::default());
-    let b = write_log(&dir.join("b.mcap"), 3000, &WriteOptions::default());
-    assert_eq!(std::fs::read(a).unwrap(), std::fs::read(b).unwrap());
+    for compression in [Compression::Zstd, Compression::Lz4, Compression::None] {
+        let options = |background| WriteOptions {
+            compression,
+            chunk_size: 4096,
+            background,
+            ..WriteOptions::default()
+        };
+        let a = write_log(&dir.join("a.mcap"), 3000, &options(true));
+        let a = std::fs::read(a).unwrap();
+        let b = write_log(&dir.join("b.mcap"), 3000, &options(true));
+        let c = write_log(&dir.join("c.mcap"), 3000, &options(false));
+        assert_eq!(a, std::fs::read(b).unwrap(), "{compression}");
+        assert_eq!(a, std::fs::read(c).unwrap(), "{compression}");
+    }
 }
 
 #[test]
