@@ -7,7 +7,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::collections::BTreeMap;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use arrc_sim::mcap_log::{
@@ -28,9 +28,32 @@ const PLANT: [&str; 10] = [
     "d",
     "u_applied",
 ];
+thread_local! {
+    static LEVEL: std::cell::RefCell<Vec<i32>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// Repetitions per measurement.
+const REPS: usize = 10;
 const CONTROL: [&str; 5] = ["u", "u_a", "u_s1", "u_s2", "xi"];
 
+fn one_topic() -> bool {
+    std::env::var_os("ONE_TOPIC").is_some()
+}
+
 fn spec(n_theta: usize) -> Vec<TopicSpec> {
+    if one_topic() {
+        let mut all = spec_two(n_theta);
+        let control = all.pop().unwrap();
+        let mut plant = all.pop().unwrap();
+        plant.topic = "/sample".into();
+        plant.message = "arrc.Sample".into();
+        plant.fields.extend(control.fields);
+        return vec![plant];
+    }
+    spec_two(n_theta)
+}
+
+fn spec_two(n_theta: usize) -> Vec<TopicSpec> {
     let f = |name: &str, shape| FieldSpec {
         name: name.into(),
         unit: String::new(),
@@ -53,7 +76,7 @@ fn spec(n_theta: usize) -> Vec<TopicSpec> {
     ]
 }
 
-fn write(trace: &Trace, path: &PathBuf, options: &WriteOptions, fs: u64) -> f64 {
+fn write(trace: &Trace, path: &Path, options: &WriteOptions, fs: u64) -> f64 {
     let t0 = Instant::now();
     let mut w =
         LogWriter::create(path, &spec(trace.estimate_len), &BTreeMap::new(), options).unwrap();
@@ -75,6 +98,19 @@ fn write(trace: &Trace, path: &PathBuf, options: &WriteOptions, fs: u64) -> f64 
             trace.d[k],
             trace.u_applied[k],
         ];
+        if one_topic() {
+            let mut all = plant.to_vec();
+            all.extend_from_slice(&[
+                trace.u[k],
+                trace.u_a[k],
+                trace.u_s1[k],
+                trace.u_s2[k],
+                trace.xi[k],
+            ]);
+            all.extend_from_slice(&trace.theta_hat[k * w_theta..(k + 1) * w_theta]);
+            w.write(0, time, &all).unwrap();
+            continue;
+        }
         w.write(0, time, &plant).unwrap();
         control[..5].copy_from_slice(&[
             trace.u[k],
@@ -96,6 +132,16 @@ fn write(trace: &Trace, path: &PathBuf, options: &WriteOptions, fs: u64) -> f64 
         );
     }
     t0.elapsed().as_secs_f64()
+}
+
+/// CPU time of the whole process (all threads), s, from /proc/self/stat (10 ms ticks).
+fn cpu_s() -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    let after = stat.rsplit_once(')').map(|(_, r)| r).unwrap_or("");
+    let f: Vec<&str> = after.split_whitespace().collect();
+    let ticks: f64 = f.get(11).and_then(|x| x.parse().ok()).unwrap_or(0.0)
+        + f.get(12).and_then(|x| x.parse().ok()).unwrap_or(0.0);
+    ticks / 100.0
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -124,32 +170,50 @@ fn main() {
     };
     let mut sim = Vec::new();
     let mut result = None;
-    for _ in 0..5 {
+    let c0 = cpu_s();
+    for _ in 0..REPS {
         let t0 = Instant::now();
         let r = arrc_sim::run(&scenario, ControllerKind::Arc, &options, Hooks::default()).unwrap();
         sim.push(t0.elapsed().as_secs_f64());
         result = Some(r);
     }
+    let sim_cpu = (cpu_s() - c0) / REPS as f64;
     let r = result.unwrap();
     let fs = r.scenario.sample_rate_hz as u64;
     let n = r.trace.t.len();
     let sim = median(sim);
     println!(
-        "unlogged run: {:.1} ms ({n} samples, {:.0}x real time)",
+        "unlogged run: {:.1} ms wall (median), {:.1} ms CPU (mean) ({n} samples, {:.0}x real time)",
         sim * 1e3,
+        sim_cpu * 1e3,
         10.0 / sim
     );
-    println!("| compression | precision | chunk | B/sample | write ms | run+write x real time | read ms |");
-    println!("|---|---|---|---|---|---|---|");
+    println!("| compression | precision | chunk | thread | B/sample | write ms wall | write ms CPU | (run+write) / run, CPU | read ms wall | read ms CPU |");
+    println!("|---|---|---|---|---|---|---|---|---|---|");
     let mut cases = Vec::new();
-    for c in [Compression::Zstd, Compression::Lz4, Compression::None] {
-        for p in [Precision::F64, Precision::F32] {
-            cases.push((c, p, 1u64 << 20));
+    for background in [true, false] {
+        for c in [Compression::Zstd, Compression::Lz4, Compression::None] {
+            for p in [Precision::F64, Precision::F32] {
+                cases.push((c, p, 1u64 << 20, background));
+            }
         }
     }
-    cases.push((Compression::Zstd, Precision::F64, 256 << 10));
-    cases.push((Compression::Zstd, Precision::F64, 4 << 20));
-    for (compression, precision, chunk_size) in cases {
+    cases.push((Compression::Zstd, Precision::F64, 256 << 10, true));
+    cases.push((Compression::Zstd, Precision::F64, 4 << 20, true));
+    if let Some(levels) = std::env::var_os("LEVELS") {
+        cases.clear();
+        for l in levels.to_string_lossy().split(',') {
+            let l: i32 = l.parse().unwrap();
+            cases.push((Compression::Zstd, Precision::F64, 1 << 20, l > -100));
+            LEVEL.with(|c| c.borrow_mut().push(l));
+        }
+    }
+    let mut case_no = 0;
+    for (compression, precision, chunk_size, background) in cases {
+        let zstd_level = LEVEL
+            .with(|c| c.borrow().get(case_no).copied())
+            .unwrap_or(arrc_sim::mcap_log::ZSTD_LEVEL);
+        case_no += 1;
         let path = dir.join(format!(
             "tracking-{compression}-{precision}-{}k.mcap",
             chunk_size >> 10
@@ -158,32 +222,45 @@ fn main() {
             compression,
             precision,
             chunk_size,
+            background,
+            zstd_level,
             ..WriteOptions::default()
         };
+        let c0 = cpu_s();
         let wt = median(
-            (0..5)
+            (0..REPS)
                 .map(|_| write(&r.trace, &path, &options, fs))
                 .collect(),
         );
+        let wcpu = (cpu_s() - c0) / REPS as f64;
         let size = std::fs::metadata(&path).unwrap().len();
+        let c0 = cpu_s();
         let rt = median(
-            (0..5)
+            (0..REPS)
                 .map(|_| {
                     let t0 = Instant::now();
                     let log = read_log(&path, &ReadLimits::default()).unwrap();
-                    assert_eq!(log.topics["/plant"].len(), n);
+                    assert_eq!(log.topics.values().next().unwrap().len(), n);
                     t0.elapsed().as_secs_f64()
                 })
                 .collect(),
         );
+        let rcpu = (cpu_s() - c0) / REPS as f64;
         println!(
-            "| {compression} | {precision} | {} KiB | {:.1} | {:.1} | {:.0}x | {:.1} |",
+            "| {compression}{} | {precision} | {} KiB | {} | {:.1} | {:.1} | {:.1} | {:.2} | {:.1} | {:.1} |",
+            if compression == Compression::Zstd { format!(" {zstd_level}") } else { String::new() },
             chunk_size >> 10,
+            if background { "yes" } else { "no" },
             size as f64 / n as f64,
             wt * 1e3,
-            10.0 / (sim + wt),
-            rt * 1e3
+            wcpu * 1e3,
+            (sim_cpu + wcpu) / sim_cpu,
+            rt * 1e3,
+            rcpu * 1e3
         );
+    }
+    if one_topic() {
+        return;
     }
     // Values read back equal the trace (f64, zstd).
     let path = dir.join("tracking-zstd-f64-1024k.mcap");

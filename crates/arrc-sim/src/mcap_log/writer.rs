@@ -23,7 +23,8 @@ use crate::error::{Result, SimError};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Compression {
-    /// zstd at level 1, single-threaded: the default, chosen by measurement (module docs).
+    /// zstd at [`ZSTD_LEVEL`] (-3), single-threaded: the default, chosen by measurement
+    /// (module docs).
     #[default]
     Zstd,
     /// LZ4 frames (faster to write, larger files).
@@ -118,16 +119,21 @@ pub struct WriteOptions {
     /// Paths the log must never replace (e.g. the run's scenario file); compared by device and
     /// inode, so another spelling or a hard link of a protected file is refused too.
     pub protect: Vec<PathBuf>,
-    /// Compress and write chunks on a second thread (default true): the caller's thread only
-    /// encodes messages. The bytes are identical either way (each chunk is compressed alone,
-    /// in order); see the module docs for the measured gain.
+    /// Compress and write chunks on a second thread (default false: on the 2-core test
+    /// machine it made writing slower, see the module docs). The caller's thread then only
+    /// encodes messages; the bytes are identical either way (each chunk is compressed alone,
+    /// in order).
     pub background: bool,
+    /// zstd level for [`Compression::Zstd`]: -7 (fastest, largest) ..= 19; default
+    /// [`ZSTD_LEVEL`].
+    pub zstd_level: i32,
 }
 
 /// Default [`WriteOptions::chunk_size`].
 pub const DEFAULT_CHUNK_SIZE: u64 = 1 << 20;
-/// zstd level used for [`Compression::Zstd`] (1: the fastest; see the module docs).
-pub const ZSTD_LEVEL: u32 = 1;
+/// Default zstd level of [`Compression::Zstd`]: -3, one of zstd's fast levels, chosen by
+/// measurement (module docs): 5 % larger than level 1, a third cheaper to write and to read.
+pub const ZSTD_LEVEL: i32 = -3;
 
 impl Default for WriteOptions {
     fn default() -> Self {
@@ -136,7 +142,8 @@ impl Default for WriteOptions {
             precision: Precision::default(),
             chunk_size: DEFAULT_CHUNK_SIZE,
             protect: Vec::new(),
-            background: true,
+            background: false,
+            zstd_level: ZSTD_LEVEL,
         }
     }
 }
@@ -496,10 +503,16 @@ impl LogWriter {
                 ),
             });
         }
+        if !(-7..=19).contains(&options.zstd_level) {
+            return Err(SimError::Inconsistent {
+                field: "zstd_level".into(),
+                reason: format!("allowed -7 ..= 19, got {}", options.zstd_level),
+            });
+        }
         let compressor = match options.compression {
             // Single-threaded (no workers): equal input gives equal bytes on any machine.
             Compression::Zstd => Compressor::Zstd(Box::new(
-                zstd::bulk::Compressor::new(ZSTD_LEVEL as i32).map_err(|e| io_error(path, e))?,
+                zstd::bulk::Compressor::new(options.zstd_level).map_err(|e| io_error(path, e))?,
             )),
             Compression::Lz4 => Compressor::Lz4(0),
             Compression::None => Compressor::None,
