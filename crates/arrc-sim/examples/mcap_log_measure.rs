@@ -208,12 +208,11 @@ fn main() {
             LEVEL.with(|c| c.borrow_mut().push(l));
         }
     }
-    let mut case_no = 0;
-    for (compression, precision, chunk_size, background) in cases {
+    for (case_no, (compression, precision, chunk_size, background)) in cases.into_iter().enumerate()
+    {
         let zstd_level = LEVEL
             .with(|c| c.borrow().get(case_no).copied())
             .unwrap_or(arrc_sim::mcap_log::ZSTD_LEVEL);
-        case_no += 1;
         let path = dir.join(format!(
             "tracking-{compression}-{precision}-{}k.mcap",
             chunk_size >> 10
