@@ -571,7 +571,26 @@ impl ProtoDecoder {
         }
         let mut r = wire::Reader::new(data);
         let mut next = 0;
-        while let Some((number, v)) = r.field()? {
+        loop {
+            let (number, v) = match r.fixed64_fast() {
+                Some((number, bits)) => {
+                    // Fast path: a `double` scalar in field order.
+                    if let Some(f) = self.fields.get(next) {
+                        if f.number == number && f.kind == Kind::Double && !f.repeated {
+                            if let Some(s) = self.scalar.get_mut(next) {
+                                *s = f64::from_bits(bits);
+                            }
+                            next += 1;
+                            continue;
+                        }
+                    }
+                    (number, Value::Fixed64(bits))
+                }
+                None => match r.field()? {
+                    Some(field) => field,
+                    None => break,
+                },
+            };
             // Fields usually come in number order: try the one after the last first.
             let i = if self.fields.get(next).is_some_and(|f| f.number == number) {
                 next

@@ -128,6 +128,21 @@ impl<'a> Reader<'a> {
         Ok(u32::from_le_bytes(a))
     }
 
+    /// The next field if it is an 8-byte value with a one-byte key (numbers 1-15, the common
+    /// case of `double` fields): `(number, bits)`; otherwise `None` and nothing is consumed.
+    #[inline]
+    pub(crate) fn fixed64_fast(&mut self) -> Option<(u32, u64)> {
+        let key = *self.data.get(self.pos)?;
+        if key >= 0x80 || key & 7 != FIXED64 || key < 8 {
+            return None;
+        }
+        let b = self.data.get(self.pos + 1..self.pos + 9)?;
+        let mut a = [0u8; 8];
+        a.copy_from_slice(b);
+        self.pos += 9;
+        Some((u32::from(key >> 3), u64::from_le_bytes(a)))
+    }
+
     /// Reads the next field: `(number, value)`, or `None` at the end of the message.
     #[inline]
     pub(crate) fn field(&mut self) -> Result<Option<(u32, Value<'a>)>, String> {
