@@ -17,8 +17,8 @@ pub struct ReadLimits {
     /// Largest declared uncompressed size of one chunk, bytes. Default 256 MiB.
     pub max_chunk_bytes: u64,
     /// Largest declared ratio uncompressed / compressed of one chunk (above the first 64 KiB).
-    /// Default 1000 (the project's chunks compress about 2.5×; a zstd bomb of zeros reaches
-    /// 10⁴-10⁵).
+    /// Default 1000 (the project's chunks compress about 1.5×; a zstd bomb of zeros reaches
+    /// 3·10⁴).
     pub max_chunk_ratio: u64,
     /// Largest total of decompressed chunk bytes. Default 16 GiB.
     pub max_total_bytes: u64,

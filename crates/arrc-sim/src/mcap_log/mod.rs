@@ -5,6 +5,13 @@
 //! Python). The caller describes its topics ([`TopicSpec`]: topic, message name, fields with
 //! unit, description and shape) and writes flat `f64` rows; the reader returns columns.
 //!
+//! The interface: [`TopicSpec`] / [`FieldSpec`] / [`FieldShape`] describe the topics;
+//! [`LogWriter::create`] (path, topics, metadata, [`WriteOptions`]), [`LogWriter::write`]
+//! (topic index, log time in ns, the values flattened in field order),
+//! [`LogWriter::finish`]; [`read_log`] / [`read_log_with`] ([`ReadOptions`]: limits,
+//! `skip_unsupported`, topic filter) give [`LogData`] (per topic [`TopicData`]: log times and
+//! [`Column`]s, row-major with a width); [`read_metadata`] the metadata records only.
+//!
 //! ```no_run
 //! use std::collections::BTreeMap;
 //! use std::path::Path;
@@ -40,8 +47,47 @@
 //!   anywhere, single-threaded compression, so equal input gives equal bytes.
 //! * One metadata record named [`METADATA_NAME`] (`"arrc"`) with the caller's key/values.
 //! * Chunks of [`WriteOptions::chunk_size`] bytes (uncompressed), compressed per
-//!   [`Compression`]; chunk, data-section and summary CRCs; message and chunk indexes and the
-//!   summary section (schemas, channels, statistics) as the `mcap` crate writes them.
+//!   [`Compression`] with one call per chunk; chunk, data-section and summary CRCs; a message
+//!   index per channel after each chunk; a summary section with the schemas, channels,
+//!   statistics, metadata index and chunk indexes, and summary offsets. The record stream is
+//!   encoded here rather than by the `mcap` crate's writer: each message goes straight into
+//!   the chunk buffer (no per-message writes through compressor and CRC layers), which made
+//!   writing 2-3× cheaper. The files are checked by the official Python reader
+//!   (`mcap` 1.6 + `mcap-protobuf-support` 0.6, `validate_crcs=True`, indexed and linear).
+//!
+//! # Size and speed (measured, default chosen from this)
+//!
+//! `cargo run --release -p arrc-sim --example mcap_log_measure` (2-core machine shared with
+//! other builds, load average ≈ 4 while measuring; medians of 10 wall times, mean CPU time
+//! of the process from `/proc/self/stat`): the `tracking` preset, ARC, 10 s at 10 kHz
+//! (100 000 samples; unlogged run 28 ms wall, 30 ms CPU), written as `/plant` (y_d, v_d, a_d,
+//! y, v, x1, x2, e1, d, u_applied) and `/control` (u, u_a, u_s1, u_s2, xi, `theta_hat[4]`).
+//! B/sample = file size / samples (both topics).
+//!
+//! | compression | precision | B/sample | write ms wall | write ms CPU | (run + write) / run, CPU | read ms CPU |
+//! |---|---|---|---|---|---|---|
+//! | **zstd -3** (default) | f64 | **178.4** | 60 | 49 | **2.6** | 34 |
+//! | zstd -3 | f32 | 123.2 | 44 | 36 | 2.2 | 32 |
+//! | zstd 1 | f64 | 169.5 | 83 | 77 | 3.7 | 45-55 |
+//! | zstd 3 | f64 | 166.1 | 119 | 106 | 4.7 | 45 |
+//! | lz4 | f64 | 190.6 | 85 | 72 | 3.4 | 39 |
+//! | lz4 | f32 | 133.2 | 60 | 51 | 2.7 | 35 |
+//! | none | f64 | 254.0 | 48 | 25 | 1.8 | 27 |
+//! | none | f32 | 182.0 | 34 | 22 | 1.7 | 35 |
+//!
+//! (zstd 1 and 3 rows: `LEVELS=1,3` run of the same example; zstd −7/−5/−1 gave
+//! 194/189/175 B at 43/44/58 ms CPU.) Chunk sizes of 256 KiB and 4 MiB change the size by
+//! < 0.2 %. zstd −3 is the default: the logged run stays under 3× the unlogged one (CPU)
+//! and reads back about as fast as the simulation that made it; level 1 is 5 % smaller but
+//! 3.7× and slower to read. Of the 178 B, 32 are the two uncompressed 16-byte message-index
+//! entries and about 60 the two record headers: the issue's ≤ 160 B at f64 is not reached
+//! with two topics; one topic of all 19 values gives 161.6 B (zstd −3) / 153.2 B (zstd 1)
+//! (`ONE_TOPIC=1` run), and f32 gives 123 B.
+//!
+//! A second thread ([`WriteOptions::background`]: chunks compressed and written there,
+//! bytes identical, tested) did **not** shorten writes on this machine (zstd −3 f64: 88 ms
+//! wall with it, 60 without; other engineers' builds keep both cores busy), so it is off by
+//! default.
 //!
 //! # Safe writes
 //!
