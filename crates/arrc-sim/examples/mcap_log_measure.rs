@@ -270,6 +270,32 @@ fn main() {
         r.trace.theta_hat
     );
     println!("read-back of tracking-zstd-f64 equals the trace");
+    if keep.is_some() {
+        // Raw little-endian f64 of every trace signal, for the official-reader check.
+        let mut raw = Vec::new();
+        for name in PLANT.iter().chain(CONTROL.iter()) {
+            let c = &log
+                .field(
+                    if PLANT.contains(name) {
+                        "/plant"
+                    } else {
+                        "/control"
+                    },
+                    name,
+                )
+                .unwrap()
+                .values;
+            raw.extend(c.iter().flat_map(|x| x.to_le_bytes()));
+        }
+        raw.extend(
+            log.field("/control", "theta_hat")
+                .unwrap()
+                .values
+                .iter()
+                .flat_map(|x| x.to_le_bytes()),
+        );
+        std::fs::write(dir.join("tracking-values.f64"), raw).unwrap();
+    }
     if keep.is_none() {
         let _ = std::fs::remove_dir_all(&dir);
     }
