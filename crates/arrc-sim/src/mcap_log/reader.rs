@@ -1316,7 +1316,7 @@ fn scan(state: &mut State<'_>, messages: bool) -> Result<()> {
         let crc_before = src.crc.clone();
         let op = src.u8()?;
         let rlen = src.u64()?;
-        let left = src.len - src.pos;
+        let left = src.len.saturating_sub(src.pos);
         if rlen > left {
             return Err(corrupt(
                 offset,

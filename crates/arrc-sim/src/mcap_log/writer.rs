@@ -509,6 +509,19 @@ impl LogWriter {
                 reason: format!("allowed -7 ..= 19, got {}", options.zstd_level),
             });
         }
+        if let Some((k, v)) = metadata
+            .iter()
+            .find(|(k, v)| k.len() > (1 << 30) || v.len() > (1 << 30))
+        {
+            return Err(SimError::Inconsistent {
+                field: format!("metadata.{}", k.chars().take(40).collect::<String>()),
+                reason: format!(
+                    "keys and values of at most 1 GiB, got {} + {} bytes",
+                    k.len(),
+                    v.len()
+                ),
+            });
+        }
         let compressor = match options.compression {
             // Single-threaded (no workers): equal input gives equal bytes on any machine.
             Compression::Zstd => Compressor::Zstd(Box::new(

@@ -422,3 +422,54 @@ fn not_mcap_files_are_refused() {
         "{e:?}"
     );
 }
+
+/// Random damage (several bytes overwritten, a piece cut out or repeated), from a fixed
+/// seed: always an error, never a panic.
+#[test]
+fn random_damage_is_an_error() {
+    let dir = temp_dir("mcap_corrupt_random");
+    let (_, bytes, original) = valid(&dir, Compression::Zstd);
+    let bad = dir.join("random.mcap");
+    let mut state: u64 = 0x9e37_79b9_7f4a_7c15;
+    let mut next = move |n: usize| {
+        state = state
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        ((state >> 33) as usize) % n.max(1)
+    };
+    let n = bytes.len();
+    let mut unchanged = 0;
+    for case in 0..400 {
+        let mut b = bytes.clone();
+        match case % 3 {
+            0 => {
+                for _ in 0..1 + next(8) {
+                    let at = next(n);
+                    b[at] = next(256) as u8;
+                }
+            }
+            1 => {
+                let at = next(n);
+                let len = 1 + next(200);
+                b.drain(at..(at + len).min(n));
+            }
+            _ => {
+                let at = next(n);
+                let len = 1 + next(200);
+                let piece: Vec<u8> = b[at..(at + len).min(n)].to_vec();
+                let pos = next(n);
+                b.splice(pos..pos, piece);
+            }
+        }
+        put(&bad, &b);
+        match read_log(&bad, &ReadLimits::default()) {
+            Err(_) => {}
+            Ok(data) => {
+                assert_eq!(format!("{data:?}"), format!("{original:?}"), "case {case}");
+                unchanged += 1;
+            }
+        }
+        let _ = read_metadata(&bad, &ReadLimits::default());
+    }
+    eprintln!("random damage: 400 cases, {unchanged} unchanged (a byte rewritten to itself)");
+}
