@@ -66,7 +66,7 @@
 //!
 //! | compression | precision | B/sample | write ms wall | write ms CPU | (run + write) / run, CPU | read ms CPU |
 //! |---|---|---|---|---|---|---|
-//! | **zstd -3** (default) | f64 | **178.4** | 60 | 49 | **2.6** | 34 |
+//! | **zstd -3** (default) | f64 | **178.4** | 60 | 49 | **2.6** | 28 |
 //! | zstd -3 | f32 | 123.2 | 44 | 36 | 2.2 | 32 |
 //! | zstd 1 | f64 | 169.5 | 83 | 77 | 3.7 | 45-55 |
 //! | zstd 3 | f64 | 166.1 | 119 | 106 | 4.7 | 45 |
@@ -75,7 +75,9 @@
 //! | none | f64 | 254.0 | 48 | 25 | 1.8 | 27 |
 //! | none | f32 | 182.0 | 34 | 22 | 1.7 | 35 |
 //!
-//! (zstd 1 and 3 rows: `LEVELS=1,3` run of the same example; zstd −7/−5/−1 gave
+//! (Read CPU of the default: 28 ms after the reader's fast path for `double` fields, 34 ms
+//! before it; the other rows were measured before it. zstd 1 and 3 rows: `LEVELS=1,3` run
+//! of the same example; zstd −7/−5/−1 gave
 //! 194/189/175 B at 43/44/58 ms CPU.) Chunk sizes of 256 KiB and 4 MiB change the size by
 //! < 0.2 %. zstd −3 is the default: the logged run stays under 3× the unlogged one (CPU)
 //! and reads back about as fast as the simulation that made it; level 1 is 5 % smaller but
