@@ -1255,6 +1255,12 @@ fn scan(state: &mut State<'_>, messages: bool) -> Result<()> {
     let meta = file
         .metadata()
         .map_err(|e| io_err("cannot inspect the log", e))?;
+    if meta.is_dir() {
+        return Err(io_err(
+            "cannot read the log",
+            std::io::Error::from(std::io::ErrorKind::IsADirectory),
+        ));
+    }
     if !meta.is_file() {
         return Err(corrupt(0, "not a regular file".into()));
     }
