@@ -80,7 +80,9 @@ where
 const PATH_MARK: &str = " \u{1f} ";
 
 /// One part of a [`Flat`], its error prefixed with the path of the field it is about.
-fn part<T: DeserializeOwned, E: serde::de::Error>(map: Map<String, Value>) -> std::result::Result<T, E> {
+fn part<T: DeserializeOwned, E: serde::de::Error>(
+    map: Map<String, Value>,
+) -> std::result::Result<T, E> {
     let mut track = serde_path_to_error::Track::new();
     let de = serde_path_to_error::Deserializer::new(Value::Object(map), &mut track);
     T::deserialize(de).map_err(|e| {
@@ -213,7 +215,10 @@ mod tests {
         let e = err("theta_min = [1.0, 2.0]", &d);
         assert!(e.contains("controller.arc.theta_min"), "{e}");
         let e = err("sign = \"round\"", &d);
-        assert!(e.contains("controller.arc.sign") && e.contains("smooth"), "{e}");
+        assert!(
+            e.contains("controller.arc.sign") && e.contains("smooth"),
+            "{e}"
+        );
         let e = err("kk = 1.0", &d);
         assert!(e.contains("kk") && e.contains("`k`"), "{e}");
         let e = err("kp = \"x\"", &DtrcSettings::defaults());
@@ -224,7 +229,10 @@ mod tests {
     fn non_finite_values_are_refused_by_path() {
         let d = ArcSettings::defaults();
         let e = err("k = nan", &d);
-        assert!(e.contains("controller.arc.k") && e.contains("finite"), "{e}");
+        assert!(
+            e.contains("controller.arc.k") && e.contains("finite"),
+            "{e}"
+        );
         let e = err("gamma = [1.0, inf, 1.0, 0.0]", &d);
         assert!(e.contains("controller.arc.gamma[1]"), "{e}");
     }
