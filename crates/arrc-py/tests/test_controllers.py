@@ -227,7 +227,7 @@ def test_non_finite_input_is_held(cls) -> None:
         (lambda: arrc.DTRC(k_r=0.0), ValueError, ["k_r"]),
         (lambda: arrc.PID(kp=-1.0), ValueError, ["PID", "kp"]),
         (lambda: arrc.FirstOrderARC(harmonics=4), ValueError, ["harmonics", "1, 3, 5, 10, 20"]),
-        (lambda: arrc.FirstOrderARC(harmonics=5), ValueError, ["11"]),
+        (lambda: arrc.FirstOrderARC(harmonics=5, gamma=[1.0] * 7), ValueError, ["gamma", "11"]),
     ],
 )
 def test_bad_parameters(make, exc, words) -> None:
