@@ -2,13 +2,12 @@
 
 use nalgebra::SVector;
 
-use super::output::saturate;
+use super::adaptive::{Adaptation, AdaptiveCore, AdaptiveParams};
+use super::form::Motor;
 use super::{ControlOutput, MotorInput};
 use crate::basis::Basis;
 use crate::error::{check, ParamError};
-use crate::projection::project_step;
-use crate::real::{c, finite, Real};
-use crate::robust::{h_bound, u_s1_motor, u_s2, xi};
+use crate::real::{c, Real};
 
 /// Parameters of the motor-form ARC (49) with the adaptation law `θ̂̇ = Proj(ΓΦξ)` (39).
 ///
@@ -154,12 +153,35 @@ impl<T: Real, const N: usize> ArcParams<T, N> {
 /// `u` of a sample uses θ̂ before that sample's update. The basis `B` (size `N`) is any
 /// [`Basis`]; [`crate::basis::motor_regressor`] gives the one of (51).
 #[derive(Debug, Clone)]
-pub struct Arc<T: Real, B, const N: usize> {
-    params: ArcParams<T, N>,
-    basis: B,
-    theta_hat: SVector<T, N>,
-    /// ‖θmax − θmin‖, fixed by the parameters.
-    range_norm: T,
+pub struct Arc<T: Real, B, const N: usize>(AdaptiveCore<T, ArcParams<T, N>, B, N>);
+
+impl<T: Real, const N: usize> AdaptiveParams<T, N> for ArcParams<T, N> {
+    type Form = Motor<T>;
+
+    #[inline]
+    fn form(&self) -> Motor<T> {
+        Motor {
+            l1: self.l1,
+            k: self.k,
+            k_e: self.k_e,
+            k_a: self.k_a,
+        }
+    }
+
+    #[inline]
+    fn adaptation(&self) -> Adaptation<'_, T, N> {
+        Adaptation {
+            theta_min: &self.theta_min,
+            theta_max: &self.theta_max,
+            theta_hat0: &self.theta_hat0,
+            gamma: &self.gamma,
+            epsilon: self.epsilon,
+            d_max: self.d_max,
+            h: self.h,
+            u_max: self.u_max,
+            ts: self.ts,
+        }
+    }
 }
 
 impl<T: Real, B: Basis<T, N>, const N: usize> Arc<T, B, N> {
@@ -167,12 +189,7 @@ impl<T: Real, B: Basis<T, N>, const N: usize> Arc<T, B, N> {
     pub fn new(params: ArcParams<T, N>, basis: B) -> Result<Self, ParamError> {
         params.validate()?;
         basis.validate()?;
-        Ok(Self {
-            range_norm: (params.theta_max - params.theta_min).norm(),
-            theta_hat: params.theta_hat0,
-            params,
-            basis,
-        })
+        Ok(Self(AdaptiveCore::new(params, basis)))
     }
 
     /// One sample: computes `u` and its parts, then adapts θ̂.
@@ -181,60 +198,26 @@ impl<T: Real, B: Basis<T, N>, const N: usize> Arc<T, B, N> {
     /// leaves θ̂ unchanged. `u` is limited to `±u_max` when set
     /// ([`Status::Saturated`](crate::Status::Saturated)).
     pub fn step(&mut self, input: &MotorInput<T>) -> ControlOutput<T> {
-        if !input.is_finite() {
-            return ControlOutput::held();
-        }
-        let p = &self.params;
-        let e1 = input.y - input.y_d;
-        let xi = xi(p.l1, e1, input.v - input.v_d);
-        let phi = self.basis.eval(&input.basis_input());
-        let h = match p.h {
-            Some(h) => h,
-            None => h_bound(self.range_norm, phi.norm(), p.d_max),
-        };
-        let u_a = -phi.dot(&self.theta_hat);
-        let u_s1 = u_s1_motor(p.k, p.k_e, p.k_a, e1, xi);
-        let u_s2 = u_s2(h, p.epsilon, xi);
-        let u = u_a + u_s1 + u_s2;
-        if !(finite(u) && finite(xi)) {
-            return ControlOutput::held();
-        }
-        project_step(
-            &mut self.theta_hat,
-            &p.gamma,
-            &(phi * xi),
-            p.ts,
-            &p.theta_min,
-            &p.theta_max,
-        );
-        let (u, status) = saturate(u, p.u_max);
-        ControlOutput {
-            u,
-            u_a,
-            u_s1,
-            u_s2,
-            xi,
-            status,
-        }
+        self.0.step(input)
     }
 
     /// Returns θ̂ to θ̂(0).
     pub fn reset(&mut self) {
-        self.theta_hat = self.params.theta_hat0;
+        self.0.reset();
     }
 
     /// The current estimate θ̂.
     pub fn theta_hat(&self) -> &SVector<T, N> {
-        &self.theta_hat
+        self.0.theta_hat()
     }
 
     /// The validated parameters.
     pub fn params(&self) -> &ArcParams<T, N> {
-        &self.params
+        self.0.params()
     }
 
     /// The basis Φ.
     pub fn basis(&self) -> &B {
-        &self.basis
+        self.0.basis()
     }
 }

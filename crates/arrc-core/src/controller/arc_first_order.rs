@@ -2,14 +2,13 @@
 
 use nalgebra::SVector;
 
+use super::adaptive::{Adaptation, AdaptiveCore, AdaptiveParams};
 use super::arc::{check_adaptation, check_h};
-use super::output::saturate;
+use super::form::FirstOrder;
 use super::{ControlOutput, FirstOrderInput};
 use crate::basis::Basis;
 use crate::error::{check, ParamError};
-use crate::projection::project_step;
-use crate::real::{c, finite, Real};
-use crate::robust::{h_bound, u_s1_first_order, u_s2};
+use crate::real::{c, Real};
 
 /// Parameters of the first-order ARC (38)-(39).
 ///
@@ -111,77 +110,65 @@ impl<T: Real, const N: usize> FirstOrderArcParams<T, N> {
 ///
 /// The basis sees `v = x`, `v_d = x_d`, `a_d = ẋ_d` ([`FirstOrderInput::basis_input`]).
 #[derive(Debug, Clone)]
-pub struct FirstOrderArc<T: Real, B, const N: usize> {
-    params: FirstOrderArcParams<T, N>,
-    basis: B,
-    theta_hat: SVector<T, N>,
-    range_norm: T,
+pub struct FirstOrderArc<T: Real, B, const N: usize>(
+    AdaptiveCore<T, FirstOrderArcParams<T, N>, B, N>,
+);
+
+impl<T: Real, const N: usize> AdaptiveParams<T, N> for FirstOrderArcParams<T, N> {
+    type Form = FirstOrder<T>;
+
+    #[inline]
+    fn form(&self) -> FirstOrder<T> {
+        FirstOrder { k_s1: self.k_s1 }
+    }
+
+    #[inline]
+    fn adaptation(&self) -> Adaptation<'_, T, N> {
+        Adaptation {
+            theta_min: &self.theta_min,
+            theta_max: &self.theta_max,
+            theta_hat0: &self.theta_hat0,
+            gamma: &self.gamma,
+            epsilon: self.epsilon,
+            d_max: self.d_max,
+            h: self.h,
+            u_max: self.u_max,
+            ts: self.ts,
+        }
+    }
 }
 
 impl<T: Real, B: Basis<T, N>, const N: usize> FirstOrderArc<T, B, N> {
-    /// Builds the controller after validating `params`.
+    /// Builds the controller after validating `params` and the basis ([`Basis::validate`]).
     pub fn new(params: FirstOrderArcParams<T, N>, basis: B) -> Result<Self, ParamError> {
         params.validate()?;
         basis.validate()?;
-        Ok(Self {
-            range_norm: (params.theta_max - params.theta_min).norm(),
-            theta_hat: params.theta_hat0,
-            params,
-            basis,
-        })
+        Ok(Self(AdaptiveCore::new(params, basis)))
     }
 
-    /// One sample; non-finite input returns [`ControlOutput::held`] and keeps θ̂. `u` is
-    /// limited to `±u_max` when set.
+    /// One sample; non-finite input (or a non-finite intermediate) returns
+    /// [`ControlOutput::held`] and keeps θ̂. `u` is limited to `±u_max` when set.
     pub fn step(&mut self, input: &FirstOrderInput<T>) -> ControlOutput<T> {
-        if !input.is_finite() {
-            return ControlOutput::held();
-        }
-        let p = &self.params;
-        let z = input.x - input.x_d;
-        let phi = self.basis.eval(&input.basis_input());
-        let h = match p.h {
-            Some(h) => h,
-            None => h_bound(self.range_norm, phi.norm(), p.d_max),
-        };
-        let u_a = -phi.dot(&self.theta_hat) + input.x_d_dot;
-        let u_s1 = u_s1_first_order(p.k_s1, z);
-        let u_s2 = u_s2(h, p.epsilon, z);
-        let u = u_a + u_s1 + u_s2;
-        if !finite(u) {
-            return ControlOutput::held();
-        }
-        project_step(
-            &mut self.theta_hat,
-            &p.gamma,
-            &(phi * z),
-            p.ts,
-            &p.theta_min,
-            &p.theta_max,
-        );
-        let (u, status) = saturate(u, p.u_max);
-        ControlOutput {
-            u,
-            u_a,
-            u_s1,
-            u_s2,
-            xi: z,
-            status,
-        }
+        self.0.step(input)
     }
 
     /// Returns θ̂ to θ̂(0).
     pub fn reset(&mut self) {
-        self.theta_hat = self.params.theta_hat0;
+        self.0.reset();
     }
 
     /// The current estimate θ̂.
     pub fn theta_hat(&self) -> &SVector<T, N> {
-        &self.theta_hat
+        self.0.theta_hat()
     }
 
     /// The validated parameters.
     pub fn params(&self) -> &FirstOrderArcParams<T, N> {
-        &self.params
+        self.0.params()
+    }
+
+    /// The basis Φ.
+    pub fn basis(&self) -> &B {
+        self.0.basis()
     }
 }

@@ -1,13 +1,13 @@
 //! Point-to-point ARRC for the linear motor: (49) with `u_a = −φ̂_d(t)` and the learning law (5),
 //! parameters (52).
 
-use super::guard::{ratio_in_use, LearningGuard};
-use super::output::saturate;
+use super::form::Motor;
+use super::guard::ratio_in_use;
+use super::repetitive::{Learning, LearningParams, RepetitiveCore};
 use super::{ControlOutput, MotorInput};
 use crate::error::{check, ParamError};
 use crate::memory::{PeriodMemory, QTaps};
-use crate::real::{c, finite, Real};
-use crate::robust::{u_s1_motor, u_s2, xi};
+use crate::real::{c, Real};
 
 /// Parameters of the motor-form ARRC. `Default` is the paper's (52), learning every 4th sample
 /// (2.5 kHz learning in a 10 kHz loop).
@@ -188,109 +188,99 @@ impl<T: Real> ArrcParams<T> {
 /// instants the slot's value is held. The memory holds `L` slots; the period is
 /// `T = L · decimation · Ts`, so the caller sizes the storage for the task period.
 #[derive(Debug, Clone)]
-pub struct Arrc<T: Real, S> {
-    params: ArrcParams<T>,
-    memory: PeriodMemory<T, S>,
-    gain_s2: T,
-    guard: LearningGuard<T>,
+pub struct Arrc<T: Real, S>(RepetitiveCore<T, ArrcParams<T>, S>);
+
+impl<T: Real> LearningParams<T> for ArrcParams<T> {
+    type Form = Motor<T>;
+
+    #[inline]
+    fn form(&self) -> Motor<T> {
+        Motor {
+            l1: self.l1,
+            k: self.k,
+            k_e: self.k_e,
+            k_a: self.k_a,
+        }
+    }
+
+    #[inline]
+    fn learning(&self) -> Learning<T> {
+        Learning {
+            gamma: self.gamma,
+            phi_min: self.phi_min,
+            phi_max: self.phi_max,
+            phi_hat0: self.phi_hat0,
+            u_max: self.u_max,
+        }
+    }
+
+    fn h_value(&self) -> T {
+        ArrcParams::h_value(self)
+    }
+
+    fn s2_epsilon(&self) -> T {
+        self.epsilon
+    }
+
+    fn learning_decimation(&self) -> usize {
+        self.decimation
+    }
+
+    fn taps(&self) -> QTaps<T> {
+        self.q
+    }
+
+    fn outlier_ratio_value(&self) -> Option<T> {
+        ArrcParams::outlier_ratio_value(self)
+    }
 }
 
 impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> Arrc<T, S> {
-    /// Builds the controller on `storage` (one slot per learning instant of a period) after
-    /// validating `params`; every slot starts at φ̂_d(0).
+    /// Builds the controller on `storage` after validating `params`: `L` slots (one per
+    /// learning instant of a period) plus the `m` values a Q filter of half width `m` keeps
+    /// ([`ArrcParams::storage_len`]); every slot starts at φ̂_d(0). A storage below `3m + 1` values
+    /// is refused (`memory`).
     pub fn new(params: ArrcParams<T>, storage: S) -> Result<Self, ParamError> {
         params.validate()?;
-        let memory =
-            PeriodMemory::with_filter(storage, params.decimation, params.phi_hat0, params.q)?;
-        let h = params.h_value();
-        Ok(Self {
-            gain_s2: u_s2(h, params.epsilon, T::one()),
-            guard: LearningGuard::new(params.outlier_ratio_value(), memory.samples_per_period()),
-            params,
-            memory,
-        })
+        Ok(Self(RepetitiveCore::new(params, storage)?))
     }
 
-    /// One sample. Non-finite input returns [`ControlOutput::held`]: the memory is not written,
-    /// but it still advances so that it stays aligned with the period. With the learning guard
-    /// on ([`ArrcParams::outlier_ratio`]) a fault also pauses learning for one period. `u` is
+    /// One sample. Non-finite input (or a non-finite intermediate) returns
+    /// [`ControlOutput::held`]: the memory is not written, but it still advances so that it
+    /// stays aligned with the period. With the learning guard on
+    /// ([`ArrcParams::outlier_ratio`]) a fault also pauses learning for one period. `u` is
     /// limited to `±u_max` when set.
     pub fn step(&mut self, input: &MotorInput<T>) -> ControlOutput<T> {
-        let out = self.compute(input);
-        self.memory.advance();
-        self.guard.advance();
-        out
-    }
-
-    fn compute(&mut self, input: &MotorInput<T>) -> ControlOutput<T> {
-        if !input.is_finite() {
-            self.guard.fault();
-            return ControlOutput::held();
-        }
-        let p = &self.params;
-        let e1 = input.y - input.y_d;
-        let xi = xi(p.l1, e1, input.v - input.v_d);
-        let u_s1 = u_s1_motor(p.k, p.k_e, p.k_a, e1, xi);
-        let u_s2 = self.gain_s2 * xi;
-        if !(finite(u_s1) && finite(u_s2)) {
-            self.guard.fault();
-            return ControlOutput::held();
-        }
-        let learn = self.guard.admits(e1);
-        // The sum of finite parts can still overflow: check `u` with the value the slot is
-        // about to take, before the memory is written (a held sample must leave it untouched).
-        let u_a = if learn {
-            -self.memory.next_value(p.gamma * xi, p.phi_min, p.phi_max)
-        } else {
-            -self.memory.current()
-        };
-        let u = u_a + u_s1 + u_s2;
-        if !finite(u) {
-            self.guard.fault();
-            return ControlOutput::held();
-        }
-        if learn {
-            self.memory.learn(p.gamma * xi, p.phi_min, p.phi_max);
-        }
-        let (u, status) = saturate(u, p.u_max);
-        ControlOutput {
-            u,
-            u_a,
-            u_s1,
-            u_s2,
-            xi,
-            status,
-        }
+        self.0.step(input)
     }
 
     /// Memory back to φ̂_d(0), position back to the start of the period, no learning pause.
     pub fn reset(&mut self) {
-        self.memory.reset(self.params.phi_hat0);
-        self.guard.reset();
-    }
-
-    /// The learning guard in use ([`ArrcParams::outlier_ratio_value`]).
-    pub fn outlier_ratio(&self) -> Option<T> {
-        self.guard.ratio()
-    }
-
-    /// Samples left before learning resumes after a fault (0: learning).
-    pub fn learning_pause(&self) -> usize {
-        self.guard.pause()
+        self.0.reset();
     }
 
     /// φ̂_d of the current slot.
     pub fn phi_hat(&self) -> T {
-        self.memory.current()
+        self.0.memory().current()
     }
 
     /// The one-period memory.
     pub fn memory(&self) -> &PeriodMemory<T, S> {
-        &self.memory
+        self.0.memory()
     }
 
     /// The validated parameters.
     pub fn params(&self) -> &ArrcParams<T> {
-        &self.params
+        self.0.params()
+    }
+
+    /// The learning guard in use ([`ArrcParams::outlier_ratio_value`]).
+    pub fn outlier_ratio(&self) -> Option<T> {
+        self.0.outlier_ratio()
+    }
+
+    /// Samples left before learning resumes after a fault (0: learning).
+    pub fn learning_pause(&self) -> usize {
+        self.0.learning_pause()
     }
 }

@@ -1,13 +1,13 @@
 //! Point-to-point ARRC for the first-order system (1): learning law (5) and control law (9).
 
 use super::arrc::check_learning;
-use super::guard::{ratio_in_use, LearningGuard};
-use super::output::saturate;
+use super::form::FirstOrder;
+use super::guard::ratio_in_use;
+use super::repetitive::{Learning, LearningParams, RepetitiveCore};
 use super::{ControlOutput, FirstOrderInput};
 use crate::error::{check, ParamError};
 use crate::memory::{PeriodMemory, QTaps};
-use crate::real::{c, finite, Real};
-use crate::robust::{u_s1_first_order, u_s2};
+use crate::real::{c, Real};
 
 /// Parameters of the first-order ARRC (5), (9), (12)-(14).
 ///
@@ -128,100 +128,94 @@ impl<T: Real> FirstOrderArrcParams<T> {
 /// u = −φ̂_d(t) + ẋ_d − k_s1 z − (h²/4ε) z           (9), (12)
 /// ```
 #[derive(Debug, Clone)]
-pub struct FirstOrderArrc<T: Real, S> {
-    params: FirstOrderArrcParams<T>,
-    memory: PeriodMemory<T, S>,
-    gain_s2: T,
-    guard: LearningGuard<T>,
+pub struct FirstOrderArrc<T: Real, S>(RepetitiveCore<T, FirstOrderArrcParams<T>, S>);
+
+impl<T: Real> LearningParams<T> for FirstOrderArrcParams<T> {
+    type Form = FirstOrder<T>;
+
+    #[inline]
+    fn form(&self) -> FirstOrder<T> {
+        FirstOrder { k_s1: self.k_s1 }
+    }
+
+    #[inline]
+    fn learning(&self) -> Learning<T> {
+        Learning {
+            gamma: self.gamma,
+            phi_min: self.phi_min,
+            phi_max: self.phi_max,
+            phi_hat0: self.phi_hat0,
+            u_max: self.u_max,
+        }
+    }
+
+    fn h_value(&self) -> T {
+        FirstOrderArrcParams::h_value(self)
+    }
+
+    fn s2_epsilon(&self) -> T {
+        self.epsilon
+    }
+
+    fn learning_decimation(&self) -> usize {
+        self.decimation
+    }
+
+    fn taps(&self) -> QTaps<T> {
+        self.q
+    }
+
+    fn outlier_ratio_value(&self) -> Option<T> {
+        FirstOrderArrcParams::outlier_ratio_value(self)
+    }
 }
 
 impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> FirstOrderArrc<T, S> {
-    /// Builds the controller on `storage` after validating `params`.
+    /// Builds the controller on `storage` after validating `params`: `L` slots (one per
+    /// learning instant of a period) plus the `m` values a Q filter of half width `m` keeps
+    /// ([`FirstOrderArrcParams::storage_len`]); every slot starts at φ̂_d(0). A storage below `3m + 1` values
+    /// is refused (`memory`).
     pub fn new(params: FirstOrderArrcParams<T>, storage: S) -> Result<Self, ParamError> {
         params.validate()?;
-        let memory =
-            PeriodMemory::with_filter(storage, params.decimation, params.phi_hat0, params.q)?;
-        Ok(Self {
-            gain_s2: u_s2(params.h_value(), params.epsilon, T::one()),
-            guard: LearningGuard::new(params.outlier_ratio_value(), memory.samples_per_period()),
-            params,
-            memory,
-        })
+        Ok(Self(RepetitiveCore::new(params, storage)?))
     }
 
-    /// One sample; non-finite input returns [`ControlOutput::held`] and leaves the memory
-    /// unwritten (it still advances). With a learning bound a fault also pauses learning for
-    /// one period. `u` is limited to `±u_max` when set.
+    /// One sample. Non-finite input (or a non-finite intermediate) returns
+    /// [`ControlOutput::held`]: the memory is not written, but it still advances so that it
+    /// stays aligned with the period. With the learning guard on
+    /// ([`FirstOrderArrcParams::outlier_ratio`]) a fault also pauses learning for one period. `u` is
+    /// limited to `±u_max` when set.
     pub fn step(&mut self, input: &FirstOrderInput<T>) -> ControlOutput<T> {
-        let out = self.compute(input);
-        self.memory.advance();
-        self.guard.advance();
-        out
+        self.0.step(input)
     }
 
-    fn compute(&mut self, input: &FirstOrderInput<T>) -> ControlOutput<T> {
-        if !input.is_finite() {
-            self.guard.fault();
-            return ControlOutput::held();
-        }
-        let p = &self.params;
-        let z = input.x - input.x_d;
-        let u_s1 = u_s1_first_order(p.k_s1, z);
-        let u_s2 = self.gain_s2 * z;
-        if !(finite(u_s1) && finite(u_s2)) {
-            self.guard.fault();
-            return ControlOutput::held();
-        }
-        let learn = self.guard.admits(z);
-        // Check the (possibly overflowing) sum before the memory is written.
-        let phi_hat = if learn {
-            self.memory.next_value(p.gamma * z, p.phi_min, p.phi_max)
-        } else {
-            self.memory.current()
-        };
-        let u_a = -phi_hat + input.x_d_dot;
-        let u = u_a + u_s1 + u_s2;
-        if !finite(u) {
-            self.guard.fault();
-            return ControlOutput::held();
-        }
-        if learn {
-            self.memory.learn(p.gamma * z, p.phi_min, p.phi_max);
-        }
-        let (u, status) = saturate(u, p.u_max);
-        ControlOutput {
-            u,
-            u_a,
-            u_s1,
-            u_s2,
-            xi: z,
-            status,
-        }
-    }
-
-    /// Memory back to φ̂_d(0), no learning pause.
+    /// Memory back to φ̂_d(0), position back to the start of the period, no learning pause.
     pub fn reset(&mut self) {
-        self.memory.reset(self.params.phi_hat0);
-        self.guard.reset();
+        self.0.reset();
     }
 
-    /// The learning guard in use ([`FirstOrderArrcParams::outlier_ratio_value`]).
-    pub fn outlier_ratio(&self) -> Option<T> {
-        self.guard.ratio()
-    }
-
-    /// Samples left before learning resumes after a fault (0: learning).
-    pub fn learning_pause(&self) -> usize {
-        self.guard.pause()
+    /// φ̂_d of the current slot.
+    pub fn phi_hat(&self) -> T {
+        self.0.memory().current()
     }
 
     /// The one-period memory.
     pub fn memory(&self) -> &PeriodMemory<T, S> {
-        &self.memory
+        self.0.memory()
     }
 
     /// The validated parameters.
     pub fn params(&self) -> &FirstOrderArrcParams<T> {
-        &self.params
+        self.0.params()
+    }
+
+    /// The learning guard in use ([`FirstOrderArrcParams::outlier_ratio_value`]).
+    pub fn outlier_ratio(&self) -> Option<T> {
+        self.0.outlier_ratio()
+    }
+
+    /// Samples left before learning resumes after a fault (0: learning).
+    pub fn learning_pause(&self) -> usize {
+        self.0.learning_pause()
     }
 }

@@ -1,6 +1,7 @@
 //! The controllers of the paper: ARC and ARRC in motor and first-order forms, DTRC and its
 //! baseline loop.
 
+mod adaptive;
 mod arc;
 mod arc_first_order;
 mod arrc;
@@ -8,9 +9,11 @@ mod arrc_first_order;
 mod baseline;
 mod dtrc;
 mod dtrc_loop;
+mod form;
 mod guard;
 mod input;
 mod output;
+mod repetitive;
 
 pub use arc::{Arc, ArcParams};
 pub use arc_first_order::{FirstOrderArc, FirstOrderArcParams};
