@@ -24,7 +24,9 @@ pub struct Experiment {
 }
 
 /// Every run of `arrc-sim paper`: SPEC §3's table, plus the baseline PD where the comparison
-/// needs what the feedback alone leaves.
+/// needs what the feedback alone leaves, and `arrc-q` (ARRC with the recommended Q filter, not
+/// in the paper; docs/long-runs.md) after the paper's rows of regulation, tracking, payload,
+/// step and noise.
 pub fn paper_experiments() -> Vec<Experiment> {
     use ControllerKind::*;
     let e = |scenario, controller, label, overrides, paper| Experiment {
@@ -57,6 +59,13 @@ pub fn paper_experiments() -> Vec<Experiment> {
             &[],
             "Fig 4: smallest transient, fastest",
         ),
+        e(
+            "regulation",
+            ArrcQ,
+            "arrc-q",
+            &[],
+            "(not in paper) ARRC + Q filter",
+        ),
         e("tracking", Pid, "pid", &[], "(baseline alone)"),
         e(
             "tracking",
@@ -73,6 +82,13 @@ pub fn paper_experiments() -> Vec<Experiment> {
             "Fig 5: transient <20 um, final 6-7 um",
         ),
         e(
+            "tracking",
+            ArrcQ,
+            "arrc-q",
+            &[],
+            "(not in paper) ARRC + Q filter",
+        ),
+        e(
             "tracking-payload",
             Arrc,
             "arrc",
@@ -85,6 +101,13 @@ pub fn paper_experiments() -> Vec<Experiment> {
             "arc",
             &[],
             "Fig 6: almost as without load",
+        ),
+        e(
+            "tracking-payload",
+            ArrcQ,
+            "arrc-q",
+            &[],
+            "(not in paper) ARRC + Q filter",
         ),
         e(
             "tracking-step",
@@ -101,6 +124,13 @@ pub fn paper_experiments() -> Vec<Experiment> {
             "Figs 7-8: >50 um, estimates absorb it",
         ),
         e(
+            "tracking-step",
+            ArrcQ,
+            "arrc-q",
+            &[],
+            "(not in paper) ARRC + Q filter",
+        ),
+        e(
             "noise",
             Arrc,
             "arrc@10kHz",
@@ -115,6 +145,13 @@ pub fn paper_experiments() -> Vec<Experiment> {
             "chatters less",
         ),
         e("noise", Arc, "arc", &[], "no chattering growth"),
+        e(
+            "noise",
+            ArrcQ,
+            "arrc-q",
+            &[],
+            "(not in paper) ARRC + Q filter",
+        ),
         e(
             "first-order",
             Arrc,

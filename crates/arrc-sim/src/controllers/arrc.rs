@@ -16,10 +16,36 @@ use crate::signals::{Estimate, Signal};
 pub type ArrcSettings = ArrcParams<f64>;
 
 /// The taps of the Q filter of `arrc-q`: ARRC (52) with a zero-phase low-pass Q on the
-/// previous period's memory, chosen by measurement (docs/long-runs.md: the best 100-period
-/// worst case on tracking and regulation, ideal and paper profiles, among filters that still
-/// converge within 3 periods).
-pub const RECOMMENDED_Q: [f64; 3] = [0.25, 0.5, 0.25];
+/// previous period's memory (learning every 4th sample, Γ = 50 as in (52)). A 13-tap moving
+/// average with half-weight end taps, `[1/24, 1/12 (×11), 1/24]` (Σ = 1, zero phase): at the
+/// learning rate (2.5 kHz) its gain is 1 − 0.0003 at 1 Hz, 0.66 at 100 Hz and at most 0.21 from
+/// 200 Hz to the Nyquist rate, where the plain law's learning grows from period to period on the
+/// sampled loop.
+///
+/// Chosen by measurement (docs/long-runs.md, `cargo run --release --example q_study`): of the
+/// moving-average, trapezoid, binomial and Hann windows of 3..17 taps, forgetting factors and
+/// decimation/Γ variants swept over 100 periods of tracking, regulation and noise (ideal and
+/// paper profiles), the only one that converges by period 2 on every run, does not drift, stays
+/// at least as accurate as plain ARRC's best period and meets the regulation and chattering
+/// criteria; its worst m_50..m_99 is at most 1.34× plain ARRC's best period (the best of the
+/// sweep that converged within 3 periods was 1.30×, a moving average of 7, which drifts in
+/// regulation). Ideal tracking: max |e1| 3.42 µm over periods 3..99 (plain ARRC: 4.74 at best,
+/// 45 µm after 50 periods).
+pub const RECOMMENDED_Q: [f64; 13] = [
+    1.0 / 24.0,
+    1.0 / 12.0,
+    1.0 / 12.0,
+    1.0 / 12.0,
+    1.0 / 12.0,
+    1.0 / 12.0,
+    1.0 / 12.0,
+    1.0 / 12.0,
+    1.0 / 12.0,
+    1.0 / 12.0,
+    1.0 / 12.0,
+    1.0 / 12.0,
+    1.0 / 24.0,
+];
 
 /// `arrc-q`'s settings (`[controller.arrc-q]`): [`ArrcParams`] whose default taps `q` are
 /// [`RECOMMENDED_Q`] instead of the paper's `[1]`; every other default is (52)'s.
