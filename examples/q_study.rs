@@ -495,10 +495,8 @@ fn csv(path: &str) {
         .map(|&k| per_period(&sim(preset, Profile::Ideal, &Case::plain("", k), 100.0)))
         .collect();
         for k in 0..100 {
-            out.push_str(&format!(
-                "{preset},{k},{:.4},{:.4},{:.4},{:.4}\n",
-                cols[0][k], cols[1][k], cols[2][k], cols[3][k]
-            ));
+            let row: Vec<String> = cols.iter().map(|c| format!("{:.4}", c[k])).collect();
+            out.push_str(&format!("{preset},{k},{}\n", row.join(",")));
         }
     }
     std::fs::write(path, out).unwrap();
