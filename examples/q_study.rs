@@ -287,6 +287,7 @@ fn sweep(filter: Option<&str>) {
         "acc"
     );
     let mut scores = Vec::new();
+    let mut markdown = Vec::new();
     for case in cases() {
         if let Some(f) = filter {
             if !f.split(',').any(|f| case.label.contains(f)) {
@@ -296,6 +297,7 @@ fn sweep(filter: Option<&str>) {
         let mut converged = true;
         let mut score = 0.0_f64;
         let mut fails = Vec::new();
+        let mut runs = Vec::new();
         for (i, &(p, prof)) in RUNS.iter().enumerate() {
             let s = summary(&sim(p, prof, &case, 100.0));
             let run = format!("{p}/{}", prof.name());
@@ -343,6 +345,7 @@ fn sweep(filter: Option<&str>) {
                 s.drift,
                 acc
             );
+            runs.push(s);
         }
         println!(
             "{:<18} score {score:.3}; converges within 3 periods: {converged}; long-run criteria failed: {}",
@@ -350,6 +353,18 @@ fn sweep(filter: Option<&str>) {
             if fails.is_empty() { "none".to_string() } else { fails.join(" ") }
         );
         scores.push((case.label.clone(), converged, score, fails.len()));
+        let (ti, tp, ri, rp, ni) = (&runs[0], &runs[1], &runs[2], &runs[3], &runs[4]);
+        markdown.push(format!(
+            "| {} | {:.2} / {:.2} / {:.2} | {:.2} / {:.2} | {:.2} / {:.2} | {:.2} / {:.2} / {:.2} | {:.3} | {:.2} / {:.2} | {:.3} | {:.0} / {:.0} | {:.2} | {} |",
+            case.label,
+            ti.m[0], ti.m[1], ti.m[2], ti.med, ti.worst_late,
+            tp.med, tp.worst_late,
+            ri.m[2], ri.med, ri.worst_late, ri.final_level / pd_level[0],
+            rp.med, rp.worst_late, rp.final_level / pd_level[1],
+            ni.chat0, ni.chat_last,
+            score,
+            if fails.is_empty() { "none".to_string() } else { fails.join(", ") }
+        ));
     }
     println!();
     scores.sort_by(|a, b| a.2.total_cmp(&b.2));
@@ -361,6 +376,15 @@ fn sweep(filter: Option<&str>) {
     }
     if let Some((label, _, score, _)) = scores.iter().find(|s| s.1) {
         println!("best that converges within 3 periods: {label} ({score:.3})");
+    }
+    if let Some((label, _, score, _)) = scores.iter().find(|s| s.3 == 0) {
+        println!("best that meets every long-run criterion (RECOMMENDED_Q): {label} ({score:.3})");
+    }
+    println!();
+    println!("| taps | tracking ideal m_0 / m_1 / m_2 | med m_3..99 / worst m_50..99 | tracking paper med / worst | regulation ideal m_2 / med / worst | final/PD | regulation paper med / worst | final/PD | noise chattering first / last mV | score | criteria failed |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    for row in &markdown {
+        println!("{row}");
     }
 }
 
