@@ -159,6 +159,39 @@ pub enum SimError {
         /// Its schema encoding.
         schema_encoding: String,
     },
+    /// A sweep spec is refused (before any run): `field` is its path in the spec
+    /// (`grid.k[2]`, `seeds[1]`, `scenario`).
+    #[error(
+        "sweep spec{}: `{field}`: {reason}",
+        path.as_ref().map(|p| format!(" `{}`", p.display())).unwrap_or_default()
+    )]
+    SweepSpec {
+        /// The spec file, if the spec came from one.
+        path: Option<PathBuf>,
+        /// The field of the spec.
+        field: String,
+        /// What is wrong and what is allowed.
+        reason: String,
+    },
+    /// One run of a sweep failed; the sweep stops.
+    #[error("sweep run {run} ({point}): {source}")]
+    SweepRun {
+        /// The run's index in grid order.
+        run: usize,
+        /// Its grid values and seed (`k = 10.0, seed = 3`).
+        point: String,
+        /// Why it failed.
+        #[source]
+        source: Box<SimError>,
+    },
+    /// The caller cancelled a sweep (its progress callback returned `false`).
+    #[error("sweep cancelled after {done} of {total} runs")]
+    SweepCancelled {
+        /// Runs completed.
+        done: usize,
+        /// Runs in the sweep.
+        total: usize,
+    },
 }
 
 /// `Result` with [`SimError`].

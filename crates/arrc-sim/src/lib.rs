@@ -12,6 +12,7 @@
 //! * [`Scenario`]: the presets of the experiments (and TOML files), validated before a run.
 //! * [`compute_metrics`]: transient, final error, convergence time and chattering (SPEC §3).
 //! * [`LogWriter`] / [`read_log`]: deterministic MCAP logs that Foxglove opens as they are.
+//! * [`sweep`]: gain grids and Monte Carlo seeds run in parallel, one table row per run.
 //!
 //! Everything is `f64`, deterministic (seeded ChaCha streams, no wall clock) and allocation-free
 //! per sample.
@@ -46,6 +47,7 @@ mod scenario;
 mod sensors;
 mod signals;
 mod sink;
+pub mod sweep;
 mod trace;
 
 pub use closed_loop::*;

@@ -74,6 +74,23 @@ enum Command {
         #[command(flatten)]
         log: LogArgs,
     },
+    /// Run a sweep spec (a grid of parameters times seeds) in parallel and write one CSV row
+    /// per run: the run's index, grid values and seed, and its metrics.
+    Sweep {
+        /// The sweep spec (TOML; see the `arrc_sim::sweep` docs or docs/sweeps.md).
+        spec: PathBuf,
+        /// Runs at a time (default: one per core). The table does not depend on it.
+        #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+        jobs: Option<u64>,
+        /// Write the table to this CSV file (default: standard output).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Write one MCAP log per run into this folder (`run-0000.mcap`, ... in grid order).
+        #[arg(long)]
+        logs: Option<PathBuf>,
+        #[command(flatten)]
+        log: LogArgs,
+    },
     /// List the preset scenarios.
     Scenarios,
 }
@@ -130,6 +147,13 @@ fn main() -> ExitCode {
             profile,
             log,
         } => cmd_paper(&out_dir, profile, &log),
+        Command::Sweep {
+            spec,
+            jobs,
+            out,
+            logs,
+            log,
+        } => cmd_sweep(&spec, jobs, out.as_deref(), logs, &log),
         Command::Scenarios => cmd_scenarios(),
     };
     match result {
@@ -350,5 +374,60 @@ fn cmd_paper(out_dir: &Path, profile: Profile, log: &LogArgs) -> Result<(), SimE
         return Err(err);
     }
     out!("logs: {}/*.mcap ({} files)", out_dir.display(), rows.len());
+    Ok(())
+}
+
+fn cmd_sweep(
+    spec: &Path,
+    jobs: Option<u64>,
+    out: Option<&Path>,
+    logs: Option<PathBuf>,
+    log: &LogArgs,
+) -> Result<(), SimError> {
+    use arrc_sim::sweep::{write_csv, write_csv_file, Sweep, SweepOptions};
+    let sweep = Sweep::from_file(spec)?;
+    let total = sweep.len();
+    let pb = std::io::stderr().is_terminal().then(|| {
+        let pb = ProgressBar::new(total as u64);
+        if let Ok(style) =
+            ProgressStyle::with_template("{msg:24} [{bar:40}] {pos}/{len} runs, ETA {eta}")
+        {
+            pb.set_style(style);
+        }
+        pb.set_message(format!("sweep {}", spec.display()));
+        pb
+    });
+    let tick = |done: usize, _total: usize| {
+        if let Some(pb) = &pb {
+            pb.set_position(done as u64);
+        }
+        true
+    };
+    let options = SweepOptions {
+        jobs: jobs.map(|j| usize::try_from(j).unwrap_or(usize::MAX)),
+        logs,
+        // The table is protected too; the sweep adds its spec and scenario files.
+        log_options: log_options(log, out.map(Path::to_path_buf)),
+        progress: Some(&tick),
+    };
+    let rows = sweep.run(&options)?;
+    if let Some(pb) = &pb {
+        pb.finish_and_clear();
+    }
+    match out {
+        Some(path) => {
+            write_csv_file(path, sweep.keys(), &rows)?;
+            eprintln!("arrc-sim: {} runs -> {}", rows.len(), path.display());
+        }
+        None => {
+            let mut text = Vec::new();
+            write_csv(&mut text, sweep.keys(), &rows).map_err(|source| SimError::Io {
+                action: "cannot write the sweep table",
+                path: PathBuf::from("-"),
+                source,
+            })?;
+            emit(&String::from_utf8_lossy(&text))?;
+        }
+    }
     Ok(())
 }

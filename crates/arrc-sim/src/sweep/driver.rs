@@ -1,0 +1,161 @@
+//! The parallel driver: every run of a [`Sweep`] on a rayon pool, rows back in grid order.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
+use rayon::prelude::*;
+
+use crate::error::{Result, SimError};
+use crate::log_sink::{LogOptions, LogSink};
+
+use super::plan::Sweep;
+use super::point::{run_point_on, PointRow};
+
+/// One row of a sweep's table: the run's index, its grid values and its [`PointRow`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepRow {
+    /// Index of the run in grid order.
+    pub run: usize,
+    /// The grid values of the run, in the order of [`Sweep::keys`].
+    pub values: Vec<toml::Value>,
+    /// Seed, metrics and counts.
+    pub row: PointRow,
+}
+
+/// How a sweep runs.
+#[derive(Default)]
+pub struct SweepOptions<'a> {
+    /// Worker threads (`None`: one per core). The rows do not depend on it.
+    pub jobs: Option<usize>,
+    /// Folder for one MCAP log per run, `run-<index>.mcap` (created if missing).
+    pub logs: Option<PathBuf>,
+    /// How those logs are written (their `protect` list gets the sweep's spec and scenario
+    /// files).
+    pub log_options: LogOptions,
+    /// Called after every run with `(runs done, total)`, from any worker thread; returning
+    /// `false` cancels the runs not yet started ([`SimError::SweepCancelled`]).
+    pub progress: Option<&'a (dyn Fn(usize, usize) -> bool + Sync)>,
+}
+
+/// The log file of run `run` of a sweep of `total` runs: `run-0007.mcap`, the index padded to
+/// the width of the largest (at least 4 digits), so that names sort in grid order.
+pub fn log_file_name(run: usize, total: usize) -> String {
+    let width = total.saturating_sub(1).to_string().len().max(4);
+    format!("run-{run:0width$}.mcap")
+}
+
+impl Sweep {
+    /// Runs every point, `options.jobs` at a time, and returns the rows in grid order. No run
+    /// keeps a trace: memory is one run's state per job plus one row per run. The rows are
+    /// bit-identical whatever `jobs` is, and equal to [`run_point`](super::run_point) of each
+    /// point alone. The first failing run (in grid order) stops the sweep with
+    /// [`SimError::SweepRun`].
+    pub fn run(&self, options: &SweepOptions<'_>) -> Result<Vec<SweepRow>> {
+        let jobs = match options.jobs {
+            Some(0) => {
+                return Err(SimError::InvalidParameter {
+                    field: "jobs".into(),
+                    value: 0.0,
+                    allowed: "an integer >= 1",
+                })
+            }
+            Some(n) => n,
+            None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+        };
+        if let Some(dir) = &options.logs {
+            std::fs::create_dir_all(dir).map_err(|source| SimError::Io {
+                action: "cannot create the log folder",
+                path: dir.clone(),
+                source,
+            })?;
+        }
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(jobs)
+            .thread_name(|i| format!("arrc-sweep-{i}"))
+            .build()
+            .map_err(|e| SimError::Inconsistent {
+                field: "jobs".into(),
+                reason: format!("cannot start {jobs} worker threads: {e}"),
+            })?;
+        let total = self.len();
+        let done = AtomicUsize::new(0);
+        let stop = AtomicBool::new(false);
+        let results: Vec<Option<Result<SweepRow>>> = pool.install(|| {
+            (0..total)
+                .into_par_iter()
+                .with_max_len(1)
+                .map(|run| {
+                    if stop.load(Ordering::Relaxed) {
+                        return None;
+                    }
+                    let r = self.run_one(run, options.logs.as_deref(), &options.log_options);
+                    if r.is_err() {
+                        stop.store(true, Ordering::Relaxed);
+                    }
+                    let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+                    if let Some(p) = options.progress {
+                        if !p(n, total) {
+                            stop.store(true, Ordering::Relaxed);
+                        }
+                    }
+                    Some(r)
+                })
+                .collect()
+        });
+        let mut rows = Vec::with_capacity(total);
+        let mut skipped = false;
+        for r in results {
+            match r {
+                Some(Ok(row)) => rows.push(row),
+                Some(Err(e)) => return Err(e),
+                None => skipped = true,
+            }
+        }
+        if skipped {
+            return Err(SimError::SweepCancelled {
+                done: done.load(Ordering::Relaxed),
+                total,
+            });
+        }
+        Ok(rows)
+    }
+
+    /// Run `run` alone (with its log in `logs`, if given).
+    pub fn run_one(
+        &self,
+        run: usize,
+        logs: Option<&Path>,
+        log_options: &LogOptions,
+    ) -> Result<SweepRow> {
+        let fail = |source: SimError| SimError::SweepRun {
+            run,
+            point: self.label(run),
+            source: Box::new(source),
+        };
+        let (overrides, seed) = self.point(run).ok_or_else(|| {
+            fail(SimError::Inconsistent {
+                field: "run".into(),
+                reason: format!("the sweep has {} runs", self.len()),
+            })
+        })?;
+        let log = logs.map(|dir| {
+            let mut o = log_options.clone();
+            o.write.protect.extend(self.protected().iter().cloned());
+            LogSink::new(dir.join(log_file_name(run, self.len())), o)
+        });
+        let row = run_point_on(
+            self.base(),
+            self.controller(),
+            &overrides,
+            Some(seed),
+            self.duration_s(),
+            log,
+        )
+        .map_err(fail)?;
+        Ok(SweepRow {
+            run,
+            values: overrides.into_iter().map(|(_, v)| v).collect(),
+            row,
+        })
+    }
+}

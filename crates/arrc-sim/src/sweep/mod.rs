@@ -1,0 +1,64 @@
+//! Sweeps: many runs of one controller over a grid of parameters and a set of seeds, in
+//! parallel, reduced to one table row per run (`arrc-sim sweep SPEC.toml`).
+//!
+//! # The spec
+//!
+//! ```toml
+//! scenario = "tracking"     # a preset, or a scenario file (relative to the spec's folder)
+//! controller = "arc"
+//! profile = "ideal"         # optional: "ideal" (default) or "paper"
+//! duration_s = 1.0          # optional: replaces the scenario's duration
+//! seeds = 4                 # optional: a count (0, 1, 2, 3) or a list [0, 7, 9]; default:
+//!                           # the scenario's seed alone
+//!
+//! [set]                     # optional: overrides of every run, any key `--set` accepts
+//! k_e = 30.0
+//! "sensors.position_noise_std" = 1e-6   # dotted keys are quoted
+//!
+//! [grid]                    # optional: key = [values], any key `--set` accepts
+//! k = [10.0, 25.0, 50.0]
+//! gamma = [[500.0, 500.0, 500.0, 0.0], [1000.0, 1000.0, 1000.0, 0.0]]
+//! ```
+//!
+//! Overrides go through [`apply_override`](crate::apply_override), the path of `--set` and of
+//! Python's `**overrides`: the profile first, then `[set]` in file order, then the run's grid
+//! values, then its seed and the spec's `duration_s`.
+//!
+//! # Order of the runs
+//!
+//! The runs are the Cartesian product of the grid's lists times the seeds, numbered from 0 in
+//! **grid order**: the grid keys in the order the file writes them, the first varying slowest
+//! and the last fastest (row-major, like nested `for` loops), and the seeds innermost. With the
+//! spec above run 0 is `(k = 10, gamma = [500...], seed 0)`, run 1 the same with seed 1, run 4
+//! `(k = 10, gamma = [1000...], seed 0)`.
+//!
+//! # Checked before any run
+//!
+//! [`Sweep::from_spec`] refuses a spec before the first run, naming the field: an unknown field
+//! of the spec, a scenario that does not load (`scenario`), a bad `duration_s`, a `[set]` or
+//! grid key that is not a scenario field or a parameter of the controller (`grid.kk`), a grid
+//! value out of range or of the wrong type (`grid.k[2]`), a grid that is not a list or is empty,
+//! values that clash only together (every grid point is tried as a whole: `grid`), and seeds
+//! that are negative, not integers, or repeated (`seeds[1]`).
+//!
+//! # Running
+//!
+//! [`Sweep::run`] runs the points on a rayon pool of `jobs` threads, each run streaming with no
+//! trace (only the online metrics and, with [`SweepOptions::logs`], an MCAP log): memory is one
+//! run per job plus one row per run. Every run is seeded and reads no clock, so the rows are
+//! bit-identical whatever `jobs` is and come back in grid order. [`write_csv`] writes them.
+//!
+//! One point alone is [`run_point`] (what a Python worker calls for its share of a sweep):
+//! equal points give bit-identical rows in any process.
+
+mod driver;
+mod plan;
+mod point;
+mod spec;
+mod table;
+
+pub use driver::{log_file_name, SweepOptions, SweepRow};
+pub use plan::{Sweep, MAX_RUNS};
+pub use point::{run_point, run_point_on, Point, PointRow};
+pub use spec::{ScenarioSource, SweepSpec};
+pub use table::{csv_header, value_cell, write_csv, write_csv_file};

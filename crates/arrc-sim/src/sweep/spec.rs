@@ -1,0 +1,133 @@
+//! The sweep spec: a TOML file that names the runs of a sweep (see the [module docs](super)).
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+use toml::Spanned;
+
+use crate::controllers::ControllerKind;
+use crate::error::{one_line, Result, SimError};
+use crate::profile::Profile;
+
+/// A sweep spec as written (parsed, not yet validated: [`Sweep::from_spec`](super::Sweep::from_spec)
+/// checks it as a whole).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepSpec {
+    /// The base scenario: a preset name (`arrc-sim scenarios`) or a scenario TOML file, relative
+    /// to the spec file's folder.
+    pub scenario: String,
+    /// The controller of every run.
+    pub controller: ControllerKind,
+    /// Unmodelled parts applied to the base scenario before any override (default `ideal`).
+    #[serde(default)]
+    pub profile: Profile,
+    /// Duration of every run, s (default: the scenario's).
+    #[serde(default)]
+    pub duration_s: Option<f64>,
+    /// Seeds: a count `n` (seeds 0 … n−1) or a list of distinct seeds (default: the scenario's
+    /// seed alone).
+    #[serde(default)]
+    pub seeds: Option<toml::Value>,
+    /// Overrides of every run (`key = value`, any key `--set` accepts), applied in file order
+    /// before the grid's.
+    #[serde(default)]
+    pub set: BTreeMap<Spanned<String>, toml::Value>,
+    /// The grid: `key = [values...]`, any key `--set` accepts; the runs are the Cartesian
+    /// product, in file order of the keys (the first key varies slowest).
+    #[serde(default)]
+    pub grid: BTreeMap<Spanned<String>, Spanned<toml::Value>>,
+}
+
+impl SweepSpec {
+    /// Parses a spec from TOML text (`path`, if given, only names the file in errors).
+    pub fn from_toml_str(text: &str, path: Option<&Path>) -> Result<SweepSpec> {
+        toml::from_str(text).map_err(|e| SimError::SweepSpec {
+            path: path.map(Path::to_path_buf),
+            field: e
+                .message()
+                .split('`')
+                .nth(1)
+                .filter(|_| e.message().starts_with("unknown field"))
+                .unwrap_or("(file)")
+                .to_string(),
+            reason: one_line(&e.to_string()),
+        })
+    }
+
+    /// Reads and parses a spec file.
+    pub fn from_file(path: impl AsRef<Path>) -> Result<SweepSpec> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|source| SimError::Io {
+            action: "cannot read the sweep spec",
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::from_toml_str(&text, Some(path))
+    }
+
+    /// The fixed overrides, in file order.
+    pub fn set_in_order(&self) -> Vec<(String, toml::Value)> {
+        let mut v: Vec<_> = self.set.iter().collect();
+        v.sort_by_key(|(k, _)| k.span().start);
+        v.into_iter()
+            .map(|(k, x)| (k.get_ref().clone(), x.clone()))
+            .collect()
+    }
+
+    /// The grid's keys and their (unchecked) values, in file order.
+    pub fn grid_in_order(&self) -> Vec<(String, toml::Value)> {
+        let mut v: Vec<_> = self.grid.iter().collect();
+        v.sort_by_key(|(k, _)| k.span().start);
+        v.into_iter()
+            .map(|(k, x)| (k.get_ref().clone(), x.get_ref().clone()))
+            .collect()
+    }
+}
+
+/// Where the base scenario of a sweep (or of one [`Point`](super::Point)) comes from.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ScenarioSource {
+    /// A preset (`Scenario::preset`).
+    Preset(String),
+    /// A scenario TOML file.
+    File(PathBuf),
+    /// A scenario given as it is.
+    Scenario(Box<crate::scenario::Scenario>),
+}
+
+impl ScenarioSource {
+    /// A preset name if `name` is one, else a file (relative paths taken from `base_dir`, if
+    /// given).
+    pub fn from_name(name: &str, base_dir: Option<&Path>) -> ScenarioSource {
+        if crate::scenario::Scenario::preset_names().contains(&name) {
+            return ScenarioSource::Preset(name.to_string());
+        }
+        let p = Path::new(name);
+        match base_dir {
+            Some(d) if p.is_relative() => ScenarioSource::File(d.join(p)),
+            _ => ScenarioSource::File(p.to_path_buf()),
+        }
+    }
+
+    /// The scenario, validated.
+    pub fn load(&self) -> Result<crate::scenario::Scenario> {
+        match self {
+            ScenarioSource::Preset(n) => crate::scenario::Scenario::preset(n),
+            ScenarioSource::File(p) => crate::scenario::Scenario::from_file(p),
+            ScenarioSource::Scenario(s) => {
+                s.validate()?;
+                Ok((**s).clone())
+            }
+        }
+    }
+
+    /// The file the scenario came from, if any (a log must never replace it).
+    pub fn file(&self) -> Option<&Path> {
+        match self {
+            ScenarioSource::File(p) => Some(p),
+            _ => None,
+        }
+    }
+}

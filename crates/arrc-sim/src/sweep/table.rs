@@ -1,0 +1,71 @@
+//! The table of a sweep as CSV (RFC 4180): one header line, one line per run in grid order.
+
+use std::io::Write;
+
+use crate::error::{Result, SimError};
+
+use super::driver::SweepRow;
+use super::point::PointRow;
+
+/// The column names: `run`, the grid keys, `seed`, then [`PointRow::COLUMNS`].
+pub fn csv_header(keys: &[String]) -> Vec<String> {
+    let mut h = vec!["run".to_string()];
+    h.extend(keys.iter().cloned());
+    h.push("seed".into());
+    h.extend(PointRow::COLUMNS.iter().map(|c| c.to_string()));
+    h
+}
+
+/// A grid value as a cell: strings as they are, everything else as TOML (`25.0`, `[1.0, 2.0]`).
+pub fn value_cell(v: &toml::Value) -> String {
+    match v {
+        toml::Value::String(s) => s.clone(),
+        other => other.to_string(),
+    }
+}
+
+fn quoted(cell: &str) -> String {
+    if cell.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", cell.replace('"', "\"\""))
+    } else {
+        cell.to_string()
+    }
+}
+
+/// Writes the table: floats as the shortest decimal that reads back to the same `f64` (so the
+/// CSV is bit-exact), `converged` as `true`/`false`, lines ending in `\n`.
+pub fn write_csv(mut out: impl Write, keys: &[String], rows: &[SweepRow]) -> std::io::Result<()> {
+    let header: Vec<String> = csv_header(keys).iter().map(|c| quoted(c)).collect();
+    writeln!(out, "{}", header.join(","))?;
+    for r in rows {
+        let mut cells = vec![r.run.to_string()];
+        cells.extend(r.values.iter().map(|v| quoted(&value_cell(v))));
+        let p = &r.row;
+        cells.push(p.seed.to_string());
+        cells.push(format!("{:?}", p.transient));
+        cells.push(format!("{:?}", p.final_error));
+        cells.push(format!("{:?}", p.convergence_time));
+        cells.push(format!("{:?}", p.chattering));
+        cells.push(p.converged.to_string());
+        cells.push(p.held.to_string());
+        cells.push(p.saturated.to_string());
+        writeln!(out, "{}", cells.join(","))?;
+    }
+    out.flush()
+}
+
+/// [`write_csv`] to a file, replacing it.
+pub fn write_csv_file(
+    path: impl AsRef<std::path::Path>,
+    keys: &[String],
+    rows: &[SweepRow],
+) -> Result<()> {
+    let path = path.as_ref();
+    let io = |source| SimError::Io {
+        action: "cannot write the sweep table",
+        path: path.to_path_buf(),
+        source,
+    };
+    let f = std::fs::File::create(path).map_err(io)?;
+    write_csv(std::io::BufWriter::new(f), keys, rows).map_err(io)
+}
