@@ -11,6 +11,7 @@ mod metrics;
 mod plant;
 mod scenario;
 mod sensors;
+mod sweep;
 
 /// A fresh, empty directory under cargo's per-target temporary directory.
 pub fn temp_dir(name: &str) -> std::path::PathBuf {
