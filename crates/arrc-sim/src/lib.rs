@@ -11,7 +11,7 @@
 //! * [`Reference`]: constant, the paper's `0.05(1 − cos 2πt)` and a sine, with derivatives.
 //! * [`Scenario`]: the presets of the experiments (and TOML files), validated before a run.
 //! * [`compute_metrics`]: transient, final error, convergence time and chattering (SPEC §3).
-//! * [`LogWriter`] / [`read_log`]: deterministic MCAP logs that Foxglove opens as they are.
+//! * [`LogWriter`](mcap_log::LogWriter) / [`read_log`](mcap_log::read_log): deterministic MCAP logs that Foxglove opens as they are.
 //! * [`sweep`]: gain grids and Monte Carlo seeds run in parallel, one table row per run.
 //!
 //! Everything is `f64`, deterministic (seeded ChaCha streams, no wall clock) and allocation-free
