@@ -275,20 +275,22 @@ impl Sweep {
         &self.protect
     }
 
+    /// The grid values of point `g` (mixed radix, the last key's digit the fastest).
     fn overrides_of_point(&self, mut g: usize) -> Vec<(String, toml::Value)> {
-        let mut out = vec![(String::new(), toml::Value::Boolean(false)); self.keys.len()];
-        for (i, (key, list)) in self.keys.iter().zip(&self.values).enumerate().rev() {
-            let n = list.len().max(1);
-            let v = list
-                .get(g % n)
-                .cloned()
-                .unwrap_or(toml::Value::Boolean(false));
-            g /= n;
-            if let Some(slot) = out.get_mut(i) {
-                *slot = (key.clone(), v);
-            }
-        }
-        out
+        let mut picked: Vec<(String, toml::Value)> = self
+            .keys
+            .iter()
+            .zip(&self.values)
+            .rev()
+            .filter_map(|(key, list)| {
+                let n = list.len().max(1);
+                let v = list.get(g % n)?.clone();
+                g /= n;
+                Some((key.clone(), v))
+            })
+            .collect();
+        picked.reverse();
+        picked
     }
 
     /// Run `run`'s grid overrides (`(key, value)` in grid order) and seed; `None` past the end.

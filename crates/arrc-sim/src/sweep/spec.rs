@@ -37,7 +37,7 @@ pub struct SweepSpec {
     /// The grid: `key = [values...]`, any key `--set` accepts; the runs are the Cartesian
     /// product, in file order of the keys (the first key varies slowest).
     #[serde(default)]
-    pub grid: BTreeMap<Spanned<String>, Spanned<toml::Value>>,
+    pub grid: BTreeMap<Spanned<String>, toml::Value>,
 }
 
 impl SweepSpec {
@@ -81,7 +81,7 @@ impl SweepSpec {
         let mut v: Vec<_> = self.grid.iter().collect();
         v.sort_by_key(|(k, _)| k.span().start);
         v.into_iter()
-            .map(|(k, x)| (k.get_ref().clone(), x.get_ref().clone()))
+            .map(|(k, x)| (k.get_ref().clone(), x.clone()))
             .collect()
     }
 }
