@@ -8,6 +8,11 @@
 //! position, which the metrics use — is taken at `t_k`, before the plant moves. No wall clock is
 //! read and all noise is seeded, so equal inputs give bit-identical samples.
 //!
+//! A scenario's faults ([`crate::Fault`]) act inside this loop: reading faults on the encoder's
+//! count before the velocity estimator, `missed-samples` by not stepping the controller (its
+//! output is held), `actuator-limit` by clipping the plant's input; see [`crate::faults`] for
+//! the exact semantics.
+//!
 //! The metrics are computed online ([`MetricsAccumulator`]); a trace is kept only when asked
 //! for ([`run`] keeps every sample, [`run_with`] what [`Recording`] says), so a run that only
 //! logs to disk needs memory independent of its length.
@@ -17,6 +22,7 @@ use arrc_core::{MotorInput, Status};
 use crate::controllers::{build_controller, form, ControllerKind, LoopInfo, SimController};
 use crate::disturbance::DisturbanceSet;
 use crate::error::{Result, SimError};
+use crate::faults::{ActiveFaults, FaultCounts, FaultSchedule};
 use crate::first_order::FirstOrderPlant;
 use crate::metrics::{Metrics, MetricsAccumulator};
 use crate::plant::Plant;
@@ -52,6 +58,8 @@ pub struct RunResult {
     pub held: u64,
     /// Samples whose output the controller clamped to its `u_max`.
     pub saturated: u64,
+    /// Samples affected by each kind of the scenario's faults.
+    pub faults: FaultCounts,
     /// Number of samples run.
     pub samples: u64,
     /// The controller's signals (`u` first).
@@ -153,17 +161,33 @@ impl PlantSide {
         })
     }
 
-    /// `(x1, x2, y, v)` at the start of the sample.
-    fn measure(&mut self) -> (f64, f64, f64, f64) {
+    /// `(x1, x2, y, v)` at the start of the sample, with the reading faults of `faults`.
+    fn measure(&mut self, faults: &ActiveFaults, stuck: &mut Option<f64>) -> (f64, f64, f64, f64) {
         match self {
             PlantSide::Motor(p, s) => {
                 let (x1, x2) = (p.x1(), p.x2());
-                let m = s.measure(x1);
+                let m = s.measure_faulty(x1, faults);
                 (x1, x2, m.y, m.v)
             }
             PlantSide::FirstOrder(p) => {
+                // No encoder: the faults act on y = x directly (see crate::faults).
                 let x = p.x();
-                (x, 0.0, x, 0.0)
+                let mut y = x;
+                if faults.stuck {
+                    y = *stuck.get_or_insert(y);
+                } else {
+                    *stuck = None;
+                }
+                if faults.glitch {
+                    y += faults.offset_m;
+                }
+                let v = if faults.dropout {
+                    y = f64::NAN;
+                    f64::NAN
+                } else {
+                    0.0
+                };
+                (x, 0.0, y, v)
             }
         }
     }
@@ -234,6 +258,7 @@ pub fn run_with(
         metrics: metrics.finish()?,
         held: counts.held,
         saturated: counts.saturated,
+        faults: counts.faults,
         samples: n,
         signals: ctrl.signals(),
         estimate: ctrl.estimate(),
@@ -245,6 +270,7 @@ pub fn run_with(
 struct Counts {
     held: u64,
     saturated: u64,
+    faults: FaultCounts,
 }
 
 /// The sample loop of [`run_with`].
@@ -263,10 +289,17 @@ fn run_samples(
     let mut control = vec![0.0_f64; ctrl.width()];
     let mut lv = [0.0_f64; LOOP_SIGNALS.len()];
     let mut counts = Counts::default();
+    let mut schedule = FaultSchedule::new(&scenario.faults, scenario.sample_rate_hz);
+    let mut stuck = None;
     for k in 0..n {
         let t = scenario.time(k);
         let r = scenario.reference.eval(t);
-        let (x1, x2, y, v) = plant.measure();
+        let faults = if schedule.is_empty() {
+            ActiveFaults::default()
+        } else {
+            schedule.at(k)
+        };
+        let (x1, x2, y, v) = plant.measure(&faults, &mut stuck);
         let input = MotorInput {
             t,
             y,
@@ -275,16 +308,23 @@ fn run_samples(
             v_d: r.v_d,
             a_d: r.a_d,
         };
-        let status = ctrl.step(&input, &mut control);
-        match status {
-            Status::HeldNonFinite => counts.held += 1,
-            Status::Ok => {}
-            #[allow(unreachable_patterns)]
-            _ => counts.saturated += 1,
+        // missed-samples: the controller is not stepped, `control` keeps the last output.
+        if !faults.missed {
+            match ctrl.step(&input, &mut control) {
+                Status::HeldNonFinite => counts.held += 1,
+                Status::Ok => {}
+                #[allow(unreachable_patterns)]
+                _ => counts.saturated += 1,
+            }
         }
         let u = control.first().copied().unwrap_or(0.0);
         let d = dist.value(t);
-        let u_applied = plant.step(u, d, info.ts);
+        let u_plant = match faults.u_max {
+            Some(m) if u > m => m,
+            Some(m) if u < -m => -m,
+            _ => u,
+        };
+        let u_applied = plant.step(u_plant, d, info.ts);
         lv[li::T] = t;
         lv[li::Y_D] = r.y_d;
         lv[li::V_D] = r.v_d;
@@ -314,5 +354,6 @@ fn run_samples(
     if n == 0 {
         return Err(SimError::EmptyInput);
     }
+    counts.faults = schedule.counts();
     Ok(counts)
 }

@@ -11,7 +11,7 @@ use std::path::PathBuf;
 #[non_exhaustive]
 pub enum SimError {
     /// A numeric parameter is outside its allowed range (or not finite).
-    #[error("invalid value {value} for `{field}`: allowed {allowed}")]
+    #[error("invalid value {} for `{field}`: allowed {allowed}", compact(*value))]
     InvalidParameter {
         /// The parameter's name, with its path inside a scenario (`plant.mass`).
         field: String,
@@ -19,6 +19,17 @@ pub enum SimError {
         value: f64,
         /// The allowed values, in words (`finite and > 0`).
         allowed: &'static str,
+    },
+    /// A numeric parameter is outside its plausible range (see the table of `ranges.rs`, in
+    /// [`Scenario::validate`](crate::Scenario::validate)'s docs).
+    #[error("invalid value {} for `{field}`: allowed {range}", compact(*value))]
+    OutOfRange {
+        /// The parameter's name, with its path inside a scenario (`plant.mass`).
+        field: String,
+        /// The value that was given.
+        value: f64,
+        /// The allowed interval with its unit (`(0, 1000] V·s²/m`).
+        range: String,
     },
     /// A parameter that must be given is missing or inconsistent with another one.
     #[error("invalid `{field}`: {reason}")]
@@ -200,6 +211,17 @@ pub(crate) fn finite(field: impl Into<String>, value: f64) -> Result<()> {
             value,
             allowed: "a finite number",
         })
+    }
+}
+
+/// `v` in a short form: plain below 1e6 and above 1e-3 in magnitude (`0.025`, `1000`),
+/// scientific otherwise (`1e300`, `5e-324`), so an absurd value never prints 300 digits.
+pub fn compact(v: f64) -> String {
+    let a = v.abs();
+    if v == 0.0 || !v.is_finite() || (1e-3..1e6).contains(&a) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
     }
 }
 

@@ -163,11 +163,12 @@ impl Experiment {
     }
 }
 
-/// `true` when the last full period's error is more than 1.5 times the first period's: the
-/// error grew, and SPEC's convergence time (0 whenever |e1| never exceeds twice the final value)
-/// would read as instant convergence.
+/// `true` when the run did not converge, `!r.metrics.converged` (the one rule of
+/// [`Metrics::converged`](crate::Metrics::converged)): the last full period's error is more
+/// than 1.5 times the first period's (or NaN), so SPEC's convergence time (0 whenever |e1| never
+/// exceeds twice the final value) would read as instant convergence.
 pub fn diverges(r: &RunResult) -> bool {
-    r.metrics.final_error > 1.5 * r.metrics.transient
+    !r.metrics.converged
 }
 
 /// The table of `arrc-sim paper`: one row per run, errors in µm, chattering in mV; the

@@ -9,7 +9,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{finite, positive, Result, SimError};
+use crate::error::{Result, SimError};
 use crate::plant::MAX_SUBSTEPS;
 
 /// One harmonic `sin · sin(k x) + cos · cos(k x)` of φ.
@@ -65,6 +65,8 @@ impl Default for FirstOrderParams {
 impl FirstOrderParams {
     /// Checks every field; error field names are prefixed with `first_order.`.
     pub fn validate(&self) -> Result<()> {
+        use crate::ranges::{check, check_with, Range};
+        const COEF: Range = Range::closed(-1e3, 1e3, "1/s");
         for (i, t) in self.phi.iter().enumerate() {
             if t.order > 64 {
                 return Err(SimError::InvalidParameter {
@@ -73,10 +75,14 @@ impl FirstOrderParams {
                     allowed: "an integer in 0..=64",
                 });
             }
-            finite(format!("first_order.phi[{i}].sin"), t.sin)?;
-            finite(format!("first_order.phi[{i}].cos"), t.cos)?;
+            check_with(|| format!("first_order.phi[{i}].sin"), t.sin, COEF)?;
+            check_with(|| format!("first_order.phi[{i}].cos"), t.cos, COEF)?;
         }
-        positive("first_order.saturation", self.saturation)?;
+        check(
+            "first_order.saturation",
+            self.saturation,
+            Range::open_closed(0.0, 1e6, "1/s"),
+        )?;
         if self.substeps == 0 || self.substeps > MAX_SUBSTEPS {
             return Err(SimError::InvalidParameter {
                 field: "first_order.substeps".into(),
@@ -84,7 +90,11 @@ impl FirstOrderParams {
                 allowed: "an integer in 1..=10000",
             });
         }
-        finite("first_order.initial_state", self.initial_state)
+        check(
+            "first_order.initial_state",
+            self.initial_state,
+            Range::closed(-1e3, 1e3, "1"),
+        )
     }
 }
 

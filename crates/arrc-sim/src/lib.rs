@@ -10,6 +10,8 @@
 //! * [`Disturbance`] / [`DisturbanceSet`]: sine, step and band-limited noise disturbances.
 //! * [`Reference`]: constant, the paper's `0.05(1 − cos 2πt)` and a sine, with derivatives.
 //! * [`Scenario`]: the presets of the experiments (and TOML files), validated before a run.
+//! * [`Fault`]: encoder dropouts and glitches, a stuck sensor, a derated amplifier and missed
+//!   samples, scheduled by a scenario's `[[faults]]`.
 //! * [`compute_metrics`]: transient, final error, convergence time and chattering (SPEC §3).
 //! * [`LogWriter`] / [`read_log`]: deterministic MCAP logs that Foxglove opens as they are.
 //!
@@ -33,6 +35,7 @@ mod controllers;
 mod disturbance;
 mod error;
 mod experiments;
+mod faults;
 mod first_order;
 mod gaussian;
 mod log_sink;
@@ -41,6 +44,7 @@ mod metrics;
 mod overrides;
 mod plant;
 mod profile;
+mod ranges;
 mod reference;
 mod scenario;
 mod sensors;
@@ -51,8 +55,9 @@ mod trace;
 pub use closed_loop::*;
 pub use controllers::*;
 pub use disturbance::*;
-pub use error::{one_line, Result, SimError};
+pub use error::{compact, one_line, Result, SimError};
 pub use experiments::*;
+pub use faults::*;
 pub use first_order::*;
 pub use gaussian::*;
 pub use log_sink::*;

@@ -1,9 +1,11 @@
-//! The MCAP log of a run as a [`Sink`]: two protobuf topics whose fields are the signal table's.
+//! The MCAP log of a run as a [`Sink`]: protobuf topics whose fields are the signal table's.
 //!
 //! * [`LOOP_TOPIC`] (`arrc.Loop`): every signal of [`LOOP_SIGNALS`] except `t`, which is the
 //!   message's log time.
 //! * [`CONTROL_TOPIC`] (`arrc.Control`): the controller's own signals (`u` first) and its
 //!   estimate as a repeated field (`theta_hat`, `phi_hat`), with the controller's names and units.
+//! * [`FAULT_TOPIC`] (`arrc.Fault`, only when the scenario has faults): the active faults
+//!   ([`FAULT_SIGNALS`]), at changes only.
 //!
 //! Messages are stamped with simulated time (`log_time = publish_time = round(k·1e9/fs)` ns);
 //! `every` > 1 logs samples 0, every, 2·every, ... A metadata record `"arrc"` holds the scenario
@@ -17,7 +19,11 @@ use std::path::{Path, PathBuf};
 
 use crate::error::{Result, SimError};
 use crate::mcap_log::{FieldShape, FieldSpec, LogWriter, TopicSpec, WriteOptions};
-use crate::signals::{Signal, CONTROL_TOPIC, LOOP_MESSAGE, LOOP_SIGNALS, LOOP_TOPIC};
+use crate::faults::{ActiveFaults, FaultSchedule};
+use crate::signals::{
+    Signal, CONTROL_TOPIC, FAULT_MESSAGE, FAULT_SIGNALS, FAULT_TOPIC, LOOP_MESSAGE, LOOP_SIGNALS,
+    LOOP_TOPIC,
+};
 use crate::sink::{Layout, Sink};
 
 /// Name of the metadata record of a run's log.
@@ -42,6 +48,9 @@ pub struct LogSink {
     rate: f64,
     control_width: usize,
     loop_buf: Vec<f64>,
+    /// The scenario's faults (empty: no fault topic) and the state last logged.
+    faults: FaultSchedule,
+    last_faults: Option<ActiveFaults>,
 }
 
 fn field(s: &Signal) -> FieldSpec {
@@ -53,7 +62,8 @@ fn field(s: &Signal) -> FieldSpec {
     }
 }
 
-/// The two topics of a run's log for a controller with `layout`'s signals.
+/// The topics of a run's log for a controller with `layout`'s signals: [`LOOP_TOPIC`],
+/// [`CONTROL_TOPIC`], and [`FAULT_TOPIC`] when the scenario has faults.
 pub fn log_topics(layout: &Layout<'_>) -> Vec<TopicSpec> {
     let loop_fields = LOOP_SIGNALS.iter().skip(1).map(field).collect();
     let mut control: Vec<FieldSpec> = layout.signals.iter().map(field).collect();
@@ -65,7 +75,7 @@ pub fn log_topics(layout: &Layout<'_>) -> Vec<TopicSpec> {
             shape: FieldShape::Vector(e.len),
         });
     }
-    vec![
+    let mut topics = vec![
         TopicSpec {
             topic: LOOP_TOPIC.to_string(),
             message: LOOP_MESSAGE.to_string(),
@@ -76,7 +86,15 @@ pub fn log_topics(layout: &Layout<'_>) -> Vec<TopicSpec> {
             message: "arrc.Control".to_string(),
             fields: control,
         },
-    ]
+    ];
+    if !layout.scenario.faults.is_empty() {
+        topics.push(TopicSpec {
+            topic: FAULT_TOPIC.to_string(),
+            message: FAULT_MESSAGE.to_string(),
+            fields: FAULT_SIGNALS.iter().map(field).collect(),
+        });
+    }
+    topics
 }
 
 /// Log time in ns of sample `k` at `rate` Hz: `round(k·1e9/rate)`, in integer arithmetic when
@@ -102,6 +120,8 @@ impl LogSink {
             rate: 1.0,
             control_width: 0,
             loop_buf: Vec::with_capacity(LOOP_SIGNALS.len()),
+            faults: FaultSchedule::default(),
+            last_faults: None,
         }
     }
 
@@ -125,6 +145,29 @@ impl LogSink {
                     self.path.display()
                 ),
             }),
+        }
+    }
+
+    /// The fault topic at sample `k`: the schedule is the loop's, so the states agree.
+    fn log_faults(&mut self, k: u64) {
+        if self.faults.is_empty() {
+            return;
+        }
+        let now = self.faults.at(k);
+        let last = self.last_faults.replace(now);
+        if last == Some(now) {
+            return;
+        }
+        let Some(w) = self.writer.as_mut() else {
+            return;
+        };
+        let mut r = Ok(());
+        if let (Some(old), Some(prev)) = (last, k.checked_sub(1)) {
+            r = w.write(2, sample_time_ns(prev, self.rate), &old.values());
+        }
+        let r = r.and_then(|()| w.write(2, sample_time_ns(k, self.rate), &now.values()));
+        if let Err(e) = r {
+            self.fail(e);
         }
     }
 
@@ -155,6 +198,8 @@ impl Sink for LogSink {
             ("version".to_string(), env!("CARGO_PKG_VERSION").to_string()),
         ]);
         self.rate = s.sample_rate_hz;
+        self.faults = FaultSchedule::new(&s.faults, s.sample_rate_hz);
+        self.last_faults = None;
         self.control_width = layout.signals.len() + layout.estimate.map_or(0, |e| e.len);
         self.writer = Some(LogWriter::create(
             &self.path,
@@ -166,6 +211,7 @@ impl Sink for LogSink {
     }
 
     fn sample(&mut self, k: u64, loop_values: &[f64], control: &[f64]) -> Result<()> {
+        self.log_faults(k);
         let every = self.options.every.max(1);
         if k % every != 0 {
             return Ok(());

@@ -306,7 +306,7 @@ fn cmd_run(
             if p.complete { "" } else { "  (partial)" }
         );
     }
-    let conv = if arrc_sim::diverges(&result) {
+    let conv = if !m.converged {
         "n/c (not converged: the last period's error is over 1.5x the first's)".to_string()
     } else {
         format!("{:.4} s", m.convergence_time)

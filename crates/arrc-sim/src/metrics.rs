@@ -20,6 +20,10 @@
 //!   breaks it, which can happen only when a trailing incomplete period is worse than the last
 //!   complete one).
 //! * `chattering` = RMS of all control increments (0 with fewer than 2 samples).
+//! * `converged` = `final_error ≤ 1.5 · transient` (false when either is NaN): the error did not
+//!   grow. The one convergence rule of `arrc-sim run`, `arrc-sim paper` and Python; when it is
+//!   false, `convergence_time` (which is `t_0` whenever |e1| never exceeds twice the final value,
+//!   e.g. for an error that only grows) must not be read as a convergence.
 //!
 //! Empty input, slices of unequal length and a period that is not finite and positive are
 //! errors; a single sample gives valid metrics (one incomplete period).
@@ -62,6 +66,15 @@ pub struct Metrics {
     pub convergence_time: f64,
     /// RMS of all control increments, V.
     pub chattering: f64,
+    /// Whether the run converged: `final_error ≤ 1.5 · transient` (see the module docs).
+    #[serde(default)]
+    pub converged: bool,
+}
+
+/// The convergence rule (see the module docs): the last complete period's max |e1| is at most
+/// 1.5 times the first period's.
+pub fn converged(transient: f64, final_error: f64) -> bool {
+    final_error <= 1.5 * transient
 }
 
 /// Computes the metrics of whole slices (see the module docs for the exact definitions): the
@@ -251,6 +264,7 @@ impl MetricsAccumulator {
             final_error,
             convergence_time,
             chattering,
+            converged: converged(transient, final_error),
         })
     }
 }

@@ -28,7 +28,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{finite, non_negative, positive, Result, SimError};
+use crate::error::{positive, Result, SimError};
 
 /// Force constant of the stage used for the payload preset (SPEC §3): ≈ 91 N/V, so a payload of
 /// m kg adds m / 91 V·s²/m to the mass M.
@@ -146,14 +146,36 @@ impl PlantParams {
 
     /// Checks every field; error field names are prefixed with `plant.`.
     pub fn validate(&self) -> Result<()> {
-        positive("plant.mass", self.mass)?;
-        non_negative("plant.payload_mass", self.payload_mass)?;
-        non_negative("plant.viscous_friction", self.viscous_friction)?;
-        non_negative("plant.coulomb_friction", self.coulomb_friction)?;
-        non_negative("plant.stribeck_friction", self.stribeck_friction)?;
-        positive("plant.stribeck_velocity", self.stribeck_velocity)?;
-        positive("plant.sign_velocity", self.sign_velocity)?;
-        positive("plant.cogging_pitch", self.cogging_pitch)?;
+        use crate::ranges::{check, check_with, Range, PHASE, VOLTS};
+        const FRICTION: Range = Range::closed(0.0, 1e3, "V");
+        check("plant.mass", self.mass, Range::open_closed(0.0, 1e3, "V·s²/m"))?;
+        check(
+            "plant.payload_mass",
+            self.payload_mass,
+            Range::closed(0.0, 1e3, "V·s²/m"),
+        )?;
+        check(
+            "plant.viscous_friction",
+            self.viscous_friction,
+            Range::closed(0.0, 1e4, "V·s/m"),
+        )?;
+        check("plant.coulomb_friction", self.coulomb_friction, FRICTION)?;
+        check("plant.stribeck_friction", self.stribeck_friction, FRICTION)?;
+        check(
+            "plant.stribeck_velocity",
+            self.stribeck_velocity,
+            Range::closed(1e-9, 10.0, "m/s"),
+        )?;
+        check(
+            "plant.sign_velocity",
+            self.sign_velocity,
+            Range::closed(1e-9, 1.0, "m/s"),
+        )?;
+        check(
+            "plant.cogging_pitch",
+            self.cogging_pitch,
+            Range::closed(1e-6, 10.0, "m"),
+        )?;
         for (i, h) in self.cogging.iter().enumerate() {
             if h.order == 0 || h.order > MAX_COGGING_ORDER {
                 return Err(SimError::InvalidParameter {
@@ -162,10 +184,14 @@ impl PlantParams {
                     allowed: "an integer in 1..=64",
                 });
             }
-            finite(format!("plant.cogging[{i}].amplitude"), h.amplitude)?;
-            finite(format!("plant.cogging[{i}].phase"), h.phase)?;
+            check_with(|| format!("plant.cogging[{i}].amplitude"), h.amplitude, VOLTS)?;
+            check_with(|| format!("plant.cogging[{i}].phase"), h.phase, PHASE)?;
         }
-        positive("plant.saturation", self.saturation)?;
+        check(
+            "plant.saturation",
+            self.saturation,
+            Range::open_closed(0.0, 1e3, "V"),
+        )?;
         if self.substeps == 0 || self.substeps > MAX_SUBSTEPS {
             return Err(SimError::InvalidParameter {
                 field: "plant.substeps".into(),
@@ -173,8 +199,16 @@ impl PlantParams {
                 allowed: "an integer in 1..=10000",
             });
         }
-        finite("plant.initial_position", self.initial_position)?;
-        finite("plant.initial_velocity", self.initial_velocity)?;
+        check(
+            "plant.initial_position",
+            self.initial_position,
+            Range::closed(-10.0, 10.0, "m"),
+        )?;
+        check(
+            "plant.initial_velocity",
+            self.initial_velocity,
+            Range::closed(-100.0, 100.0, "m/s"),
+        )?;
         Ok(())
     }
 

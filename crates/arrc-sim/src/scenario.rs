@@ -17,6 +17,7 @@ use serde::{Deserialize, Serialize};
 use crate::controllers::{form, ControllerKind};
 use crate::disturbance::{Disturbance, DisturbanceSet};
 use crate::error::{positive, Result, SimError};
+use crate::faults::Fault;
 use crate::first_order::{FirstOrderParams, FirstOrderPlant};
 use crate::plant::{Plant, PlantParams};
 use crate::reference::Reference;
@@ -89,14 +90,19 @@ pub struct Scenario {
     /// Sensor parameters.
     #[serde(default)]
     pub sensors: SensorParams,
+    /// Faults injected into the loop, `[[faults]]` (default none; see [`Fault`]).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub faults: Vec<Fault>,
     /// Controller settings, `[controller.<name>]` (see [`ControllerTables`]).
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub controller: ControllerTables,
 }
 
-const PRESETS: [&str; 6] = [
+const PRESETS: [&str; 8] = [
     "regulation",
+    "regulation-faults",
     "tracking",
+    "tracking-faults",
     "tracking-payload",
     "tracking-step",
     "noise",
@@ -139,7 +145,9 @@ impl Scenario {
     /// | name | reference | disturbance | other | duration |
     /// |---|---|---|---|---|
     /// | `regulation` | y_d = 0 | 0.2 sin(200πt) V | metrics period 0.01 s | 0.3 s |
+    /// | `regulation-faults` | as regulation | as regulation | 1 mm glitch (1 sample) at 0.1 s, 10 ms encoder dropout at 0.2 s | 0.3 s |
     /// | `tracking` | 0.05(1 − cos 2πt) m | none | | 5 s |
+    /// | `tracking-faults` | as tracking | none | 1 mm glitch (1 sample) at 1.5 s, 10 ms encoder dropout at 2.5 s | 5 s |
     /// | `tracking-payload` | as tracking | none | payload 9.1 kg: `payload_mass` 0.1 | 5 s |
     /// | `tracking-step` | as tracking | 0.5 V step at 4.0 s | | 6 s |
     /// | `noise` | as tracking | none | position noise 1 µm std, velocity noise 1 mm/s std | 5 s |
@@ -165,23 +173,61 @@ impl Scenario {
             plant: PlantParams::default(),
             first_order: FirstOrderParams::default(),
             sensors: SensorParams::default(),
+            faults: Vec::new(),
             controller: ControllerTables::new(),
         };
+        let regulation = Scenario {
+            name: "regulation".into(),
+            description: "Set-point regulation at y_d = 0 against d = 0.2 sin(200 pi t) V \
+                          (paper Figs. 2-4)"
+                .into(),
+            duration_s: 0.3,
+            period_s: Some(0.01),
+            reference: Reference::Constant { value: 0.0 },
+            disturbances: vec![Disturbance::Sine {
+                amplitude: 0.2,
+                frequency_hz: 100.0,
+                phase: 0.0,
+            }],
+            ..tracking.clone()
+        };
         let scenario = match name {
-            "regulation" => Scenario {
-                name: "regulation".into(),
-                description: "Set-point regulation at y_d = 0 against d = 0.2 sin(200 pi t) V \
-                              (paper Figs. 2-4)"
+            "regulation" => regulation,
+            "regulation-faults" => Scenario {
+                name: "regulation-faults".into(),
+                description: "Regulation as `regulation` with a 1 mm one-sample encoder glitch \
+                              at 0.1 s and a 10 ms encoder dropout at 0.2 s"
                     .into(),
-                duration_s: 0.3,
-                period_s: Some(0.01),
-                reference: Reference::Constant { value: 0.0 },
-                disturbances: vec![Disturbance::Sine {
-                    amplitude: 0.2,
-                    frequency_hz: 100.0,
-                    phase: 0.0,
-                }],
-                ..tracking
+                faults: vec![
+                    Fault::EncoderGlitch {
+                        t_s: 0.1,
+                        duration_s: 1e-4,
+                        offset_m: 1e-3,
+                    },
+                    Fault::EncoderDropout {
+                        t_s: 0.2,
+                        duration_s: 0.01,
+                    },
+                ],
+                ..regulation
+            },
+            "tracking-faults" => Scenario {
+                name: "tracking-faults".into(),
+                description: "Tracking as `tracking` with a 1 mm one-sample encoder glitch at \
+                              1.5 s and a 10 ms encoder dropout at 2.5 s"
+                    .into(),
+                faults: vec![
+                    Fault::EncoderGlitch {
+                        t_s: 1.5,
+                        duration_s: 1e-4,
+                        offset_m: 1e-3,
+                    },
+                    Fault::EncoderDropout {
+                        t_s: 2.5,
+                        duration_s: 0.01,
+                    },
+                ],
+                ..tracking.clone()
             },
             "tracking" => tracking,
             "tracking-payload" => Scenario {
@@ -277,7 +323,11 @@ impl Scenario {
         Ok(toml::to_string(self)?)
     }
 
-    /// Checks every value range; the error names the field (`plant.mass`, `duration_s`, ...).
+    /// Checks every value range; the error names the field (`plant.mass`, `duration_s`,
+    /// `faults[1].duration_s`, ...) and its allowed range. Besides the physical constraints
+    /// (positive masses, ...) every value must be plausible: see the table of ranges in
+    /// `src/ranges.rs` (`plant.mass` in (0, 1e3] V·s²/m, `sample_rate_hz` in [1, 1e7] Hz, a
+    /// metrics period of at least 2 samples and at most 1e6 periods per run, ...).
     pub fn validate(&self) -> Result<()> {
         positive("duration_s", self.duration_s)?;
         positive("sample_rate_hz", self.sample_rate_hz)?;
@@ -302,8 +352,25 @@ impl Scenario {
             });
         }
         self.reference.validate()?;
+        crate::ranges::check_reference(&self.reference)?;
+        let period_field = if self.period_s.is_some() {
+            "period_s"
+        } else {
+            "reference.period"
+        };
+        crate::ranges::check_timing(
+            self.sample_rate_hz,
+            self.duration_s,
+            period_field,
+            self.metrics_period(),
+        )?;
         for (i, d) in self.disturbances.iter().enumerate() {
-            d.validate(&format!("disturbances[{i}]"))?;
+            let prefix = format!("disturbances[{i}]");
+            d.validate(&prefix)?;
+            crate::ranges::check_disturbance(&prefix, d)?;
+        }
+        for (i, f) in self.faults.iter().enumerate() {
+            f.validate(&format!("faults[{i}]"), self.duration_s, self.sample_rate_hz)?;
         }
         match self.system {
             System::Motor => {

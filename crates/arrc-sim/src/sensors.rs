@@ -14,7 +14,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{non_negative, positive, Result, SimError};
+use crate::error::{positive, Result, SimError};
+use crate::faults::ActiveFaults;
 use crate::gaussian::{Gaussian, POSITION_NOISE_STREAM, VELOCITY_NOISE_STREAM};
 
 /// Largest allowed velocity window.
@@ -48,7 +49,12 @@ impl Default for SensorParams {
 impl SensorParams {
     /// Checks every field; error field names are prefixed with `sensors.`.
     pub fn validate(&self) -> Result<()> {
-        non_negative("sensors.resolution", self.resolution)?;
+        use crate::ranges::{check, Range};
+        check(
+            "sensors.resolution",
+            self.resolution,
+            Range::closed(0.0, 1e-2, "m (0: no quantisation)"),
+        )?;
         if self.velocity_window == 0 || self.velocity_window > MAX_VELOCITY_WINDOW {
             return Err(SimError::InvalidParameter {
                 field: "sensors.velocity_window".into(),
@@ -56,8 +62,16 @@ impl SensorParams {
                 allowed: "an integer in 1..=100000",
             });
         }
-        non_negative("sensors.position_noise_std", self.position_noise_std)?;
-        non_negative("sensors.velocity_noise_std", self.velocity_noise_std)?;
+        check(
+            "sensors.position_noise_std",
+            self.position_noise_std,
+            Range::closed(0.0, 1e-2, "m"),
+        )?;
+        check(
+            "sensors.velocity_noise_std",
+            self.velocity_noise_std,
+            Range::closed(0.0, 10.0, "m/s"),
+        )?;
         Ok(())
     }
 }
@@ -87,6 +101,8 @@ pub struct Sensors {
     inv_window: f64,
     position_noise: Gaussian,
     velocity_noise: Gaussian,
+    /// The frozen count of an active `sensor-stuck` fault.
+    stuck: Option<f64>,
 }
 
 impl Sensors {
@@ -105,6 +121,7 @@ impl Sensors {
             params,
             ts,
             seed,
+            stuck: None,
         })
     }
 
@@ -119,6 +136,7 @@ impl Sensors {
         self.filled = 0;
         self.position_noise = Gaussian::new(self.seed, POSITION_NOISE_STREAM);
         self.velocity_noise = Gaussian::new(self.seed, VELOCITY_NOISE_STREAM);
+        self.stuck = None;
     }
 
     /// The encoder's count for position `x`: `round(x / resolution)` (to nearest, halves away
@@ -134,12 +152,36 @@ impl Sensors {
 
     /// Takes one sample of the true position `x1` (m); call once per sample period.
     pub fn measure(&mut self, x1: f64) -> Measurement {
+        self.measure_faulty(x1, &ActiveFaults::default())
+    }
+
+    /// [`Sensors::measure`] with the reading faults of `faults` applied to the encoder's count
+    /// before the velocity estimator (see [`crate::Fault`]): a stuck count repeats the one read
+    /// when the fault began, a glitch adds `offset_m`, a dropout makes the count NaN (and so the
+    /// velocity for the next `n` samples). The noise streams advance as without faults.
+    pub fn measure_faulty(&mut self, x1: f64, faults: &ActiveFaults) -> Measurement {
         let noisy = if self.params.position_noise_std > 0.0 {
             x1 + self.params.position_noise_std * self.position_noise.sample()
         } else {
             x1
         };
-        let counts = self.quantise_counts(noisy);
+        let mut counts = self.quantise_counts(noisy);
+        let scale = if self.params.resolution > 0.0 {
+            self.params.resolution
+        } else {
+            1.0
+        };
+        if faults.stuck {
+            counts = *self.stuck.get_or_insert(counts);
+        } else {
+            self.stuck = None;
+        }
+        if faults.glitch {
+            counts += faults.offset_m / scale;
+        }
+        if faults.dropout {
+            counts = f64::NAN;
+        }
         let len = self.history.len();
         self.head = if self.filled == 0 || self.head + 1 == len {
             0
@@ -150,11 +192,6 @@ impl Sensors {
             *slot = counts;
         }
         self.filled = (self.filled + 1).min(len);
-        let scale = if self.params.resolution > 0.0 {
-            self.params.resolution
-        } else {
-            1.0
-        };
         // m = number of differences available, at most n.
         let m = self.filled - 1;
         let mut v = if m == 0 {

@@ -12,6 +12,8 @@
 //!   `u_a`, `u_s1`, `u_s2`, `xi`; DTRC: `u_r`, `u_p`, `u_i`, `u_d`; PID: `u_p`, `u_i`, `u_d`), and
 //!   its estimate vector ([`Estimate`]: `theta_hat` for ARC, `phi_hat` for ARRC, none for DTRC
 //!   and PID). Logged on the topic [`CONTROL_TOPIC`].
+//! * [`FAULT_SIGNALS`]: the active faults, on the topic [`FAULT_TOPIC`], only when the scenario
+//!   has faults (at changes only, see there).
 
 /// Topic of [`LOOP_SIGNALS`] in the MCAP log.
 pub const LOOP_TOPIC: &str = "/loop";
@@ -21,6 +23,8 @@ pub const LOOP_MESSAGE: &str = "arrc.Loop";
 pub const CONTROL_TOPIC: &str = "/control";
 /// Topic of the fault flags in the MCAP log (written only when the scenario has faults).
 pub const FAULT_TOPIC: &str = "/fault";
+/// Protobuf message of [`FAULT_TOPIC`].
+pub const FAULT_MESSAGE: &str = "arrc.Fault";
 
 /// One recorded scalar signal.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -100,6 +104,42 @@ pub const LOOP_SIGNALS: [Signal; 11] = [
         "u_applied",
         "V",
         "input applied to the plant after saturation, held over the sample",
+    ),
+];
+
+/// The fields of [`FAULT_TOPIC`]: which faults ([`crate::Fault`]) are active. The topic is
+/// written at changes only (the faults' windows are short and rare, so a message per sample
+/// would mostly repeat zeros): at sample 0, and at each sample `k` whose active faults differ
+/// from sample `k − 1`'s, as two messages: the old state stamped `t_{k−1}` and the new one
+/// stamped `t_k`, so that a line plot of a flag draws a step, not a ramp. Written whatever the
+/// log's `every`.
+pub const FAULT_SIGNALS: [Signal; 7] = [
+    sig("encoder_dropout", "1", "1 while an encoder-dropout is active (readings NaN)"),
+    sig(
+        "encoder_glitch",
+        "1",
+        "1 while an encoder-glitch is active (position reading offset)",
+    ),
+    sig(
+        "sensor_stuck",
+        "1",
+        "1 while a sensor-stuck is active (readings frozen)",
+    ),
+    sig(
+        "actuator_limit",
+        "1",
+        "1 while an actuator-limit is active (input clipped to u_max)",
+    ),
+    sig(
+        "missed_samples",
+        "1",
+        "1 while the controller is not stepped (output held)",
+    ),
+    sig("offset_m", "m", "sum of the active glitches' offsets"),
+    sig(
+        "u_max",
+        "V",
+        "tightest active actuator limit (0 when there is none)",
     ),
 ];
 
