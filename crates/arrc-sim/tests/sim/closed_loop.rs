@@ -150,11 +150,20 @@ fn every_scenario_runs_with_every_controller_and_keeps_the_error_bounded() {
             System::FirstOrder => &[ControllerKind::Arc, ControllerKind::Arrc],
         };
         for &kind in kinds {
-            let duration = if *name == "regulation" { 0.1 } else { 1.0 };
+            let duration = match *name {
+                "regulation" => 0.1,
+                "regulation-faults" => 0.3,
+                _ => 1.0,
+            };
             let r = short(name, kind, duration);
-            assert_eq!(r.held, 0, "{name}/{kind}");
             let e1 = col(&r, "e1");
             assert!(e1.iter().all(|e| e.is_finite()), "{name}/{kind}");
+            if !s.faults.is_empty() {
+                // tests/sim/faults.rs checks what the faults do.
+                assert!(r.faults.total() > 0, "{name}/{kind}");
+                continue;
+            }
+            assert_eq!(r.held, 0, "{name}/{kind}");
             let worst = e1.iter().fold(0.0_f64, |m, e| m.max(e.abs()));
             // Motor: the PD baseline alone lags the 0.05 m cosine by about 1 mm (and so does
             // DTRC in its first period, before its memory of one period acts); the adaptive

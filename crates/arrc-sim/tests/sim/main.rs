@@ -4,6 +4,7 @@
 mod cli;
 mod closed_loop;
 mod disturbance;
+mod faults;
 mod mcap_corrupt;
 mod mcap_roundtrip;
 mod mcap_safe;

@@ -2,7 +2,7 @@ use arrc_sim::{Reference, Scenario, SimError, System};
 
 #[test]
 fn every_preset_validates_and_builds() {
-    assert_eq!(Scenario::preset_names().len(), 6);
+    assert_eq!(Scenario::preset_names().len(), 8);
     for name in Scenario::preset_names() {
         let s = Scenario::preset(name).unwrap();
         assert_eq!(&s.name, name);

@@ -102,7 +102,7 @@ fn bad_sensor_parameters_are_named() {
     };
     let msg = Sensors::new(bad, 1e-4, 0).unwrap_err().to_string();
     assert!(
-        msg.contains("sensors.position_noise_std") && msg.contains(">= 0"),
+        msg.contains("sensors.position_noise_std") && msg.contains("[0, 0.01] m"),
         "{msg}"
     );
 }
