@@ -48,17 +48,29 @@ pub enum SimError {
         allowed: String,
     },
     /// A scenario TOML text could not be parsed (unknown field, unknown `kind`, wrong type...).
-    /// serde's message names the field and, for enums, the allowed variants.
+    /// serde's message names the field and, for enums, the allowed variants. One line: the
+    /// reason first, then where (file, line, column, table); the parser's excerpt of the input
+    /// is left out and a long reason is elided ([`one_line`]).
     #[error(
-        "scenario{}{}: {source}",
-        origin.as_ref().map(|p| format!(" file {}", p.display())).unwrap_or_default(),
-        table.as_ref().map(|t| format!(", in table {t}")).unwrap_or_default()
+        "{}; in scenario{}{}{}{}",
+        elide(reason, 300),
+        origin.as_ref().map(|p| format!(" file {}", one_line(&p.display().to_string()))).unwrap_or_default(),
+        line.map(|(l, c)| format!(" at line {l}, column {c}")).unwrap_or_default(),
+        key.as_ref().map(|k| format!(" (key `{}`)", elide(k, 60))).unwrap_or_default(),
+        table.as_ref().map(|t| format!(", in table {}", one_line(t))).unwrap_or_default()
     )]
     ScenarioParse {
         /// The file it came from, if any.
         origin: Option<PathBuf>,
         /// The TOML table header (`[reference]`, `[[disturbances]]`) enclosing the error, if any.
         table: Option<String>,
+        /// The parser's reason (`unknown field `foo`, expected one of ...`).
+        reason: String,
+        /// Line and column (from 1) of the error, if known.
+        line: Option<(usize, usize)>,
+        /// The key assigned on the error's line before it (`duration_s` in
+        /// `duration_s = "long"`), if any.
+        key: Option<String>,
         /// The parser's error (boxed to keep `SimError` small).
         #[source]
         source: Box<toml::de::Error>,
@@ -226,16 +238,52 @@ pub fn compact(v: f64) -> String {
 }
 
 /// `text` on one line: line breaks and runs of white space folded to one space, and anything
-/// past 300 characters elided (a parser's message may quote a whole input line).
+/// past 500 characters elided (a parser's message may quote a whole input line; a 100 MB
+/// one-line input gives a 500-character message).
 pub fn one_line(text: &str) -> String {
-    const MAX: usize = 300;
-    let folded = text.split_whitespace().collect::<Vec<_>>().join(" ");
-    if folded.chars().count() <= MAX {
-        return folded;
+    elide(text, 500)
+}
+
+/// [`one_line`] with at most `max` characters kept.
+pub(crate) fn elide(text: &str, max: usize) -> String {
+    let mut kept = String::new();
+    let mut count = 0usize;
+    let mut total = 0usize;
+    for word in text.split_whitespace() {
+        let n = word.chars().count() + usize::from(total > 0);
+        if count < max {
+            if total > 0 {
+                kept.push(' ');
+            }
+            kept.extend(
+                word.chars()
+                    .take(max.saturating_sub(count + usize::from(total > 0))),
+            );
+            count = kept.chars().count();
+        }
+        total += n;
     }
-    let head: String = folded.chars().take(MAX).collect();
-    format!(
-        "{head}... ({} more characters)",
-        folded.chars().count() - MAX
-    )
+    if total <= max {
+        kept
+    } else {
+        format!("{kept}... ({} more characters)", total - count)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn elide_folds_white_space_and_counts_what_it_drops() {
+        assert_eq!(one_line(" a\n  b\tc "), "a b c");
+        assert_eq!(elide("abc def", 7), "abc def");
+        assert_eq!(elide("abc def", 5), "abc d... (2 more characters)");
+        let big = "x".repeat(1_000_000);
+        let e = one_line(&big);
+        assert!(e.starts_with(&"x".repeat(500)) && e.ends_with("(999500 more characters)"));
+        assert_eq!(compact(1e300), "1e300");
+        assert_eq!(compact(0.025), "0.025");
+        assert_eq!(compact(5e-324), "5e-324");
+    }
 }

@@ -138,9 +138,13 @@ impl Fault {
     pub fn window(&self) -> (f64, f64) {
         match *self {
             Fault::EncoderDropout { t_s, duration_s }
-            | Fault::EncoderGlitch { t_s, duration_s, .. }
+            | Fault::EncoderGlitch {
+                t_s, duration_s, ..
+            }
             | Fault::SensorStuck { t_s, duration_s }
-            | Fault::ActuatorLimit { t_s, duration_s, .. }
+            | Fault::ActuatorLimit {
+                t_s, duration_s, ..
+            }
             | Fault::MissedSamples { t_s, duration_s } => (t_s, duration_s),
         }
     }

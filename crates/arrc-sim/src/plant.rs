@@ -148,7 +148,11 @@ impl PlantParams {
     pub fn validate(&self) -> Result<()> {
         use crate::ranges::{check, check_with, Range, PHASE, VOLTS};
         const FRICTION: Range = Range::closed(0.0, 1e3, "V");
-        check("plant.mass", self.mass, Range::open_closed(0.0, 1e3, "V·s²/m"))?;
+        check(
+            "plant.mass",
+            self.mass,
+            Range::open_closed(0.0, 1e3, "V·s²/m"),
+        )?;
         check(
             "plant.payload_mass",
             self.payload_mass,
@@ -184,7 +188,11 @@ impl PlantParams {
                     allowed: "an integer in 1..=64",
                 });
             }
-            check_with(|| format!("plant.cogging[{i}].amplitude"), h.amplitude, VOLTS)?;
+            check_with(
+                || format!("plant.cogging[{i}].amplitude"),
+                h.amplitude,
+                VOLTS,
+            )?;
             check_with(|| format!("plant.cogging[{i}].phase"), h.phase, PHASE)?;
         }
         check(

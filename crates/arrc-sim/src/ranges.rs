@@ -91,8 +91,16 @@ impl Range {
 
     /// Whether `v` is inside (NaN never is).
     pub(crate) fn contains(&self, v: f64) -> bool {
-        let above = if self.lo_open { v > self.lo } else { v >= self.lo };
-        let below = if self.hi_open { v < self.hi } else { v <= self.hi };
+        let above = if self.lo_open {
+            v > self.lo
+        } else {
+            v >= self.lo
+        };
+        let below = if self.hi_open {
+            v < self.hi
+        } else {
+            v <= self.hi
+        };
         above && below
     }
 
@@ -142,11 +150,7 @@ pub(crate) fn check_reference(r: &Reference) -> Result<()> {
         Reference::Constant { value } => check("reference.value", value, POS),
         Reference::Cosine { amplitude, period } | Reference::Sine { amplitude, period } => {
             check("reference.amplitude", amplitude, POS)?;
-            check(
-                "reference.period",
-                period,
-                Range::closed(1e-4, 1e6, "s"),
-            )
+            check("reference.period", period, Range::closed(1e-4, 1e6, "s"))
         }
     }
 }
@@ -203,11 +207,7 @@ pub(crate) fn check_timing(
         sample_rate_hz,
         Range::closed(1.0, 1e7, "Hz"),
     )?;
-    check(
-        "duration_s",
-        duration_s,
-        Range::open_closed(0.0, 1e7, "s"),
-    )?;
+    check("duration_s", duration_s, Range::open_closed(0.0, 1e7, "s"))?;
     check(
         field,
         period,

@@ -295,14 +295,17 @@ impl Scenario {
     }
 
     fn parse(text: &str, origin: Option<&Path>) -> Result<Scenario> {
-        let scenario: Scenario =
-            toml::from_str(text).map_err(|source| SimError::ScenarioParse {
+        let scenario: Scenario = toml::from_str(text).map_err(|source| {
+            let start = source.span().map(|span| span.start);
+            SimError::ScenarioParse {
                 origin: origin.map(Path::to_path_buf),
-                table: source
-                    .span()
-                    .and_then(|span| enclosing_table(text, span.start)),
+                table: start.and_then(|at| enclosing_table(text, at)),
+                reason: source.message().to_string(),
+                line: start.and_then(|at| line_column(text, at)),
+                key: start.and_then(|at| key_before(text, at)),
                 source: Box::new(source),
-            })?;
+            }
+        })?;
         scenario.validate()?;
         Ok(scenario)
     }
@@ -370,7 +373,11 @@ impl Scenario {
             crate::ranges::check_disturbance(&prefix, d)?;
         }
         for (i, f) in self.faults.iter().enumerate() {
-            f.validate(&format!("faults[{i}]"), self.duration_s, self.sample_rate_hz)?;
+            f.validate(
+                &format!("faults[{i}]"),
+                self.duration_s,
+                self.sample_rate_hz,
+            )?;
         }
         match self.system {
             System::Motor => {
@@ -432,6 +439,25 @@ impl Scenario {
     pub fn build_disturbances(&self) -> Result<DisturbanceSet> {
         DisturbanceSet::new(&self.disturbances, self.sample_time(), self.seed)
     }
+}
+
+/// The key of a `key = value` line holding byte `offset` of `text`, when `offset` is in its
+/// value (so an error about a value names its key: the parser's message does not).
+fn key_before(text: &str, offset: usize) -> Option<String> {
+    let before = text.get(..offset)?;
+    let line = before.get(before.rfind('\n').map_or(0, |i| i + 1)..)?;
+    let (key, _) = line.split_once('=')?;
+    let key = key.trim().trim_start_matches('{').trim();
+    (!key.is_empty() && !key.starts_with('[')).then(|| key.to_string())
+}
+
+/// Line and column (from 1, the column in characters) of byte `offset` of `text`.
+fn line_column(text: &str, offset: usize) -> Option<(usize, usize)> {
+    let before = text.get(..offset)?;
+    let line = before.bytes().filter(|&b| b == b'\n').count() + 1;
+    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+    let column = before.get(line_start..)?.chars().count() + 1;
+    Some((line, column))
 }
 
 /// The table header (`[reference]`, `[[disturbances]]`) of the line holding byte `offset` of

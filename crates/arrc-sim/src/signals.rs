@@ -114,7 +114,11 @@ pub const LOOP_SIGNALS: [Signal; 11] = [
 /// stamped `t_k`, so that a line plot of a flag draws a step, not a ramp. Written whatever the
 /// log's `every`.
 pub const FAULT_SIGNALS: [Signal; 7] = [
-    sig("encoder_dropout", "1", "1 while an encoder-dropout is active (readings NaN)"),
+    sig(
+        "encoder_dropout",
+        "1",
+        "1 while an encoder-dropout is active (readings NaN)",
+    ),
     sig(
         "encoder_glitch",
         "1",

@@ -191,3 +191,160 @@ fn a_bad_table_of_another_controller_is_refused_at_load() {
     let err = String::from_utf8(out.stderr).unwrap();
     assert!(err.contains("controller.arrc.decimation"), "{err}");
 }
+
+fn stderr_of(args: &[&str]) -> String {
+    let out = cli().args(args).output().unwrap();
+    assert!(!out.status.success(), "{args:?} succeeded");
+    String::from_utf8(out.stderr).unwrap()
+}
+
+#[test]
+fn absurd_magnitudes_are_refused_with_the_field_and_its_range() {
+    let base = [
+        "run",
+        "--scenario",
+        "tracking",
+        "--controller",
+        "arc",
+        "--set",
+    ];
+    for (set, field, range) in [
+        ("plant.mass=1e300", "plant.mass", "(0, 1000] V·s²/m"),
+        (
+            "plant.initial_velocity=1e300",
+            "plant.initial_velocity",
+            "[-100, 100] m/s",
+        ),
+        ("period_s=1e-12", "period_s", "[2e-4, 1e7] s"),
+        (
+            "sensors.resolution=1e9",
+            "sensors.resolution",
+            "[0, 0.01] m",
+        ),
+    ] {
+        let mut args = base.to_vec();
+        args.push(set);
+        let err = stderr_of(&args);
+        assert!(err.contains(field) && err.contains(range), "{set}: {err}");
+        assert!(err.contains("1e300") || !set.contains("1e300"), "{err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+    }
+}
+
+#[test]
+fn a_toml_error_is_one_line_with_the_reason_first_and_a_huge_input_is_not_echoed() {
+    let dir = crate::temp_dir("cli-toml-errors");
+    let bad = dir.join("bad.toml");
+    std::fs::write(
+        &bad,
+        "name = \"x\"\nduration_s = 1.0\nfoo = 1\n[reference]\nkind = \"cosine\"\n",
+    )
+    .unwrap();
+    let err = stderr_of(&[
+        "run",
+        "--scenario",
+        bad.to_str().unwrap(),
+        "--controller",
+        "arc",
+    ]);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.starts_with("arrc-sim: error: unknown field `foo`") && err.contains("line 3, column 1"),
+        "{err}"
+    );
+    // 20 MB on one line (the 100 MB case behaves the same, only slower to write).
+    let big = dir.join("big.toml");
+    let mut text = String::from("name = \"x\"\nduration_s = 1.0\nfoo = \"");
+    text.push_str(&"a".repeat(20_000_000));
+    text.push_str("\"\n");
+    std::fs::write(&big, text).unwrap();
+    let err = stderr_of(&[
+        "run",
+        "--scenario",
+        big.to_str().unwrap(),
+        "--controller",
+        "arc",
+    ]);
+    assert_eq!(err.lines().count(), 1);
+    assert!(err.len() < 1000, "{} bytes", err.len());
+    let err = stderr_of(&[
+        "run",
+        "--scenario",
+        "tracking",
+        "--controller",
+        "arc",
+        "--set",
+        &format!("name={}", "b".repeat(100_000)),
+        "--set",
+        "gamma=1",
+    ]);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.len() < 1000 && err.contains("controller.arc"), "{err}");
+}
+
+#[test]
+fn run_and_paper_share_the_convergence_rule() {
+    // ARRC on regulation: the error grows from the first period to the last.
+    let out = cli()
+        .args(["run", "--scenario", "regulation", "--controller", "arrc"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    let s = arrc_sim::Scenario::preset("regulation").unwrap();
+    let r = arrc_sim::run(
+        &s,
+        arrc_sim::ControllerKind::Arrc,
+        &arrc_sim::RunOptions::default(),
+        arrc_sim::Hooks::default(),
+    )
+    .unwrap();
+    assert!(!r.metrics.converged && arrc_sim::diverges(&r));
+    assert!(r.metrics.final_error > 1.5 * r.metrics.transient);
+    assert!(text.contains("convergence n/c"), "{text}");
+    assert!(!text.contains("convergence 0.0000 s"), "{text}");
+    // A converging run prints its time.
+    let out = cli()
+        .args(["run", "--scenario", "tracking", "--controller", "arc"])
+        .args(["--duration", "2"])
+        .output()
+        .unwrap();
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        text.contains("convergence ") && !text.contains("n/c"),
+        "{text}"
+    );
+}
+
+#[test]
+fn a_faulty_preset_runs_from_the_cli_and_faults_can_be_set() {
+    let out = cli()
+        .args([
+            "run",
+            "--scenario",
+            "tracking-faults",
+            "--controller",
+            "arc",
+        ])
+        .args(["--duration", "3"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("held 104"), "{text}");
+    let err = stderr_of(&[
+        "run",
+        "--scenario",
+        "tracking",
+        "--controller",
+        "arc",
+        "--set",
+        "faults=[{kind = \"encoder-glitch\", t_s = 1.0, duration_s = 0.001, offset_m = 0.001}, \
+         {kind = \"sensor-stuck\", t_s = 1.0, duration_s = 0.0}]",
+    ]);
+    assert!(err.contains("faults[1].duration_s"), "{err}");
+}

@@ -153,6 +153,7 @@ fn every_scenario_runs_with_every_controller_and_keeps_the_error_bounded() {
             let duration = match *name {
                 "regulation" => 0.1,
                 "regulation-faults" => 0.3,
+                "tracking-faults" => 3.0,
                 _ => 1.0,
             };
             let r = short(name, kind, duration);

@@ -3,8 +3,7 @@
 
 use arrc_sim::mcap_log::{read_log, ReadLimits, WriteOptions};
 use arrc_sim::{
-    run, ControllerKind, Fault, Hooks, RunOptions, RunResult, Scenario, FAULT_SIGNALS,
-    FAULT_TOPIC,
+    run, ControllerKind, Fault, Hooks, RunOptions, RunResult, Scenario, FAULT_SIGNALS, FAULT_TOPIC,
 };
 
 fn col<'a>(r: &'a RunResult, name: &str) -> &'a [f64] {
@@ -67,7 +66,10 @@ duration_s = 0.0003
     let back = Scenario::from_toml_str(&s.to_toml_string().unwrap()).unwrap();
     assert_eq!(back, s);
     // Without faults the scenario's TOML has no `faults` key (older readers still parse it).
-    let plain = Scenario::preset("tracking").unwrap().to_toml_string().unwrap();
+    let plain = Scenario::preset("tracking")
+        .unwrap()
+        .to_toml_string()
+        .unwrap();
     assert!(!plain.contains("faults"), "{plain}");
 }
 
@@ -110,7 +112,9 @@ fn bad_fault_fields_are_named_with_their_path_and_range() {
     .unwrap_err()
     .to_string();
     assert!(
-        msg.contains("gremlin") && msg.contains("encoder-dropout") && msg.contains("missed-samples"),
+        msg.contains("gremlin")
+            && msg.contains("encoder-dropout")
+            && msg.contains("missed-samples"),
         "{msg}"
     );
     let msg = Scenario::from_toml_str(&format!(
@@ -164,12 +168,21 @@ fn a_glitch_offsets_the_position_and_the_velocity_estimate_sees_it() {
     assert_eq!(r.held, 0);
     let (y, y0) = (col(&r, "y"), col(&clean, "y"));
     assert_eq!(&y[..K0], &y0[..K0]);
-    assert!((y[K0] - y0[K0] - offset).abs() < 1e-9, "{} {}", y[K0], y0[K0]);
+    assert!(
+        (y[K0] - y0[K0] - offset).abs() < 1e-9,
+        "{} {}",
+        y[K0],
+        y0[K0]
+    );
     // The estimator differences the glitched count: v jumps by offset/(n Ts) at the glitch.
     let (v, v0) = (col(&r, "v"), col(&clean, "v"));
     let n = f64::from(s.sensors.velocity_window);
     let jump = offset / (n * s.sample_time());
-    assert!(((v[K0] - v0[K0]) - jump).abs() < 1e-6 * jump, "{}", v[K0] - v0[K0]);
+    assert!(
+        ((v[K0] - v0[K0]) - jump).abs() < 1e-6 * jump,
+        "{}",
+        v[K0] - v0[K0]
+    );
     // The true position is untouched until the controller has reacted to the reading.
     assert_eq!(col(&r, "x1")[K0], col(&clean, "x1")[K0]);
 }
@@ -292,7 +305,8 @@ fn faulty_runs_are_deterministic_and_log_a_fault_topic_at_changes() {
     assert!(bytes[0].0 == bytes[1].0, "the two logs differ");
     // Bit for bit (the dropout's NaNs compare unequal as floats).
     for name in ["y", "v", "u", "e1"] {
-        let bits = |r: &RunResult| -> Vec<u64> { col(r, name).iter().map(|x| x.to_bits()).collect() };
+        let bits =
+            |r: &RunResult| -> Vec<u64> { col(r, name).iter().map(|x| x.to_bits()).collect() };
         assert!(bits(&bytes[0].1) == bits(&bytes[1].1), "{name}");
     }
     let r = &bytes[0].1;
@@ -303,10 +317,14 @@ fn faulty_runs_are_deterministic_and_log_a_fault_topic_at_changes() {
     // Sample 0, then each of 4 changes as a pair (old state, new state).
     assert_eq!(fault.len(), 1 + 4 * 2);
     let glitch = log.field(FAULT_TOPIC, "encoder_glitch").unwrap();
-    let flags: Vec<f64> = (0..glitch.rows()).map(|i| glitch.row(i).unwrap()[0]).collect();
+    let flags: Vec<f64> = (0..glitch.rows())
+        .map(|i| glitch.row(i).unwrap()[0])
+        .collect();
     assert_eq!(flags, [0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
     let dropout = log.field(FAULT_TOPIC, "encoder_dropout").unwrap();
-    let flags: Vec<f64> = (0..dropout.rows()).map(|i| dropout.row(i).unwrap()[0]).collect();
+    let flags: Vec<f64> = (0..dropout.rows())
+        .map(|i| dropout.row(i).unwrap()[0])
+        .collect();
     assert_eq!(flags, [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 0.0]);
     for f in FAULT_SIGNALS {
         assert!(log.field(FAULT_TOPIC, f.name).is_some(), "{}", f.name);
@@ -373,7 +391,11 @@ fn arc_arrc_dtrc_recover_from_the_glitch_and_the_dropout() {
             faults: Vec::new(),
             ..faulty.clone()
         };
-        for kind in [ControllerKind::Arc, ControllerKind::Arrc, ControllerKind::Dtrc] {
+        for kind in [
+            ControllerKind::Arc,
+            ControllerKind::Arrc,
+            ControllerKind::Dtrc,
+        ] {
             let (rf, rc) = (go(&faulty, kind), go(&clean, kind));
             let (lo, hi) = bounds(&rf);
             assert!(estimate_in_bounds(&rf, &lo, &hi), "{preset}/{kind}");
@@ -399,7 +421,10 @@ fn arc_arrc_dtrc_recover_from_the_glitch_and_the_dropout() {
             // DTRC's memory keeps the glitch (one period later it is played back, and so on):
             // that is what the core's bounded DTRC memory is for; measured, not asserted here.
             if kind != ControllerKind::Dtrc {
-                assert!(last_f <= 2.0 * last_c, "{preset}/{kind}: {last_f} vs {last_c}");
+                assert!(
+                    last_f <= 2.0 * last_c,
+                    "{preset}/{kind}: {last_f} vs {last_c}"
+                );
             }
         }
     }

@@ -201,3 +201,54 @@ fn show_messages() {
         println!("{}\n---", refused(&text));
     }
 }
+
+#[test]
+fn implausible_values_are_refused_with_their_range() {
+    let cases: &[(&str, &str, &str)] = &[
+        ("plant.mass", "1e300", "(0, 1000] V·s²/m"),
+        ("plant.payload_mass", "2e3", "[0, 1000] V·s²/m"),
+        ("plant.saturation", "1e9", "(0, 1000] V"),
+        ("plant.initial_position", "1e300", "[-10, 10] m"),
+        ("sensors.velocity_noise_std", "1e3", "[0, 10] m/s"),
+        ("reference.amplitude", "1e6", "[-10, 10] m"),
+        ("reference.period", "1e-9", "[1e-4, 1e6] s"),
+        ("disturbances[0].amplitude", "1e300", "[-1000, 1000] V"),
+        ("sample_rate_hz", "1e8", "[1, 1e7] Hz"),
+        ("first_order.initial_state", "-1e9", "[-1000, 1000] 1"),
+    ];
+    for &(key, value, range) in cases {
+        let mut s = Scenario::preset("regulation").unwrap();
+        if key.starts_with("first_order") {
+            s = Scenario::preset("first-order").unwrap();
+        }
+        if key.starts_with("reference") {
+            s = Scenario::preset("tracking").unwrap();
+        }
+        let path = key.replace("[0]", "");
+        let v: toml::Value = format!("v = {value}").parse::<toml::Table>().unwrap()["v"].clone();
+        let err = if path.starts_with("disturbances") {
+            s.disturbances[0] = arrc_sim::Disturbance::Sine {
+                amplitude: value.parse().unwrap(),
+                frequency_hz: 100.0,
+                phase: 0.0,
+            };
+            s.validate().unwrap_err()
+        } else {
+            arrc_sim::apply_override(&mut s, arrc_sim::ControllerKind::Arc, &path, v).unwrap_err()
+        };
+        let msg = err.to_string();
+        assert!(
+            msg.contains(&format!("`{key}`")) && msg.contains(range),
+            "{key}: {msg}"
+        );
+        assert!(msg.len() < 200, "{msg}");
+    }
+    // Too many metrics periods for the run: 1 s at 10 kHz with 2-sample periods is fine, a
+    // 1e6 s run of them is not.
+    let mut s = Scenario::preset("regulation").unwrap();
+    s.period_s = Some(2e-4);
+    s.validate().unwrap();
+    s.duration_s = 1e6;
+    let msg = s.validate().unwrap_err().to_string();
+    assert!(msg.contains("period_s") && msg.contains("periods"), "{msg}");
+}
