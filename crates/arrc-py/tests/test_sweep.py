@@ -229,3 +229,39 @@ def test_progress_bar(capsys) -> None:
     r = arrc.sweep("tracking", "arc", {"k": [10.0, 30.0]}, duration=0.01, progress=True)
     assert len(r) == 2
     assert "2/2" in capsys.readouterr().err
+
+
+CTRL_C_CHILD = r"""
+import sys, time
+import concurrent.futures as cf
+import arrc
+print("start", flush=True)
+t0 = time.monotonic()
+try:
+    # 40 runs of about 0.5 s each on 2 threads: about 10 s if nothing is cancelled
+    arrc.sweep("tracking", "arc", seeds=range(40), duration=50.0)
+    print("finished", flush=True)
+except KeyboardInterrupt:
+    print("interrupted", time.monotonic(), flush=True)
+"""
+
+
+def test_ctrl_c_cancels_the_pending_runs() -> None:
+    import signal
+    import subprocess
+    import sys
+
+    proc = subprocess.Popen([sys.executable, "-c", CTRL_C_CHILD], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    assert proc.stdout is not None
+    assert proc.stdout.readline().strip() == "start"
+    time.sleep(1.5)
+    sent = time.monotonic()
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=60)
+    ended = time.monotonic()
+    lines = out.split()
+    assert lines[:1] == ["interrupted"], (out, err)
+    assert float(lines[1]) - sent < 0.5
+    # the process ends once the runs under way are done, not after the 40
+    assert ended - sent < 4.0, ended - sent
