@@ -16,7 +16,7 @@ import numpy.typing as npt
 __version__: str
 """Whether this build reads and writes MCAP logs (``read_mcap``, ``SimResult.to_mcap``)."""
 CONTROLLERS: tuple[str, ...]
-"""Controller names accepted by ``simulate``: ``dtrc``, ``arrc``, ``arc``, ``pid``."""
+"""Controller names accepted by ``simulate``: ``dtrc``, ``arrc``, ``arrc-q``, ``arc``, ``pid``."""
 
 _F64 = npt.NDArray[np.float64]
 _Arr = Union[npt.ArrayLike, Sequence[float]]
@@ -66,7 +66,8 @@ class Controller:
 class ARC(Controller):
     """Smooth-basis ARC for the linear motor, (48)-(51): ``u = -Φᵀθ̂ + u_s1 + u_s2``,
     ``Φ = [1, cos ωt, sin ωt, -sgn(v)]``. Signals u, u_a, u_s1, u_s2, xi; estimate
-    ``theta_hat`` (4). Loop arguments: ``ts`` (s), ``period`` (s; ω = 2π/period when ``omega``
+    ``theta_hat`` (4). ``u_max`` (V): an output limit (saturated samples are reported); None:
+    unlimited. Loop arguments: ``ts`` (s), ``period`` (s; ω = 2π/period when ``omega``
     is None), defaults from the ``tracking`` preset."""
 
     def __init__(
@@ -87,6 +88,7 @@ class ARC(Controller):
         theta_hat0: Optional[_Arr] = ...,
         theta_max: Optional[_Arr] = ...,
         theta_min: Optional[_Arr] = ...,
+        u_max: Optional[float] = ...,
         ts: float = ...,
         period: float = ...,
     ) -> None: ...
@@ -115,9 +117,12 @@ class ARRC(Controller):
         k_a: Optional[float] = ...,
         k_e: Optional[float] = ...,
         l1: Optional[float] = ...,
+        outlier_ratio: Optional[float] = ...,
         phi_hat0: Optional[float] = ...,
         phi_max: Optional[float] = ...,
         phi_min: Optional[float] = ...,
+        q: Optional[_Arr] = ...,
+        u_max: Optional[float] = ...,
         ts: float = ...,
         period_samples: int = ...,
     ) -> None: ...
@@ -147,7 +152,9 @@ class DTRC(Controller):
         ki: Optional[float] = ...,
         kp: Optional[float] = ...,
         n: Optional[int] = ...,
+        outlier_ratio: Optional[float] = ...,
         q: Optional[_Arr] = ...,
+        u_max: Optional[float] = ...,
         ts: float = ...,
         period_samples: int = ...,
         nominal_mass: float = ...,
@@ -169,6 +176,7 @@ class PID(Controller):
         kd_ref: Optional[float] = ...,
         ki: Optional[float] = ...,
         kp: Optional[float] = ...,
+        u_max: Optional[float] = ...,
         ts: float = ...,
     ) -> None: ...
     @classmethod
@@ -195,6 +203,7 @@ class FirstOrderARC(Controller):
         theta_hat0: Optional[_Arr] = ...,
         theta_max: Optional[_Arr] = ...,
         theta_min: Optional[_Arr] = ...,
+        u_max: Optional[float] = ...,
         ts: float = ...,
         period: float = ...,
     ) -> None: ...
@@ -219,9 +228,12 @@ class FirstOrderARRC(Controller):
         gamma: Optional[float] = ...,
         h: Optional[float] = ...,
         k_s1: Optional[float] = ...,
+        outlier_ratio: Optional[float] = ...,
         phi_hat0: Optional[float] = ...,
         phi_max: Optional[float] = ...,
         phi_min: Optional[float] = ...,
+        q: Optional[_Arr] = ...,
+        u_max: Optional[float] = ...,
         ts: float = ...,
         period_samples: int = ...,
     ) -> None: ...
@@ -278,7 +290,7 @@ class SimResult:
 
 def simulate(
     scenario: _Path,
-    controller: Literal["arc", "arrc", "dtrc", "pid"],
+    controller: Literal["arc", "arrc", "arrc-q", "dtrc", "pid"],
     *,
     seed: Optional[int] = None,
     duration: Optional[float] = None,
