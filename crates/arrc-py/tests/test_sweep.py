@@ -265,3 +265,31 @@ def test_ctrl_c_cancels_the_pending_runs() -> None:
     assert float(lines[1]) - sent < 0.5
     # the process ends once the runs under way are done, not after the 40
     assert ended - sent < 4.0, ended - sent
+
+
+def test_submitted_runs_stay_bounded() -> None:
+    """At most a window of runs is submitted at once (futures bounded by the workers, not the
+    runs), and the rows still come back in grid order."""
+    lock = threading.Lock()
+    state = {"out": 0, "max": 0}
+
+    class Ex(cf.ThreadPoolExecutor):
+        def submit(self, fn, /, *args, **kwargs):
+            with lock:
+                state["out"] += 1
+                state["max"] = max(state["max"], state["out"])
+            f = super().submit(fn, *args, **kwargs)
+
+            def done(_):
+                with lock:
+                    state["out"] -= 1
+
+            f.add_done_callback(done)
+            return f
+
+    with Ex(2) as ex:
+        r = arrc.sweep("tracking", "pid", {"kp": [1000.0, 2000.0]}, seeds=range(150),
+                       executor=ex, duration=0.001)
+    assert len(r) == 300 and list(r["seed"][:3]) == [0, 1, 2]
+    np.testing.assert_array_equal(r["kp"], np.repeat([1000.0, 2000.0], 150))
+    assert 2 <= state["max"] <= 64, state

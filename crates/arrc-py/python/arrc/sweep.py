@@ -246,18 +246,40 @@ def _progress_bar(enabled: bool, total: int):
     return tqdm(total=total, unit="run", desc="arrc.sweep")
 
 
+def _window(executor: Any) -> int:
+    """How many runs to keep submitted at once: a few per worker, so that the futures held stay
+    bounded by the number of workers, not of runs (a Dask executor: its cluster's threads)."""
+    workers = getattr(executor, "_max_workers", None)
+    if not isinstance(workers, int) or workers < 1:
+        client = getattr(executor, "_client", None)
+        try:
+            workers = sum(client.nthreads().values()) if client is not None else 0
+        except Exception:  # noqa: BLE001 - any failure: fall back to a fixed window
+            workers = 0
+    return max(64, 4 * workers) if workers else 1024
+
+
 def _run_futures(executor: Any, tasks: List[Dict[str, Any]], bar) -> List[Dict[str, Any]]:
-    futures = []
+    """Runs ``tasks`` on ``executor`` with at most ``_window`` of them submitted at a time; the
+    rows come back in task order. The first error (or Ctrl-C) cancels every pending run."""
+    rows: List[Any] = [None] * len(tasks)
+    pending: Dict[cf.Future, int] = {}
+    window = _window(executor)
+    todo = iter(enumerate(tasks))
     try:
-        for t in tasks:
-            futures.append(executor.submit(run_one, t))
-        for f in cf.as_completed(futures):
-            f.result()  # the first error raises here and cancels the rest below
-            if bar is not None:
-                bar.update(1)
-        return [f.result() for f in futures]
+        for i, t in itertools.islice(todo, window):
+            pending[executor.submit(run_one, t)] = i
+        while pending:
+            done, _ = cf.wait(pending, return_when=cf.FIRST_COMPLETED)
+            for f in done:
+                rows[pending.pop(f)] = f.result()  # an error raises here, cancelling the rest
+                if bar is not None:
+                    bar.update(1)
+            for i, t in itertools.islice(todo, len(done)):
+                pending[executor.submit(run_one, t)] = i
+        return rows
     except BaseException:
-        for f in futures:
+        for f in pending:
             f.cancel()
         raise
 
