@@ -336,6 +336,18 @@ def sweep(
         raise ValueError(f"argument `grid`: `{sorted(reserved)[0]}` is not an override "
                          "(use `seeds` for seeds)")
     seed_list = _seed_list(seeds)
+    if duration is not None and not (
+        isinstance(duration, numbers.Real) and not isinstance(duration, bool)
+        and math.isfinite(duration) and duration > 0
+    ):
+        raise ValueError(f"argument `duration` must be finite and > 0 (seconds), got {duration!r}")
+
+    if not (executor is None or isinstance(executor, cf.Executor)
+            or any(hasattr(executor, a) for a in ("get_executor", "imap", "map"))):
+        raise TypeError(
+            "argument `executor` must be a concurrent.futures.Executor, a dask Client or a "
+            f"pool with map/imap, got {type(executor).__name__}"
+        )
     points = [tuple(_plain(v) for v in p) for p in points]
     fixed = {k: _plain(v) for k, v in fixed.items()}
 
@@ -361,12 +373,6 @@ def sweep(
     base = {"scenario_path": path, "controller": controller, "profile": profile,
             "overrides": fixed}
     _validate(base, text, keys, points)
-    if duration is not None and not (
-        isinstance(duration, numbers.Real) and not isinstance(duration, bool)
-        and math.isfinite(duration) and duration > 0
-    ):
-        raise ValueError(f"argument `duration` must be finite and > 0 (seconds), got {duration!r}")
-
     tasks = [
         {**where, "controller": controller, "seed": s, "duration": duration, "profile": profile,
          "overrides": {**fixed, **dict(zip(keys, p))}}
@@ -387,13 +393,8 @@ def sweep(
             rows = _run_futures(executor, tasks, bar)
         elif hasattr(executor, "get_executor"):  # a distributed.Client
             rows = _run_futures(executor.get_executor(), tasks, bar)
-        elif hasattr(executor, "imap") or hasattr(executor, "map"):
-            rows = _run_map(executor, tasks, bar)
         else:
-            raise TypeError(
-                "argument `executor` must be a concurrent.futures.Executor, a dask Client or a "
-                f"pool with map/imap, got {type(executor).__name__}"
-            )
+            rows = _run_map(executor, tasks, bar)
     finally:
         if bar is not None:
             bar.close()
