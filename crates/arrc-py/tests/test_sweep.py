@@ -123,6 +123,13 @@ def test_scenario_file_runs_where_the_file_is_not(tmp_path, expected) -> None:
     assert run_one(pickle.loads(pickle.dumps(task)))["seed"] == 0
 
 
+def test_a_scenario_file_that_is_not_utf8_is_named(tmp_path) -> None:
+    path = tmp_path / "latin1.toml"
+    path.write_bytes(b'name = "caf\xe9"\n')
+    with pytest.raises(ValueError, match="latin1.toml.*UTF-8"):
+        arrc.sweep(path, "arc", duration=0.01)
+
+
 def test_grid_order_and_column_types() -> None:
     r = arrc.sweep("tracking", "arrc", {"decimation": [1, 2, 4], "gamma": [1.0, 2.0]},
                    seeds=[5, 7], duration=0.01)

@@ -354,8 +354,13 @@ def sweep(
     if isinstance(scenario, os.PathLike) or (isinstance(scenario, str) and os.path.isfile(scenario)
                                              and scenario not in _presets()):
         path = os.fspath(scenario)
-        with open(path, encoding="utf-8") as f:
-            text = f.read()
+        try:
+            with open(path, encoding="utf-8") as f:
+                text = f.read()
+        except UnicodeDecodeError as e:
+            raise ValueError(
+                f"argument `scenario`: `{path}` is not UTF-8 text (byte {e.start}: {e.reason})"
+            ) from None
         where: Dict[str, Any] = {"scenario_text": text}
         label = path
     elif isinstance(scenario, str):
