@@ -300,3 +300,13 @@ def test_submitted_runs_stay_bounded() -> None:
     assert len(r) == 300 and list(r["seed"][:3]) == [0, 1, 2]
     np.testing.assert_array_equal(r["kp"], np.repeat([1000.0, 2000.0], 150))
     assert 2 <= state["max"] <= 64, state
+
+
+def test_loky_executor(expected) -> None:
+    """loky's reusable executor (skipped where loky is not installed)."""
+    loky = pytest.importorskip("loky")
+    ex = loky.get_reusable_executor(max_workers=2)
+    try:
+        assert_table(small_sweep(ex), expected)
+    finally:
+        ex.shutdown(wait=True)
