@@ -36,12 +36,20 @@ FAST = settings(max_examples=60, deadline=None, suppress_health_check=[HealthChe
 def names_a_field(msg: str, keys) -> bool:
     """The message names a keyword passed, or (for a consistency error such as `a` against
     `nominal_damping`, or `plant.substeps` against `sample_rate_hz`) the field it refuses."""
-    return any(k.split("__")[-1] in msg for k in keys) or re.search(r"`[A-Za-z_][\w.]*`", msg) is not None
+    named = any(k.split("__")[-1] in msg for k in keys)
+    return named or re.search(r"`[A-Za-z_][\w.]*`", msg) is not None
 
 
 def confusing(msg: str) -> bool:
     """A message such as "must be an int, got int": the expected and the given type agree."""
-    return re.search(r"must be an? (\w+)\b[^;]*, got (an? )?\1\b(?! (with|of|[-+0-9]))", msg) is not None
+    pattern = r"must be an? (\w+)\b[^;]*, got (an? )?\1\b(?! (with|of|[-+0-9]))"
+    return re.search(pattern, msg) is not None
+
+
+def test_the_confusing_message_check() -> None:
+    assert confusing("ARRC: `period_samples` must be an int, got int")
+    assert not confusing("`period_samples` must be an integer in 1..=10, got bool")
+    assert not confusing("argument `y` must be a 1-D float64 array, got an array of dtype bool")
 
 
 # Values a user may pass for any keyword: every Python type the API meets, numbers at and past
@@ -196,13 +204,16 @@ def test_step_array_bad_argument_is_named(name, bad_index, data) -> None:
     elif kind == "length":
         args[bad_index] = np.zeros(n + data.draw(st.integers(1, 3)))
     else:
-        args[bad_index] = data.draw(st.one_of(st.none(), st.text(max_size=3), st.just(object()),
-                                              st.dictionaries(st.text(max_size=1), st.integers(), max_size=1),
-                                              st.lists(st.sampled_from(["a", "", "x1", "nan?"]), min_size=1, max_size=2)))
+        args[bad_index] = data.draw(st.one_of(
+            st.none(), st.text(max_size=3), st.just(object()),
+            st.dictionaries(st.text(max_size=1), st.integers(), max_size=1),
+            st.lists(st.sampled_from(["a", "", "x1", "nan?"]), min_size=1, max_size=2),
+        ))
     with pytest.raises((TypeError, ValueError)) as info:
         c.step_array(*args)
     msg = str(info.value)
-    assert f"`{ARGS[bad_index]}`" in msg or (kind == "length" and f" {ARGS[bad_index]} has" in msg), msg
+    name = ARGS[bad_index]
+    assert f"`{name}`" in msg or (kind == "length" and f" {name} has" in msg), msg
     assert not confusing(msg), msg
 
 
@@ -255,7 +266,8 @@ def known_unnamed(controller: str, msg: str) -> bool:
     """A known defect (reported): ``simulate`` with a controller keyword of the wrong TOML type
     or length (``d_max=False``, ``theta_hat0=[]``) says "invalid `controller.arc`: invalid type:
     ..." or "invalid length 0, expected a list of 4 numbers" without the
-    keyword, where the class (``ARC(d_max=False)``) names it. test_known_unnamed_override pins it."""
+    keyword, where the class (``ARC(d_max=False)``) names it. Pinned by
+    test_known_unnamed_override."""
     return msg.startswith(f"invalid `controller.{controller}`: invalid ")
 
 
@@ -272,7 +284,8 @@ def overrides(draw):
     names = sorted(set(getattr(arrc, "ARC" if controller == "arc" else
                                {"arrc": "ARRC", "arrc-q": "ARRC", "dtrc": "DTRC",
                                 "pid": "PID"}[controller]).defaults()))
-    keys = draw(st.lists(st.sampled_from(names + SCENARIO_KEYS), min_size=1, max_size=3, unique=True))
+    keys = draw(st.lists(st.sampled_from(names + SCENARIO_KEYS), min_size=1, max_size=3,
+                         unique=True))
     return scenario, controller, {k: draw(anything) for k in keys}
 
 

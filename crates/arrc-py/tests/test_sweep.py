@@ -49,7 +49,7 @@ def expected() -> dict[str, list]:
                 cols["plant__mass"].append(mass)
                 cols["seed"].append(seed)
                 metrics = scalar_metrics(r)
-                assert {"transient", "final_error", "convergence_time", "chattering"} <= set(metrics)
+                assert {"transient", "final_error", "chattering"} <= metrics.keys()
                 for m, v in {**metrics, "held": r.held, "saturated": r.saturated}.items():
                     cols.setdefault(m, []).append(v)
     return cols

@@ -127,7 +127,9 @@ def _grid_points(grid: Optional[Mapping[str, Sequence[Any]]]) -> Tuple[List[str]
     if grid is None:
         return [], [()]
     if not isinstance(grid, Mapping):
-        raise TypeError(f"argument `grid` must be a dict of key -> list of values, got {type(grid).__name__}")
+        raise TypeError(
+            f"argument `grid` must be a dict of key -> list of values, got {type(grid).__name__}"
+        )
     keys, values = [], []
     for key, vals in grid.items():
         if not isinstance(key, str):
