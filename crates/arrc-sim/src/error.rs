@@ -67,7 +67,7 @@ pub enum SimError {
         /// The parser's reason (`unknown field `foo`, expected one of ...`).
         reason: String,
         /// Line and column (from 1) of the error, if known.
-        line: Option<(usize, usize)>,
+        line: Option<(u32, u32)>,
         /// The key assigned on the error's line before it (`duration_s` in
         /// `duration_s = "long"`), if any.
         key: Option<String>,

@@ -452,12 +452,13 @@ fn key_before(text: &str, offset: usize) -> Option<String> {
 }
 
 /// Line and column (from 1, the column in characters) of byte `offset` of `text`.
-fn line_column(text: &str, offset: usize) -> Option<(usize, usize)> {
+fn line_column(text: &str, offset: usize) -> Option<(u32, u32)> {
     let before = text.get(..offset)?;
     let line = before.bytes().filter(|&b| b == b'\n').count() + 1;
     let line_start = before.rfind('\n').map_or(0, |i| i + 1);
     let column = before.get(line_start..)?.chars().count() + 1;
-    Some((line, column))
+    let n = |x: usize| u32::try_from(x).unwrap_or(u32::MAX);
+    Some((n(line), n(column)))
 }
 
 /// The table header (`[reference]`, `[[disturbances]]`) of the line holding byte `offset` of
