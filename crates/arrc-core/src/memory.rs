@@ -351,17 +351,29 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> PeriodMemory<T, S> {
             return;
         }
         let next = self.next_value(increment, min, max);
-        let old = self.current();
+        self.store(next);
+    }
+
+    /// Writes `value` into the current slot at a learning instant (what
+    /// [`PeriodMemory::next_value`] returned for it), so that a controller that checked the
+    /// value does not compute it twice. Does nothing between learning instants.
+    #[inline]
+    pub(crate) fn store(&mut self, value: T) {
+        if self.phase != 0 {
+            return;
+        }
+        if self.taps.half_width() > 0 && self.overwritten.is_none() {
+            self.overwritten = Some(self.current());
+        }
         if let Some(slot) = self.storage.as_mut().get_mut(self.index) {
-            *slot = next;
-            self.overwritten.get_or_insert(old);
+            *slot = value;
         }
     }
 
     /// Moves to the next sample. Leaving a learning instant, the slot's value of the previous
     /// period (overwritten or not) enters the filter's history.
     pub fn advance(&mut self) {
-        if self.phase == 0 {
+        if self.phase == 0 && self.taps.half_width() > 0 {
             self.retire();
         }
         self.phase += 1;
@@ -377,12 +389,8 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> PeriodMemory<T, S> {
     /// Records the previous period's value of the current slot in the history ring.
     #[inline]
     fn retire(&mut self) {
-        let old = self.overwritten.take();
         let m = self.taps.half_width();
-        if m == 0 {
-            return;
-        }
-        let old = old.unwrap_or_else(|| self.current());
+        let old = self.overwritten.take().unwrap_or_else(|| self.current());
         if let Some(h) = self.storage.as_mut().get_mut(self.slots + self.hist_head) {
             *h = old;
         }

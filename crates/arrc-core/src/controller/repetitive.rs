@@ -116,7 +116,7 @@ impl<T: Real, P: LearningParams<T>, S: AsRef<[T]> + AsMut<[T]>> RepetitiveCore<T
             return ControlOutput::held();
         }
         if learn {
-            self.memory.learn(l.gamma * s, l.phi_min, l.phi_max);
+            self.memory.store(phi_hat);
         }
         let (u, status) = saturate(u, l.u_max);
         ControlOutput {
