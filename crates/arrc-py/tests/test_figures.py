@@ -18,6 +18,7 @@ EXPECTED = [
     "fig6_tracking_payload.png",
     "fig7_tracking_step.png",
     "fig8_estimates_step.png",
+    "long_runs.png",
 ]
 
 

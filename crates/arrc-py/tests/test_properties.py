@@ -262,20 +262,12 @@ def test_known_bounds_message() -> None:
         arrc.FirstOrderARRC(phi_max=-1.0)
 
 
-def known_unnamed(controller: str, msg: str) -> bool:
-    """A known defect (reported): ``simulate`` with a controller keyword of the wrong TOML type
-    or length (``d_max=False``, ``theta_hat0=[]``) says "invalid `controller.arc`: invalid type:
-    ..." or "invalid length 0, expected a list of 4 numbers" without the
-    keyword, where the class (``ARC(d_max=False)``) names it. Pinned by
-    test_known_unnamed_override."""
-    return msg.startswith(f"invalid `controller.{controller}`: invalid ")
 
-
-@pytest.mark.xfail(strict=True, reason="simulate does not name a controller keyword of the wrong "
-                                       "type (the class does); remove known_unnamed when fixed")
-def test_known_unnamed_override() -> None:
-    with pytest.raises(ValueError, match="d_max"):
+def test_simulate_names_a_keyword_of_the_wrong_type() -> None:
+    with pytest.raises(ValueError, match="controller.arc.d_max"):
         arrc.simulate("tracking", "arc", duration=0.002, d_max=False)
+    with pytest.raises(ValueError, match="controller.arc.theta_hat0"):
+        arrc.simulate("tracking", "arc", duration=0.002, theta_hat0=[])
 
 
 @st.composite
@@ -299,7 +291,7 @@ def test_simulate_overrides_of_any_value(case) -> None:
         r = arrc.simulate(scenario, controller, duration=0.002, keep_every=10**9, **kw)
     except (TypeError, ValueError) as e:
         msg = str(e)
-        if known_unnamed(controller, msg) or known_bounds_message(msg):
+        if known_bounds_message(msg):
             return
         assert names_a_field(msg, kw), (kw, msg)
         assert not confusing(msg), (kw, msg)

@@ -60,7 +60,7 @@ def test_result_arrays_and_metrics(tracking_arc) -> None:
     edited[0] = 1.0
     m = r.metrics
     assert set(m) == {"transient", "final_error", "convergence_time", "chattering", "period_s",
-                      "per_period"}
+                      "per_period", "converged"}
     assert m["period_s"] == 1.0
     assert m["transient"] == pytest.approx(np.abs(r.e).max())
     (p0,) = m["per_period"]

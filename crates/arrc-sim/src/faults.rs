@@ -157,22 +157,27 @@ impl Fault {
         (first, first.saturating_add(len))
     }
 
-    /// Checks it for a run of `run_s` seconds at `sample_rate_hz`; `prefix` is its path
-    /// (`faults[1]`).
-    pub fn validate(&self, prefix: &str, run_s: f64, sample_rate_hz: f64) -> Result<()> {
+    /// Checks it for a run at `sample_rate_hz`; `prefix` is its path (`faults[1]`).
+    pub fn validate(&self, prefix: &str, sample_rate_hz: f64) -> Result<()> {
         let (t, d) = self.window();
         check(
             &format!("{prefix}.t_s"),
             t,
-            Range::half_open(0.0, run_s, "s (inside the run, 0 <= t_s < duration_s)"),
+            // A fault that starts after the end of the run never acts: a run shortened with
+            // `duration` keeps its scenario's faults.
+            Range::closed(
+                0.0,
+                1e7,
+                "s (a fault starting after the run's end never acts)",
+            ),
         )?;
         check(
             &format!("{prefix}.duration_s"),
             d,
             Range::closed(
                 0.5 / sample_rate_hz,
-                run_s,
-                "s (at least one sample, 0.5/sample_rate_hz, at most the run's duration_s)",
+                1e7,
+                "s (at least one sample, 0.5/sample_rate_hz)",
             ),
         )?;
         match *self {

@@ -373,11 +373,7 @@ impl Scenario {
             crate::ranges::check_disturbance(&prefix, d)?;
         }
         for (i, f) in self.faults.iter().enumerate() {
-            f.validate(
-                &format!("faults[{i}]"),
-                self.duration_s,
-                self.sample_rate_hz,
-            )?;
+            f.validate(&format!("faults[{i}]"), self.sample_rate_hz)?;
         }
         match self.system {
             System::Motor => {

@@ -1,4 +1,5 @@
-"""The paper's Figs 2-8 from fresh simulations: ``python -m arrc.figures OUT_DIR``.
+"""The paper's Figs 2-8 from fresh simulations, and the long-run figure of ``arrc-q``:
+``python -m arrc.figures OUT_DIR``.
 
 Needs matplotlib (``pip install 'arrc[plot]'``). Every run is ``arrc.simulate`` of a preset with
 seed 0 on the ``paper`` profile (``--profile ideal`` for the presets as they are), the runs of
@@ -25,7 +26,12 @@ FIGURES: Tuple[str, ...] = (
     "fig6_tracking_payload.png",
     "fig7_tracking_step.png",
     "fig8_estimates_step.png",
+    "long_runs.png",
 )
+
+#: (scenario, periods) of the long-run figure: 100 periods of tracking (T = 1 s) and of
+#: regulation (T = 0.01 s).
+LONG_RUNS = (("tracking", 100.0), ("regulation", 1.0))
 
 
 def _pyplot() -> Any:
@@ -125,6 +131,7 @@ def make_figures(out_dir: str, seed: int = 0, profile: str = "paper") -> List[st
             mark=STEP_TIME,
         ),
         "fig8_estimates_step.png": lambda: _estimates(plt, run("tracking-step", "arc")),
+        "long_runs.png": lambda: _long_runs(plt, seed),
     }
     written = []
     for name in FIGURES:
@@ -135,6 +142,31 @@ def make_figures(out_dir: str, seed: int = 0, profile: str = "paper") -> List[st
         plt.close(fig)
         written.append(path)
     return written
+
+
+def _long_runs(plt: Any, seed: int) -> Any:
+    """max |e1| per period over 100 periods, log scale: ARC, ARRC and arrc-q (and the PD
+    baseline in regulation), tracking and regulation, ideal (solid) and paper (dashed)
+    profiles. Only the metrics are needed, so the runs keep one sample in 10 000."""
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4), squeeze=False)
+    styles = {"ideal": "-", "paper": "--"}
+    for ax, (scenario, duration) in zip(axes[0], LONG_RUNS):
+        controllers = ["arc", "arrc", "arrc-q"] + (["pid"] if scenario == "regulation" else [])
+        for i, controller in enumerate(controllers):
+            for profile, ls in styles.items():
+                r = arrc.simulate(scenario, controller, seed=seed, duration=duration,
+                                  profile=profile, keep_every=10_000)
+                per = [p["max_abs_e1"] * UM for p in r.metrics["per_period"] if p["complete"]]
+                ax.semilogy(range(len(per)), per, ls, color=f"C{i}", lw=1.0,
+                            label=f"{controller} ({profile})")
+        ax.set_title(f"{scenario}: max |e1| per period", fontsize=10)
+        ax.set_xlabel("period k")
+        ax.set_ylabel("max |e1| (µm)")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=7, ncol=2)
+    fig.suptitle("Long runs: the paper's ARRC drifts, arrc-q (Q-filtered memory) holds")
+    fig.tight_layout()
+    return fig
 
 
 def _estimates(plt: Any, r: arrc.SimResult) -> Any:
@@ -155,7 +187,7 @@ def _estimates(plt: Any, r: arrc.SimResult) -> Any:
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
-        prog="python -m arrc.figures", description="Draw the paper's Figs 2-8 as PNG files."
+        prog="python -m arrc.figures", description="Draw the paper's Figs 2-8 and the long-run figure as PNG files."
     )
     parser.add_argument("out_dir", help="directory for the PNG files (created if needed)")
     parser.add_argument("--seed", type=int, default=0, help="noise seed (default 0)")

@@ -83,7 +83,7 @@ fn bad_fault_fields_are_named_with_their_path_and_range() {
             "faults[1].duration_s",
         ),
         (
-            "[[faults]]\nkind = \"sensor-stuck\"\nt_s = 2.0\nduration_s = 0.1\n",
+            "[[faults]]\nkind = \"sensor-stuck\"\nt_s = -2.0\nduration_s = 0.1\n",
             "faults[1].t_s",
         ),
         (
