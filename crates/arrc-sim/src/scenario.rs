@@ -379,12 +379,13 @@ impl Scenario {
                 self.sample_rate_hz,
             )?;
         }
-        match self.system {
-            System::Motor => {
-                self.plant.validate()?;
-                self.plant.check_sample_time(self.sample_time())?;
-            }
-            System::FirstOrder => self.first_order.validate()?,
+        // Both plants' tables are checked whichever runs (found by fuzzing: a motor scenario
+        // with `first_order.saturation = nan` was accepted, and its TOML did not read back
+        // equal); the sample-time check only matters for the one that runs.
+        self.plant.validate()?;
+        self.first_order.validate()?;
+        if self.system == System::Motor {
+            self.plant.check_sample_time(self.sample_time())?;
         }
         self.sensors.validate()?;
         self.validate_controllers()

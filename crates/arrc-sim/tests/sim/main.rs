@@ -5,6 +5,7 @@ mod cli;
 mod closed_loop;
 mod disturbance;
 mod faults;
+mod fuzz_props;
 mod mcap_corrupt;
 mod mcap_roundtrip;
 mod mcap_safe;
