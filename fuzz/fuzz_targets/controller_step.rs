@@ -8,6 +8,7 @@
 //! (`props::controllers_f64`, `props::controllers_f32`)
 #![no_main]
 
+#[allow(dead_code)]
 #[path = "../props.rs"]
 mod props;
 

@@ -5,6 +5,7 @@
 //! typed `SimError` with a one-line message of at most 1200 bytes. (`props::mcap_read`)
 #![no_main]
 
+#[allow(dead_code)]
 #[path = "../props.rs"]
 mod props;
 

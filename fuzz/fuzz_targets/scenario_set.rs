@@ -7,6 +7,7 @@
 //! (`props::scenario_set`)
 #![no_main]
 
+#[allow(dead_code)]
 #[path = "../props.rs"]
 mod props;
 

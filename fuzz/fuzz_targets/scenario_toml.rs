@@ -5,6 +5,7 @@
 //! scenario validates and its own TOML reads back to an equal scenario. (`props::scenario_toml`)
 #![no_main]
 
+#[allow(dead_code)]
 #[path = "../props.rs"]
 mod props;
 

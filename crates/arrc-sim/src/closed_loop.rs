@@ -10,7 +10,7 @@
 //!
 //! A scenario's faults ([`crate::Fault`]) act inside this loop: reading faults on the encoder's
 //! count before the velocity estimator, `missed-samples` by not stepping the controller (its
-//! output is held), `actuator-limit` by clipping the plant's input; see [`crate::faults`] for
+//! output is held), `actuator-limit` by clipping the plant's input; see [`Fault`](crate::Fault) for
 //! the exact semantics.
 //!
 //! The metrics are computed online ([`MetricsAccumulator`]); a trace is kept only when asked

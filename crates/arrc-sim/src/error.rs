@@ -52,25 +52,16 @@ pub enum SimError {
     /// reason first, then where (file, line, column, table); the parser's excerpt of the input
     /// is left out and a long reason is elided ([`one_line`]).
     #[error(
-        "{}; in scenario{}{}{}{}",
-        elide(reason, 300),
+        "{}; in scenario{}{}",
+        elide(&detail.reason, 300),
         origin.as_ref().map(|p| format!(" file {}", one_line(&p.display().to_string()))).unwrap_or_default(),
-        line.map(|(l, c)| format!(" at line {l}, column {c}")).unwrap_or_default(),
-        key.as_ref().map(|k| format!(" (key `{}`)", elide(k, 60))).unwrap_or_default(),
-        table.as_ref().map(|t| format!(", in table {}", one_line(t))).unwrap_or_default()
+        detail.location()
     )]
     ScenarioParse {
         /// The file it came from, if any.
         origin: Option<PathBuf>,
-        /// The TOML table header (`[reference]`, `[[disturbances]]`) enclosing the error, if any.
-        table: Option<String>,
-        /// The parser's reason (`unknown field `foo`, expected one of ...`).
-        reason: String,
-        /// Line and column (from 1) of the error, if known.
-        line: Option<(usize, usize)>,
-        /// The key assigned on the error's line before it (`duration_s` in
-        /// `duration_s = "long"`), if any.
-        key: Option<String>,
+        /// The reason and where it is (boxed to keep `SimError` small).
+        detail: Box<ParseDetail>,
         /// The parser's error (boxed to keep `SimError` small).
         #[source]
         source: Box<toml::de::Error>,
@@ -182,6 +173,37 @@ pub enum SimError {
         /// Its schema encoding.
         schema_encoding: String,
     },
+}
+
+/// What a TOML parse error of a scenario is about, and where.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct ParseDetail {
+    /// The parser's reason (`unknown field `foo`, expected one of ...`).
+    pub reason: String,
+    /// Line and column (from 1) of the error, if known.
+    pub line: Option<(usize, usize)>,
+    /// The key assigned on the error's line before it (`duration_s` in
+    /// `duration_s = "long"`), if any.
+    pub key: Option<String>,
+    /// The TOML table header (`[reference]`, `[[disturbances]]`) enclosing the error, if any.
+    pub table: Option<String>,
+}
+
+impl ParseDetail {
+    /// ` at line 3, column 1 (key `foo`), in table [reference]`, each part when known.
+    fn location(&self) -> String {
+        let mut out = String::new();
+        if let Some((l, c)) = self.line {
+            out.push_str(&format!(" at line {l}, column {c}"));
+        }
+        if let Some(k) = &self.key {
+            out.push_str(&format!(" (key `{}`)", elide(k, 60)));
+        }
+        if let Some(t) = &self.table {
+            out.push_str(&format!(", in table {}", elide(t, 60)));
+        }
+        out
+    }
 }
 
 /// `Result` with [`SimError`].

@@ -13,7 +13,7 @@
 //! * [`Fault`]: encoder dropouts and glitches, a stuck sensor, a derated amplifier and missed
 //!   samples, scheduled by a scenario's `[[faults]]`.
 //! * [`compute_metrics`]: transient, final error, convergence time and chattering (SPEC §3).
-//! * [`LogWriter`] / [`read_log`]: deterministic MCAP logs that Foxglove opens as they are.
+//! * [`LogWriter`](mcap_log::LogWriter) / [`read_log`](mcap_log::read_log): deterministic MCAP logs that Foxglove opens as they are.
 //!
 //! Everything is `f64`, deterministic (seeded ChaCha streams, no wall clock) and allocation-free
 //! per sample.
@@ -55,7 +55,7 @@ mod trace;
 pub use closed_loop::*;
 pub use controllers::*;
 pub use disturbance::*;
-pub use error::{compact, one_line, Result, SimError};
+pub use error::{compact, one_line, ParseDetail, Result, SimError};
 pub use experiments::*;
 pub use faults::*;
 pub use first_order::*;

@@ -16,7 +16,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::controllers::{form, ControllerKind};
 use crate::disturbance::{Disturbance, DisturbanceSet};
-use crate::error::{positive, Result, SimError};
+use crate::error::{positive, ParseDetail, Result, SimError};
 use crate::faults::Fault;
 use crate::first_order::{FirstOrderParams, FirstOrderPlant};
 use crate::plant::{Plant, PlantParams};
@@ -299,10 +299,12 @@ impl Scenario {
             let start = source.span().map(|span| span.start);
             SimError::ScenarioParse {
                 origin: origin.map(Path::to_path_buf),
-                table: start.and_then(|at| enclosing_table(text, at)),
-                reason: source.message().to_string(),
-                line: start.and_then(|at| line_column(text, at)),
-                key: start.and_then(|at| key_before(text, at)),
+                detail: Box::new(ParseDetail {
+                    reason: source.message().to_string(),
+                    line: start.and_then(|at| line_column(text, at)),
+                    key: start.and_then(|at| key_before(text, at)),
+                    table: start.and_then(|at| enclosing_table(text, at)),
+                }),
                 source: Box::new(source),
             }
         })?;
