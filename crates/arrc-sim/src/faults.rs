@@ -3,7 +3,8 @@
 //!
 //! Each fault acts on the samples `k` of its window, `round(t_s·fs) ≤ k < round(t_s·fs) +
 //! round(duration_s·fs)` (integer sample indices, so a run is bit-identical whatever the
-//! platform; `duration_s` must cover at least one sample). Where the faults act in the loop of
+//! platform; `duration_s` must cover at least one sample; a window after the end of the run
+//! does not act). Where the faults act in the loop of
 //! [`crate::closed_loop`]:
 //!
 //! * **Reading faults** act on the encoder's count, *before* the velocity estimator, as on a real
@@ -157,22 +158,19 @@ impl Fault {
         (first, first.saturating_add(len))
     }
 
-    /// Checks it for a run of `run_s` seconds at `sample_rate_hz`; `prefix` is its path
-    /// (`faults[1]`).
-    pub fn validate(&self, prefix: &str, run_s: f64, sample_rate_hz: f64) -> Result<()> {
+    /// Checks it for a run at `sample_rate_hz`; `prefix` is its path (`faults[1]`).
+    pub fn validate(&self, prefix: &str, sample_rate_hz: f64) -> Result<()> {
         let (t, d) = self.window();
-        check(
-            &format!("{prefix}.t_s"),
-            t,
-            Range::half_open(0.0, run_s, "s (inside the run, 0 <= t_s < duration_s)"),
-        )?;
+        // A window past the end of the run is allowed (it does not act, its count stays 0), so
+        // that a faulty preset can be run shorter (`--duration`, Python's `duration=`).
+        check(&format!("{prefix}.t_s"), t, Range::closed(0.0, 1e7, "s"))?;
         check(
             &format!("{prefix}.duration_s"),
             d,
             Range::closed(
                 0.5 / sample_rate_hz,
-                run_s,
-                "s (at least one sample, 0.5/sample_rate_hz, at most the run's duration_s)",
+                1e7,
+                "s (at least one sample: 0.5/sample_rate_hz)",
             ),
         )?;
         match *self {

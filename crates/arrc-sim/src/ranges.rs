@@ -36,8 +36,8 @@
 //! | `disturbances[i].time` | [-1e7, 1e7] | s |
 //! | `disturbances[i].std` | [0, 1e3] | V |
 //! | `disturbances[i].cutoff_hz` | (0, 1e6] | Hz |
-//! | `faults[i].t_s` | [0, duration_s) | s |
-//! | `faults[i].duration_s` | [0.5/sample_rate_hz, duration_s] | s |
+//! | `faults[i].t_s` | [0, 1e7] (a window after the run's end does not act) | s |
+//! | `faults[i].duration_s` | [0.5/sample_rate_hz, 1e7] | s |
 //! | `faults[i].offset_m` | [-1e4, 1e4] (a 32-bit counter wrap of 1 µm counts is 4295 m) | m |
 //! | `faults[i].u_max` | [0, 1e3] | V |
 

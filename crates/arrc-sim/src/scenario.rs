@@ -375,11 +375,7 @@ impl Scenario {
             crate::ranges::check_disturbance(&prefix, d)?;
         }
         for (i, f) in self.faults.iter().enumerate() {
-            f.validate(
-                &format!("faults[{i}]"),
-                self.duration_s,
-                self.sample_rate_hz,
-            )?;
+            f.validate(&format!("faults[{i}]"), self.sample_rate_hz)?;
         }
         // Both plants' tables are checked whichever runs (found by fuzzing: a motor scenario
         // with `first_order.saturation = nan` was accepted, and its TOML did not read back

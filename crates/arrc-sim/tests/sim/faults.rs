@@ -83,7 +83,7 @@ fn bad_fault_fields_are_named_with_their_path_and_range() {
             "faults[1].duration_s",
         ),
         (
-            "[[faults]]\nkind = \"sensor-stuck\"\nt_s = 2.0\nduration_s = 0.1\n",
+            "[[faults]]\nkind = \"sensor-stuck\"\nt_s = -2.0\nduration_s = 0.1\n",
             "faults[1].t_s",
         ),
         (
@@ -329,6 +329,19 @@ fn faulty_runs_are_deterministic_and_log_a_fault_topic_at_changes() {
     for f in FAULT_SIGNALS {
         assert!(log.field(FAULT_TOPIC, f.name).is_some(), "{}", f.name);
     }
+    // A preset run shorter than its faults' start: they do not act.
+    let short = run(
+        &s,
+        ControllerKind::Arc,
+        &RunOptions {
+            seed: None,
+            duration_s: Some(0.05),
+        },
+        Hooks::default(),
+    )
+    .unwrap();
+    assert_eq!(short.faults.total(), 0);
+    assert_eq!(short.held, 0);
     // No faults, no topic.
     let plain = run(
         &Scenario::preset("tracking").unwrap(),
