@@ -442,3 +442,35 @@ fn arc_arrc_dtrc_recover_from_the_glitch_and_the_dropout() {
         }
     }
 }
+
+/// The issue's case: tracking for 4 s with a 1 mm one-sample glitch at 1.5 s. θ̂ (ARC) and φ̂
+/// (ARRC) stay inside their bounds and the last period's max |e1| is within 2x of the run
+/// without the glitch; DTRC's ratio is printed (its memory replays the glitch every period
+/// until the core bounds it).
+#[test]
+fn the_issue_glitch_case_on_tracking() {
+    let glitch = vec![Fault::EncoderGlitch {
+        t_s: 1.5,
+        duration_s: 1e-4,
+        offset_m: 1e-3,
+    }];
+    for kind in [
+        ControllerKind::Arc,
+        ControllerKind::Arrc,
+        ControllerKind::Dtrc,
+    ] {
+        let rf = go(&with_faults("tracking", glitch.clone(), 4.0), kind);
+        let rc = go(&with_faults("tracking", vec![], 4.0), kind);
+        let (lo, hi) = bounds(&rf);
+        assert!(estimate_in_bounds(&rf, &lo, &hi), "{kind}");
+        let ratio = rf.metrics.final_error / rc.metrics.final_error;
+        println!(
+            "glitch tracking 4 s {kind}: last period {:.3} um vs {:.3} um clean, ratio {ratio:.3}",
+            rf.metrics.final_error * 1e6,
+            rc.metrics.final_error * 1e6
+        );
+        if kind != ControllerKind::Dtrc {
+            assert!(ratio <= 2.0, "{kind}: {ratio}");
+        }
+    }
+}
