@@ -57,7 +57,7 @@ mod trace;
 pub use closed_loop::*;
 pub use controllers::*;
 pub use disturbance::*;
-pub use error::{compact, one_line, Result, SimError};
+pub use error::{compact, one_line, ParseDetail, Result, SimError};
 pub use experiments::*;
 pub use faults::*;
 pub use first_order::*;

@@ -16,7 +16,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::controllers::{form, ControllerKind};
 use crate::disturbance::{Disturbance, DisturbanceSet};
-use crate::error::{positive, Result, SimError};
+use crate::error::{positive, ParseDetail, Result, SimError};
 use crate::faults::Fault;
 use crate::first_order::{FirstOrderParams, FirstOrderPlant};
 use crate::plant::{Plant, PlantParams};
@@ -299,10 +299,12 @@ impl Scenario {
             let start = source.span().map(|span| span.start);
             SimError::ScenarioParse {
                 origin: origin.map(Path::to_path_buf),
-                table: start.and_then(|at| enclosing_table(text, at)),
-                reason: source.message().to_string(),
-                line: start.and_then(|at| line_column(text, at)),
-                key: start.and_then(|at| key_before(text, at)),
+                detail: Box::new(ParseDetail {
+                    reason: source.message().to_string(),
+                    line: start.and_then(|at| line_column(text, at)),
+                    key: start.and_then(|at| key_before(text, at)),
+                    table: start.and_then(|at| enclosing_table(text, at)),
+                }),
                 source: Box::new(source),
             }
         })?;
@@ -375,12 +377,13 @@ impl Scenario {
         for (i, f) in self.faults.iter().enumerate() {
             f.validate(&format!("faults[{i}]"), self.sample_rate_hz)?;
         }
-        match self.system {
-            System::Motor => {
-                self.plant.validate()?;
-                self.plant.check_sample_time(self.sample_time())?;
-            }
-            System::FirstOrder => self.first_order.validate()?,
+        // Both plants' tables are checked whichever runs (found by fuzzing: a motor scenario
+        // with `first_order.saturation = nan` was accepted, and its TOML did not read back
+        // equal); the sample-time check only matters for the one that runs.
+        self.plant.validate()?;
+        self.first_order.validate()?;
+        if self.system == System::Motor {
+            self.plant.check_sample_time(self.sample_time())?;
         }
         self.sensors.validate()?;
         self.validate_controllers()
@@ -448,13 +451,12 @@ fn key_before(text: &str, offset: usize) -> Option<String> {
 }
 
 /// Line and column (from 1, the column in characters) of byte `offset` of `text`.
-fn line_column(text: &str, offset: usize) -> Option<(u32, u32)> {
+fn line_column(text: &str, offset: usize) -> Option<(usize, usize)> {
     let before = text.get(..offset)?;
     let line = before.bytes().filter(|&b| b == b'\n').count() + 1;
     let line_start = before.rfind('\n').map_or(0, |i| i + 1);
     let column = before.get(line_start..)?.chars().count() + 1;
-    let n = |x: usize| u32::try_from(x).unwrap_or(u32::MAX);
-    Some((n(line), n(column)))
+    Some((line, column))
 }
 
 /// The table header (`[reference]`, `[[disturbances]]`) of the line holding byte `offset` of
