@@ -53,7 +53,7 @@ pub fn apply_override(
             .or_insert_with(|| toml::Value::Table(toml::Table::new()));
     }
     let changed = Scenario::deserialize(root).map_err(|e| SimError::Inconsistent {
-        field: key.to_string(),
+        field: shown(key),
         reason: format!(
             "{}; controller `{controller}` parameters are: {}",
             crate::error::one_line(&e.to_string()),
@@ -65,9 +65,15 @@ pub fn apply_override(
     Ok(())
 }
 
+/// `key` as an error shows it: on one line (a key with a line break, found by fuzzing, made
+/// the message two lines) and elided past 100 characters.
+fn shown(key: &str) -> String {
+    crate::error::elide(key, 100)
+}
+
 fn bad_key(key: &str, controller: ControllerKind, names: &[String]) -> SimError {
     SimError::Inconsistent {
-        field: key.to_string(),
+        field: shown(key),
         reason: format!(
             "not a scenario field or a `{controller}` parameter ({})",
             names.join(", ")
