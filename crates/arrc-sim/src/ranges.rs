@@ -78,17 +78,6 @@ impl Range {
         }
     }
 
-    /// `[lo, hi)`.
-    pub(crate) const fn half_open(lo: f64, hi: f64, unit: &'static str) -> Self {
-        Self {
-            lo,
-            lo_open: false,
-            hi,
-            hi_open: true,
-            unit,
-        }
-    }
-
     /// Whether `v` is inside (NaN never is).
     pub(crate) fn contains(&self, v: f64) -> bool {
         let above = if self.lo_open {
