@@ -103,6 +103,21 @@ pub fn toml_value(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<toml::Value> {
         }
         return Ok(toml::Value::Array(items));
     }
+    // A table (`faults=[{"kind": "encoder-glitch", "t_s": 1.5, ...}]`): str keys only.
+    if let Ok(d) = obj.cast::<PyDict>() {
+        let mut table = toml::Table::new();
+        for (k, v) in d.iter() {
+            let key: String = k.extract().map_err(|_| {
+                PyTypeError::new_err(format!(
+                    "override `{name}`: dict keys must be str, got {}",
+                    type_name(&k)
+                ))
+            })?;
+            let value = toml_value(&v, &format!("{name}.{key}"))?;
+            table.insert(key, value);
+        }
+        return Ok(toml::Value::Table(table));
+    }
     if obj.hasattr("dtype")? && obj.hasattr("item")? {
         let item = obj.call_method0("item")?;
         if !item.is(obj) {

@@ -375,6 +375,17 @@ impl PySimResult {
         self.result.saturated
     }
 
+    /// Samples affected by each kind of injected fault (`{"encoder-glitch": 1, ...}`, every
+    /// kind, 0 when the scenario has none of it).
+    #[getter]
+    fn faults<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for kind in arrc_sim::FaultKind::ALL {
+            d.set_item(kind.name(), self.result.faults.get(kind))?;
+        }
+        Ok(d)
+    }
+
     /// Number of samples run (`len(r)` is the number kept).
     #[getter]
     fn samples(&self) -> u64 {

@@ -19,6 +19,7 @@ EXPECTED = [
     "fig7_tracking_step.png",
     "fig8_estimates_step.png",
     "long_runs.png",
+    "fault_glitch.png",
 ]
 
 

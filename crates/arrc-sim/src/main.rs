@@ -311,6 +311,13 @@ fn cmd_run(
         result.held,
         result.saturated
     );
+    if !scenario.faults.is_empty() {
+        let counts: Vec<String> = arrc_sim::FaultKind::ALL
+            .iter()
+            .map(|&k| format!("{} {}", k.name(), result.faults.get(k)))
+            .collect();
+        out!("faults (samples affected): {}", counts.join(", "));
+    }
     out!(
         "{:>6} {:>10} {:>13} {:>12} {:>17}",
         "period",

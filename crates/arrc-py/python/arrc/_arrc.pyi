@@ -284,6 +284,8 @@ class SimResult:
     seed: int
     held: int
     saturated: int
+    #: samples affected by each kind of injected fault, e.g. {"encoder-glitch": 1, ...}
+    faults: dict[str, int]
     samples: int
     keep_every: int
     def __getattr__(self, name: str) -> _F64: ...

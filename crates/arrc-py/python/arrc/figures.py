@@ -27,7 +27,11 @@ FIGURES: Tuple[str, ...] = (
     "fig7_tracking_step.png",
     "fig8_estimates_step.png",
     "long_runs.png",
+    "fault_glitch.png",
 )
+
+#: The fault of the recovery figure: a 1 mm encoder glitch for one sample at t = 1.5 s.
+GLITCH = {"kind": "encoder-glitch", "t_s": 1.5, "duration_s": 0.0001, "offset_m": 0.001}
 
 #: (scenario, periods) of the long-run figure: 100 periods of tracking (T = 1 s) and of
 #: regulation (T = 0.01 s).
@@ -132,6 +136,7 @@ def make_figures(out_dir: str, seed: int = 0, profile: str = "paper") -> List[st
         ),
         "fig8_estimates_step.png": lambda: _estimates(plt, run("tracking-step", "arc")),
         "long_runs.png": lambda: _long_runs(plt, seed),
+        "fault_glitch.png": lambda: _fault_glitch(plt, seed, profile),
     }
     written = []
     for name in FIGURES:
@@ -165,6 +170,35 @@ def _long_runs(plt: Any, seed: int) -> Any:
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=7, ncol=2)
     fig.suptitle("Long runs: the paper's ARRC drifts, arrc-q (Q-filtered memory) holds")
+    fig.tight_layout()
+    return fig
+
+
+def _fault_glitch(plt: Any, seed: int, profile: str) -> Any:
+    """A 1 mm encoder glitch for one sample at t = 1.5 s on tracking: the error of ARC, ARRC and
+    DTRC (with u_max = 10 V, which turns its learning guard on) around it and one period later,
+    against the same run without the fault."""
+    cases = [("ARC", "arc", {}), ("ARRC", "arrc", {}), ("DTRC, u_max = 10 V", "dtrc",
+                                                         {"u_max": 10.0})]
+    fig, axes = plt.subplots(len(cases), 1, figsize=(8, 2.6 * len(cases)), squeeze=False)
+    for ax, (label, controller, params) in zip(axes[:, 0], cases):
+        clean = arrc.simulate("tracking", controller, seed=seed, duration=4.0, profile=profile,
+                              **params)
+        r = arrc.simulate("tracking", controller, seed=seed, duration=4.0, profile=profile,
+                          faults=[GLITCH], **params)
+        window = (r.t >= 1.3) & (r.t < 2.7)
+        ax.plot(r.t[window], clean.e[window] * UM, lw=0.6, color="0.6", label="no fault")
+        ax.plot(r.t[window], r.e[window] * UM, lw=0.7, label="1 mm glitch at 1.5 s")
+        ax.axvline(GLITCH["t_s"], color="tab:red", lw=0.8, ls="--")
+        last = [p["max_abs_e1"] for p in r.metrics["per_period"] if p["complete"]][-1]
+        last0 = [p["max_abs_e1"] for p in clean.metrics["per_period"] if p["complete"]][-1]
+        ax.set_title(f"{label}: last period max |e1| {last * UM:.2f} µm "
+                     f"(no fault {last0 * UM:.2f} µm)", fontsize=9)
+        ax.set_ylabel("e1 (µm)")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=7, loc="upper right")
+    axes[-1, 0].set_xlabel("time t (s)")
+    fig.suptitle("Fault recovery: one 1 mm encoder glitch (tracking)")
     fig.tight_layout()
     return fig
 

@@ -144,7 +144,7 @@ impl Default for WriteOptions {
             precision: Precision::default(),
             chunk_size: DEFAULT_CHUNK_SIZE,
             protect: Vec::new(),
-            background: false,
+            background: true,
             zstd_level: ZSTD_LEVEL,
         }
     }

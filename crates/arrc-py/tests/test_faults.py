@@ -1,0 +1,70 @@
+"""Fault injection from Python (issue 13): a scenario's `faults` list given as `faults=[{...}]`,
+the controllers' recovery, and the output limit."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import arrc
+
+GLITCH = [{"kind": "encoder-glitch", "t_s": 1.5, "duration_s": 0.0001, "offset_m": 0.001}]
+
+
+def last_period_max(r: arrc.SimResult) -> float:
+    done = [p for p in r.metrics["per_period"] if p["complete"]]
+    return done[-1]["max_abs_e1"]
+
+
+@pytest.mark.parametrize(
+    "controller, params, bounds",
+    [
+        ("arc", {}, lambda c: (np.array(c["theta_min"]), np.array(c["theta_max"]))),
+        ("arrc", {}, lambda c: (c["phi_min"], c["phi_max"])),
+        # DTRC learns what it sees: with an output limit its learning guard is on and keeps the
+        # glitch (and its transient) out of its memory.
+        ("dtrc", {"u_max": 10.0}, None),
+    ],
+)
+def test_a_1mm_glitch_is_recovered_within_one_period(controller, params, bounds) -> None:
+    clean = arrc.simulate("tracking", controller, duration=4.0, **params)
+    r = arrc.simulate("tracking", controller, duration=4.0, faults=GLITCH, **params)
+    assert r.faults["encoder-glitch"] == 1 and sum(r.faults.values()) == 1
+    assert clean.faults["encoder-glitch"] == 0
+    # the glitch reached the measurement, and the true error felt it
+    k = int(1.5e4)
+    assert r.y[k] - clean.y[k] == pytest.approx(1e-3, abs=2e-6)
+    assert last_period_max(r) <= 2.0 * last_period_max(clean), (
+        last_period_max(r), last_period_max(clean))
+    if bounds is not None:
+        import json
+
+        lo, hi = bounds(json.loads(r.controller_params))
+        est = r.estimate
+        assert np.all(est >= np.asarray(lo) - 1e-12) and np.all(est <= np.asarray(hi) + 1e-12)
+    if "u_max" in params:
+        assert np.all(np.abs(r.u) <= params["u_max"])
+
+
+def test_faults_are_validated_by_path() -> None:
+    with pytest.raises(ValueError, match=r"faults\[0\]\.offset_m"):
+        arrc.simulate("tracking", "arc", duration=0.01,
+                      faults=[{"kind": "encoder-glitch", "t_s": 0.0, "duration_s": 1e-4,
+                               "offset_m": 1e300}])
+    with pytest.raises(ValueError, match="gremlin"):
+        arrc.simulate("tracking", "arc", duration=0.01,
+                      faults=[{"kind": "gremlin", "t_s": 0.0, "duration_s": 1e-4}])
+    with pytest.raises(TypeError, match="dict keys must be str"):
+        arrc.simulate("tracking", "arc", duration=0.01, faults=[{1: 2}])
+
+
+def test_a_dropout_holds_the_controller_and_the_preset_shows_both() -> None:
+    r = arrc.simulate("tracking-faults", "arc", duration=3.0)
+    assert r.faults["encoder-dropout"] == 100 and r.faults["encoder-glitch"] == 1
+    assert r.held >= 100
+    assert np.isfinite(r.u).all()
+
+
+def test_plant_mass_out_of_range_is_refused_with_its_range() -> None:
+    with pytest.raises(ValueError, match=r"plant\.mass.*allowed"):
+        arrc.simulate("tracking", "arc", plant__mass=1e300)
