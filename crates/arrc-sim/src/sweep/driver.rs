@@ -2,11 +2,14 @@
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::Arc;
 
 use rayon::prelude::*;
 
-use crate::error::{Result, SimError};
+use crate::error::{one_line, Result, SimError};
 use crate::log_sink::{LogOptions, LogSink};
+use crate::overrides::apply_override;
+use crate::scenario::Scenario;
 
 use super::plan::Sweep;
 use super::point::{run_point_on, PointRow};
@@ -78,27 +81,52 @@ impl Sweep {
                 reason: format!("cannot start {jobs} worker threads: {e}"),
             })?;
         let total = self.len();
-        let done = AtomicUsize::new(0);
-        let stop = AtomicBool::new(false);
+        let seeds = self.seeds().len();
+        let done = &AtomicUsize::new(0);
+        let stop = &AtomicBool::new(false);
+        let logs = options.logs.as_deref();
+        // Each grid point's scenario is built once, shared by its seeds' runs, and dropped
+        // when they are done: at most a few per job are alive.
         let results: Vec<Option<Result<SweepRow>>> = pool.install(|| {
-            (0..total)
+            (0..self.points())
                 .into_par_iter()
                 .with_max_len(1)
-                .map(|run| {
-                    if stop.load(Ordering::Relaxed) {
-                        return None;
-                    }
-                    let r = self.run_one(run, options.logs.as_deref(), &options.log_options);
-                    if r.is_err() {
-                        stop.store(true, Ordering::Relaxed);
-                    }
-                    let n = done.fetch_add(1, Ordering::Relaxed) + 1;
-                    if let Some(p) = options.progress {
-                        if !p(n, total) {
+                .flat_map(|g| {
+                    let scenario = if stop.load(Ordering::Relaxed) {
+                        None
+                    } else {
+                        Some(Arc::new(self.point_scenario(g)))
+                    };
+                    (0..seeds).into_par_iter().with_max_len(1).map(move |j| {
+                        let run = g * seeds + j;
+                        let prepared = scenario.as_deref()?;
+                        if stop.load(Ordering::Relaxed) {
+                            return None;
+                        }
+                        let r = match prepared {
+                            Ok(sc) => self.run_prepared(run, sc, logs, &options.log_options),
+                            // The point's error is reported once, by its first run.
+                            Err(e) if j == 0 => Err(SimError::SweepRun {
+                                run,
+                                point: self.label(run),
+                                source: Box::new(SimError::Inconsistent {
+                                    field: "grid".into(),
+                                    reason: one_line(&e.to_string()),
+                                }),
+                            }),
+                            Err(_) => return None,
+                        };
+                        if r.is_err() {
                             stop.store(true, Ordering::Relaxed);
                         }
-                    }
-                    Some(r)
+                        let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+                        if let Some(p) = options.progress {
+                            if !p(n, total) {
+                                stop.store(true, Ordering::Relaxed);
+                            }
+                        }
+                        Some(r)
+                    })
                 })
                 .collect()
         });
@@ -120,10 +148,26 @@ impl Sweep {
         Ok(rows)
     }
 
-    /// Run `run` alone (with its log in `logs`, if given).
-    pub fn run_one(
+    /// The scenario of grid point `g` (`run / seeds().len()`): the base with its grid values.
+    fn point_scenario(&self, g: usize) -> Result<Scenario> {
+        let (overrides, _) =
+            self.point(g * self.seeds().len())
+                .ok_or(SimError::SweepCancelled {
+                    done: 0,
+                    total: self.len(),
+                })?;
+        let mut s = self.base().clone();
+        for (k, v) in overrides {
+            apply_override(&mut s, self.controller(), &k, v)?;
+        }
+        Ok(s)
+    }
+
+    /// Runs `run` on its point's scenario (grid values applied), with its seed and log.
+    fn run_prepared(
         &self,
         run: usize,
+        scenario: &Scenario,
         logs: Option<&Path>,
         log_options: &LogOptions,
     ) -> Result<SweepRow> {
@@ -144,9 +188,9 @@ impl Sweep {
             LogSink::new(dir.join(log_file_name(run, self.len())), o)
         });
         let row = run_point_on(
-            self.base(),
+            scenario,
             self.controller(),
-            &overrides,
+            &[],
             Some(seed),
             self.duration_s(),
             log,
@@ -157,5 +201,23 @@ impl Sweep {
             values: overrides.into_iter().map(|(_, v)| v).collect(),
             row,
         })
+    }
+
+    /// Run `run` alone (with its log in `logs`, if given): the same row as in [`Sweep::run`].
+    pub fn run_one(
+        &self,
+        run: usize,
+        logs: Option<&Path>,
+        log_options: &LogOptions,
+    ) -> Result<SweepRow> {
+        let g = run / self.seeds().len().max(1);
+        let scenario = self
+            .point_scenario(g)
+            .map_err(|source| SimError::SweepRun {
+                run,
+                point: self.label(run),
+                source: Box::new(source),
+            })?;
+        self.run_prepared(run, &scenario, logs, log_options)
     }
 }

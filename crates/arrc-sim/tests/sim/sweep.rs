@@ -286,3 +286,26 @@ fn cli_sweep_refuses_a_bad_spec_before_any_run() {
     assert!(err.contains("`grid.kk`"), "{err}");
     assert!(!out.exists() && !logs.exists(), "a run started");
 }
+
+#[test]
+fn a_failing_run_stops_the_sweep_naming_the_run() {
+    let s = sweep(SPEC).unwrap();
+    let dir = crate::temp_dir("sweep-fail");
+    // Run 4's log target is a folder: that run cannot write its log.
+    std::fs::create_dir_all(dir.join(log_file_name(4, s.len()))).unwrap();
+    let r = s.run(&SweepOptions {
+        jobs: Some(2),
+        logs: Some(dir),
+        ..SweepOptions::default()
+    });
+    match r {
+        Err(SimError::SweepRun { run, point, .. }) => {
+            assert_eq!(run, 4);
+            assert!(
+                point.contains("seed = 5") && point.contains("k = 10"),
+                "{point}"
+            );
+        }
+        other => panic!("{other:?}"),
+    }
+}
