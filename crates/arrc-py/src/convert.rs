@@ -63,6 +63,16 @@ pub fn vec_f64(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<f64>> {
 /// bool, int, float, str and (nested) lists/tuples/1-D arrays of these; anything else is a
 /// `TypeError` naming the argument.
 pub fn toml_value(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<toml::Value> {
+    value(obj, name, false)
+}
+
+/// [`toml_value`] that also takes dicts with str keys, as TOML tables: a scenario field given
+/// whole (`faults=[{"kind": "encoder-glitch", ...}]`).
+pub fn toml_value_with_tables(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<toml::Value> {
+    value(obj, name, true)
+}
+
+fn value(obj: &Bound<'_, PyAny>, name: &str, tables: bool) -> PyResult<toml::Value> {
     let type_err = || {
         let ty = obj
             .get_type()
@@ -94,17 +104,17 @@ pub fn toml_value(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<toml::Value> {
             return Err(type_err());
         }
         let list = obj.call_method0("tolist")?;
-        return toml_value(&list, name);
+        return value(&list, name, tables);
     }
     if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() {
         let mut items = Vec::new();
         for item in obj.try_iter()? {
-            items.push(toml_value(&item?, name)?);
+            items.push(value(&item?, name, tables)?);
         }
         return Ok(toml::Value::Array(items));
     }
     // A table (`faults=[{"kind": "encoder-glitch", "t_s": 1.5, ...}]`): str keys only.
-    if let Ok(d) = obj.cast::<PyDict>() {
+    if let (true, Ok(d)) = (tables, obj.cast::<PyDict>()) {
         let mut table = toml::Table::new();
         for (k, v) in d.iter() {
             let key: String = k.extract().map_err(|_| {
@@ -113,15 +123,15 @@ pub fn toml_value(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<toml::Value> {
                     type_name(&k)
                 ))
             })?;
-            let value = toml_value(&v, &format!("{name}.{key}"))?;
-            table.insert(key, value);
+            let item = value(&v, &format!("{name}.{key}"), tables)?;
+            table.insert(key, item);
         }
         return Ok(toml::Value::Table(table));
     }
     if obj.hasattr("dtype")? && obj.hasattr("item")? {
         let item = obj.call_method0("item")?;
         if !item.is(obj) {
-            return toml_value(&item, name);
+            return value(&item, name, tables);
         }
     }
     Err(type_err())

@@ -12,7 +12,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 
 use crate::controllers::matrix;
-use crate::convert::{arg, json_to_py, opt_f64, path_arg, toml_value};
+use crate::convert::{arg, json_to_py, opt_f64, path_arg, toml_value, toml_value_with_tables};
 use crate::error::PySimError;
 
 /// The names of the scenario presets.
@@ -139,7 +139,12 @@ fn simulate(
                 }
                 continue;
             }
-            let value = toml_value(&value, &key)?;
+            // A controller parameter is never a table; a scenario field may be (`faults`).
+            let value = if names.contains(&key) {
+                toml_value(&value, &key)?
+            } else {
+                toml_value_with_tables(&value, &key)?
+            };
             if names.contains(&key) {
                 let what = format!("`controller.{kind}.{key}`");
                 crate::controllers::refuse_non_finite(&what, &value)?;

@@ -21,9 +21,6 @@ def last_period_max(r: arrc.SimResult) -> float:
     [
         ("arc", {}, lambda c: (np.array(c["theta_min"]), np.array(c["theta_max"]))),
         ("arrc", {}, lambda c: (c["phi_min"], c["phi_max"])),
-        # DTRC learns what it sees: with an output limit its learning guard is on and keeps the
-        # glitch (and its transient) out of its memory.
-        ("dtrc", {"u_max": 10.0}, None),
     ],
 )
 def test_a_1mm_glitch_is_recovered_within_one_period(controller, params, bounds) -> None:
@@ -44,6 +41,22 @@ def test_a_1mm_glitch_is_recovered_within_one_period(controller, params, bounds)
         assert np.all(est >= np.asarray(lo) - 1e-12) and np.all(est <= np.asarray(hi) + 1e-12)
     if "u_max" in params:
         assert np.all(np.abs(r.u) <= params["u_max"])
+
+
+def test_dtrc_with_an_output_limit_recovers_from_a_glitch_once_converged() -> None:
+    """DTRC learns what it sees. With u_max its learning guard is on, but the guard compares an
+    error with the previous period's largest: at 1.5 s DTRC is still converging (its first
+    period's error is 1 mm), so a 1 mm glitch there is learned and not recovered within a period
+    (README, Faults). After convergence (a glitch at 3.5 s) the guard keeps it out of the memory:
+    the next period is within 2x of the run without the fault, and |u| never exceeds u_max."""
+    glitch = [dict(GLITCH[0], t_s=3.5)]
+    clean = arrc.simulate("tracking", "dtrc", duration=5.0, u_max=10.0)
+    r = arrc.simulate("tracking", "dtrc", duration=5.0, u_max=10.0, faults=glitch)
+    per = [p["max_abs_e1"] for p in r.metrics["per_period"]]
+    per0 = [p["max_abs_e1"] for p in clean.metrics["per_period"]]
+    assert per[3] > 2.0 * per0[3]  # the glitch is felt in its own period
+    assert per[4] <= 2.0 * per0[4], (per, per0)
+    assert np.all(np.abs(r.u) <= 10.0)
 
 
 def test_faults_are_validated_by_path() -> None:

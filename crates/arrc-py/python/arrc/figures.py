@@ -141,7 +141,9 @@ def make_figures(out_dir: str, seed: int = 0, profile: str = "paper") -> List[st
     written = []
     for name in FIGURES:
         fig = builders[name]()
-        fig.text(0.99, 0.005, f"simulated, {profile} profile, seed {seed}", ha="right", fontsize=7)
+        # The long-run figure draws both profiles itself.
+        prof = "ideal and paper profiles" if name == "long_runs.png" else f"{profile} profile"
+        fig.text(0.99, 0.005, f"simulated, {prof}, seed {seed}", ha="right", fontsize=7)
         path = os.path.join(out_dir, name)
         fig.savefig(path, dpi=120)
         plt.close(fig)
