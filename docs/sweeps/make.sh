@@ -1,11 +1,11 @@
 #!/bin/sh
-# The sweeps and figures of docs/sweeps.md: 42 + 200 runs, about 10 s of CPU once built.
+# The sweeps and figures of docs/sweeps.md: 42 + 300 runs, about 10 s of CPU once built.
 # Needs python3 with matplotlib (e.g. python3 -m venv .venv && .venv/bin/pip install matplotlib,
 # then PYTHON=.venv/bin/python sh docs/sweeps/make.sh).
 set -eu
 cd "$(dirname "$0")/../.."
 mkdir -p out/sweeps
-for s in gain_study mc_arc mc_arrc; do
+for s in gain_study mc_arc mc_arrc mc_arrc_q; do
     cargo run -q --release -p arrc-sim -- sweep "docs/sweeps/$s.toml" --out "out/sweeps/$s.csv"
 done
 "${PYTHON:-python3}" docs/sweeps/plot.py out/sweeps docs/figures

@@ -2,7 +2,7 @@
 
     python3 docs/sweeps/plot.py out/sweeps docs/figures
 
-reads gain_study.csv, mc_arc.csv and mc_arrc.csv from the first folder and writes
+reads gain_study.csv, mc_arc.csv, mc_arrc.csv and mc_arrc_q.csv from the first folder and writes
 sweep_gain_final_error.png, sweep_gain_chattering.png and sweep_mc_final_error.png to the second.
 """
 
@@ -53,11 +53,11 @@ def heatmap(rows, column, scale, unit, title, out):
 
 def histogram(tables, out):
     """One panel per controller: their final errors differ by an order of magnitude."""
-    fig, axes = plt.subplots(1, len(tables), figsize=(9.6, 3.8))
+    fig, axes = plt.subplots(1, len(tables), figsize=(4.8 * len(tables), 3.8))
     for ax, (name, rows) in zip(axes, tables):
         e = [float(r["final_error"]) * 1e6 for r in rows]
         mean = sum(e) / len(e)
-        ax.hist(e, bins=20, color="C0" if name == "ARC" else "C1")
+        ax.hist(e, bins=20, color={"ARC": "C0", "ARRC": "C1"}.get(name, "C2"))
         ax.axvline(mean, color="k", lw=1, ls="--")
         ax.set_title(f"{name}: {len(e)} seeds, mean {mean:.2f} µm")
         ax.set_xlabel("final error max|e1|, last period (µm)")
@@ -76,7 +76,8 @@ def main():
             dst / "sweep_gain_final_error.png")
     heatmap(gain, "chattering", 1e3, "mV", "ARC on tracking (paper profile): chattering (mV)",
             dst / "sweep_gain_chattering.png")
-    histogram([("ARC", read(src / "mc_arc.csv")), ("ARRC", read(src / "mc_arrc.csv"))],
+    histogram([("ARC", read(src / "mc_arc.csv")), ("ARRC", read(src / "mc_arrc.csv")),
+               ("arrc-q", read(src / "mc_arrc_q.csv"))],
               dst / "sweep_mc_final_error.png")
 
 
