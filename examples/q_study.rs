@@ -112,34 +112,9 @@ fn sim(preset: &str, profile: Profile, case: &Case, periods: f64) -> RunResult {
     run_with(&s, case.kind, &RunOptions::default(), Recording::default()).unwrap()
 }
 
-/// max |e1| (µm) of every complete period.
-fn per_period(r: &RunResult) -> Vec<f64> {
-    r.metrics
-        .per_period
-        .iter()
-        .filter(|p| p.complete)
-        .map(|p| p.max_abs_e1 * 1e6)
-        .collect()
-}
-
-fn median(x: &[f64]) -> f64 {
-    let mut v = x.to_vec();
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
-}
-
-fn worst(x: &[f64]) -> f64 {
-    x.iter().copied().fold(0.0, f64::max)
-}
-
-fn best(x: &[f64]) -> f64 {
-    x.iter().copied().fold(f64::INFINITY, f64::min)
-}
+#[path = "../tests/common/period_stats.rs"]
+mod period_stats;
+use period_stats::{best, median, per_period, worst};
 
 /// The summary of one 100-period run.
 struct Summary {

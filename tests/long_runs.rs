@@ -20,36 +20,15 @@ fn sim(preset: &str, kind: ControllerKind, profile: Profile) -> RunResult {
     r
 }
 
-/// m_k (µm) of the complete periods.
+#[path = "common/period_stats.rs"]
+mod period_stats;
+use period_stats::{best as min, median, worst as max};
+
+/// m_k (µm) of the complete periods, all `PERIODS` of them.
 fn per_period(r: &RunResult) -> Vec<f64> {
-    let m: Vec<f64> = r
-        .metrics
-        .per_period
-        .iter()
-        .filter(|p| p.complete)
-        .map(|p| p.max_abs_e1 * 1e6)
-        .collect();
+    let m = period_stats::per_period(r);
     assert_eq!(m.len(), PERIODS);
     m
-}
-
-fn median(x: &[f64]) -> f64 {
-    let mut v = x.to_vec();
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
-}
-
-fn max(x: &[f64]) -> f64 {
-    x.iter().copied().fold(0.0, f64::max)
-}
-
-fn min(x: &[f64]) -> f64 {
-    x.iter().copied().fold(f64::INFINITY, f64::min)
 }
 
 /// The three criteria every 100-period `arrc-q` run meets; returns m_k.
