@@ -45,7 +45,7 @@ pub const fn memory_len(slots: usize, taps: usize) -> usize {
 /// `serde` feature it reads and writes a plain list, `[0.25, 0.5, 0.25]`, validated on reading.
 #[derive(Debug, Clone, Copy)]
 pub struct QTaps<T> {
-    taps: [T; 17],
+    taps: [T; QTaps::<f64>::CAPACITY],
     len: usize,
 }
 
@@ -55,7 +55,7 @@ impl<T: Real> QTaps<T> {
 
     /// `[1]`: no filter, the paper's law (5).
     pub fn identity() -> Self {
-        let mut taps = [T::zero(); 17];
+        let mut taps = [T::zero(); QTaps::<f64>::CAPACITY];
         if let Some(t) = taps.first_mut() {
             *t = T::one();
         }
@@ -71,7 +71,7 @@ impl<T: Real> QTaps<T> {
             });
         }
         let mut out = Self {
-            taps: [T::zero(); 17],
+            taps: [T::zero(); QTaps::<f64>::CAPACITY],
             len: taps.len(),
         };
         for (o, &q) in out.taps.iter_mut().zip(taps) {
@@ -179,7 +179,7 @@ impl<'de, T: Real + serde::Deserialize<'de>> serde::Deserialize<'de> for QTaps<T
                 self,
                 mut seq: A,
             ) -> Result<QTaps<T>, A::Error> {
-                let mut buf = [T::zero(); 17];
+                let mut buf = [T::zero(); QTaps::<f64>::CAPACITY];
                 let mut len = 0usize;
                 while let Some(q) = seq.next_element::<T>()? {
                     match buf.get_mut(len) {

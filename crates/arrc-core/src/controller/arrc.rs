@@ -53,8 +53,9 @@ pub struct ArrcParams<T> {
     /// `(φmax − φmin) + d_max`, the bound of |φ̃_d| + |d|.
     pub h: Option<T>,
     /// Output limit `u_max > 0` (V): `|u|` is clamped to it and the sample reported
-    /// [`Status::Saturated`](crate::Status::Saturated) (the parts stay as computed, the
-    /// memory learns as usual). `None` (the default): the law (49) unlimited, as in the paper.
+    /// [`Status::Saturated`](crate::Status::Saturated) (the parts stay as computed). Setting it
+    /// also turns the learning guard on (`outlier_ratio` 4 unless given). `None` (the
+    /// default): the law (49) unlimited and unguarded, as in the paper.
     pub u_max: Option<T>,
     /// Learning guard `≥ 1`: when on, a held (non-finite) sample or a tracking error |e1|
     /// larger than `outlier_ratio ×` the largest |e1| of the previous period is a fault; it
@@ -110,16 +111,7 @@ pub(crate) fn check_learning<T: Real>(
     u_max: Option<T>,
     outlier_ratio: Option<T>,
 ) -> Result<(), ParamError> {
-    check::optional_positive("u_max", u_max)?;
-    if let Some(r) = outlier_ratio {
-        check::finite_val("outlier_ratio", r)?;
-        if r < T::one() {
-            return Err(ParamError::Invalid {
-                name: "outlier_ratio",
-                reason: "must be >= 1 (a multiple of the previous period's largest error)",
-            });
-        }
-    }
+    super::guard::check_limit_and_ratio(u_max, outlier_ratio)?;
     check::positive("gamma", gamma)?;
     check::bounds(
         ("phi_min", "phi_max", "phi_hat0"),

@@ -75,16 +75,7 @@ impl<T: Real> DtrcParams<T> {
                 reason: "B(q^-1) = b1 q^-1 + b2 q^-2 needs |b2| < |b1| (a stable zero)",
             });
         }
-        check::optional_positive("u_max", self.u_max)?;
-        if let Some(r) = self.outlier_ratio {
-            check::finite_val("outlier_ratio", r)?;
-            if r < T::one() {
-                return Err(ParamError::Invalid {
-                    name: "outlier_ratio",
-                    reason: "must be >= 1 (a multiple of the previous period's largest error)",
-                });
-            }
-        }
+        super::guard::check_limit_and_ratio(self.u_max, self.outlier_ratio)?;
         check::positive("k_r", self.k_r)
     }
 }
@@ -98,7 +89,8 @@ impl<T: Real> DtrcParams<T> {
 /// ```
 ///
 /// where `e = y_d − y`. The memory holds `s = m + e` over the last `N` samples, so `N ≥ 3`
-/// samples of storage are required. Non-finite errors are stored as `e = 0`.
+/// samples of storage are required. Non-finite errors are stored as `e = 0` (guard off; with
+/// the learning guard on, a held sample keeps the previous period's value).
 #[derive(Debug, Clone)]
 pub struct Dtrc<T: Real, S> {
     params: DtrcParams<T>,

@@ -5,7 +5,7 @@ use super::dtrc::{Dtrc, DtrcParams};
 use super::output::saturate;
 use super::{MotorInput, Status};
 use crate::error::ParamError;
-use crate::real::{finite, Real};
+use crate::real::Real;
 
 /// The parts of a DTRC loop's output (`u` is the sum of the baseline's parts unless it was
 /// limited: [`Status::Saturated`]).
@@ -97,11 +97,8 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> DtrcLoop<T, S> {
         let b = self
             .baseline
             .step_reference(input.y, input.v, input.y_d + u_r, r_dot);
-        let status = if finite(b.u) {
-            b.status
-        } else {
-            Status::HeldNonFinite
-        };
+        // `step_reference` already returns a held output for a non-finite `u`.
+        let status = b.status;
         if status == Status::HeldNonFinite {
             return held;
         }

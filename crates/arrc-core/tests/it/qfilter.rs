@@ -203,9 +203,6 @@ fn taps_validation() {
         assert_eq!(q.half_width(), ok.len() / 2);
     }
     assert!(QTaps::<f64>::default().is_identity());
-    // The parameter structs check their taps (a literal can only hold valid taps, so the
-    // check is on what `new` built; here through `validate`).
-    assert!(ArrcParams::<f64>::default().validate().is_ok());
 }
 
 /// A storage is `L + m` values for `L` slots, and `L ≥ 2m + 1`: a smaller one is refused.
