@@ -327,6 +327,11 @@ fn parse(out: &str, name: &str) -> (Vec<u32>, Option<u32>) {
 #[test]
 fn firmware_in_qemu_equals_host() {
     if let Some(why) = missing_tools() {
+        // .ci/run installs both; on CI a missing tool is a failed install, not a skip.
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI=true but the firmware test cannot run: {why}"
+        );
         visible(&format!("SKIPPED: firmware_in_qemu_equals_host: {why}"));
         return;
     }

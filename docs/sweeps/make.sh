@@ -1,5 +1,6 @@
 #!/bin/sh
-# The sweeps and figures of docs/sweeps.md: 42 + 300 runs, about 10 s of CPU once built.
+# The sweeps and figures of docs/sweeps.md: 42 + 300 runs, about 6 s of CPU once built
+# (docs/sweeps.md has the times of each).
 # Needs python3 with matplotlib (e.g. python3 -m venv .venv && .venv/bin/pip install matplotlib,
 # then PYTHON=.venv/bin/python sh docs/sweeps/make.sh).
 set -eu

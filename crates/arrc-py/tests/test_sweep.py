@@ -310,3 +310,25 @@ def test_loky_executor(expected) -> None:
         assert_table(small_sweep(ex), expected)
     finally:
         ex.shutdown(wait=True)
+
+
+def test_rows_equal_the_cli_sweep(arrc_sim_bin, tmp_path) -> None:
+    """`arrc.sweep` and `arrc-sim sweep` run the same closed loop: for the same spec, every row's
+    metrics are equal (the CSV writes floats that read back to the same f64)."""
+    import csv
+    import subprocess
+
+    spec = tmp_path / "spec.toml"
+    spec.write_text(f'scenario = "{SCENARIO}"\ncontroller = "{CONTROLLER}"\n'
+                    f"duration_s = {DURATION!r}\nseeds = {list(SEEDS)!r}\n"
+                    "[grid]\nk = [10.0, 30.0]\n")
+    table = tmp_path / "out.csv"
+    subprocess.run([arrc_sim_bin, "sweep", str(spec), "--out", str(table), "--jobs", "2"],
+                   check=True, capture_output=True, timeout=300)
+    rows = list(csv.DictReader(table.open()))
+    py = arrc.sweep(SCENARIO, CONTROLLER, {"k": [10.0, 30.0]}, SEEDS, duration=DURATION)
+    assert len(rows) == len(py) == 2 * len(SEEDS)
+    for name in ("transient", "final_error", "convergence_time", "chattering"):
+        cli = [float(r[name]) for r in rows]
+        assert cli == list(py.columns[name]), name
+    assert [int(r["seed"]) for r in rows] == list(py.columns["seed"])

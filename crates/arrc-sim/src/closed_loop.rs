@@ -223,6 +223,10 @@ pub fn run_with(
         None => None,
     };
     let n = scenario.samples();
+    // A validated scenario has at least one sample; refuse before any sink (a log) begins.
+    if n == 0 {
+        return Err(SimError::EmptyInput);
+    }
     let layout = Layout {
         scenario: &scenario,
         controller: kind,
@@ -313,8 +317,7 @@ fn run_samples(
             match ctrl.step(&input, &mut control) {
                 Status::HeldNonFinite => counts.held += 1,
                 Status::Ok => {}
-                #[allow(unreachable_patterns)]
-                _ => counts.saturated += 1,
+                Status::Saturated => counts.saturated += 1,
             }
         }
         let u = control.first().copied().unwrap_or(0.0);
@@ -350,9 +353,6 @@ fn run_samples(
                 }
             }
         }
-    }
-    if n == 0 {
-        return Err(SimError::EmptyInput);
     }
     counts.faults = schedule.counts();
     Ok(counts)

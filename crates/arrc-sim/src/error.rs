@@ -93,15 +93,6 @@ pub enum SimError {
         #[source]
         source: std::io::Error,
     },
-    /// The MCAP library refused to write or read a log.
-    #[error("MCAP log `{}`: {source}", path.display())]
-    Mcap {
-        /// The log file concerned.
-        path: PathBuf,
-        /// The MCAP library's error.
-        #[source]
-        source: mcap::McapError,
-    },
     /// The caller stopped the run (its progress callback returned `false`, e.g. on Ctrl-C).
     #[error("interrupted after {at_sample} samples")]
     Interrupted {

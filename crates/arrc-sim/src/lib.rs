@@ -1,7 +1,8 @@
 //! # arrc-sim
 //!
-//! The controller-independent half of the simulator for the adaptive robust repetitive
-//! controllers of Xu & Yao ("On the design of adaptive robust repetitive controllers"):
+//! The simulator for the adaptive robust repetitive controllers of Xu & Yao ("On the design of
+//! adaptive robust repetitive controllers"): the plant and its sensors, the closed loop that
+//! runs an arrc-core controller against them, and what a run produces:
 //!
 //! * [`Plant`]: the linear motor (43) with friction, Stribeck bump, cogging, saturation and a
 //!   zero-order hold, integrated by fixed-step RK4; [`FirstOrderPlant`]: the system (1).
@@ -12,7 +13,13 @@
 //! * [`Scenario`]: the presets of the experiments (and TOML files), validated before a run.
 //! * [`Fault`]: encoder dropouts and glitches, a stuck sensor, a derated amplifier and missed
 //!   samples, scheduled by a scenario's `[[faults]]`.
-//! * [`compute_metrics`]: transient, final error, convergence time and chattering (SPEC §3).
+//! * [`SimController`] / [`FORMS`]: the controllers as the simulator runs them, one registration
+//!   each, their settings read from `[controller.<name>]` over the arrc-core parameter structs.
+//! * [`run`] / [`run_with`]: the closed loop, each sample handed once to its [`Sink`]s (the
+//!   online metrics, a [`LogSink`], an optional [`Trace`]); the signals are [`LOOP_SIGNALS`] and
+//!   each controller's own table.
+//! * [`compute_metrics`] / [`MetricsAccumulator`]: transient, final error, convergence time and
+//!   chattering (SPEC §3).
 //! * [`LogWriter`](mcap_log::LogWriter) / [`read_log`](mcap_log::read_log): deterministic MCAP logs that Foxglove opens as they are.
 //! * [`sweep`]: gain grids and Monte Carlo seeds run in parallel, one table row per run.
 //!

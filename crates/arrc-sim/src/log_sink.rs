@@ -21,8 +21,8 @@ use crate::error::{Result, SimError};
 use crate::faults::{ActiveFaults, FaultSchedule};
 use crate::mcap_log::{FieldShape, FieldSpec, LogWriter, TopicSpec, WriteOptions};
 use crate::signals::{
-    Signal, CONTROL_TOPIC, FAULT_MESSAGE, FAULT_SIGNALS, FAULT_TOPIC, LOOP_MESSAGE, LOOP_SIGNALS,
-    LOOP_TOPIC,
+    Signal, CONTROL_MESSAGE, CONTROL_TOPIC, FAULT_MESSAGE, FAULT_SIGNALS, FAULT_TOPIC,
+    LOOP_MESSAGE, LOOP_SIGNALS, LOOP_TOPIC,
 };
 use crate::sink::{Layout, Sink};
 
@@ -47,7 +47,6 @@ pub struct LogSink {
     error: Option<SimError>,
     rate: f64,
     control_width: usize,
-    loop_buf: Vec<f64>,
     /// The scenario's faults (empty: no fault topic) and the state last logged.
     faults: FaultSchedule,
     last_faults: Option<ActiveFaults>,
@@ -83,7 +82,7 @@ pub fn log_topics(layout: &Layout<'_>) -> Vec<TopicSpec> {
         },
         TopicSpec {
             topic: CONTROL_TOPIC.to_string(),
-            message: "arrc.Control".to_string(),
+            message: CONTROL_MESSAGE.to_string(),
             fields: control,
         },
     ];
@@ -111,7 +110,9 @@ pub fn sample_time_ns(k: u64, rate: f64) -> u64 {
 
 impl LogSink {
     /// A log to be written at `path` (created when the run begins, before its first sample).
-    pub fn new(path: impl AsRef<Path>, options: LogOptions) -> Self {
+    pub fn new(path: impl AsRef<Path>, mut options: LogOptions) -> Self {
+        // 0 and 1 both mean every sample.
+        options.every = options.every.max(1);
         Self {
             path: path.as_ref().to_path_buf(),
             options,
@@ -119,7 +120,6 @@ impl LogSink {
             error: None,
             rate: 1.0,
             control_width: 0,
-            loop_buf: Vec::with_capacity(LOOP_SIGNALS.len()),
             faults: FaultSchedule::default(),
             last_faults: None,
         }
@@ -212,20 +212,17 @@ impl Sink for LogSink {
 
     fn sample(&mut self, k: u64, loop_values: &[f64], control: &[f64]) -> Result<()> {
         self.log_faults(k);
-        let every = self.options.every.max(1);
-        if k % every != 0 {
+        if k % self.options.every != 0 {
             return Ok(());
         }
         let Some(w) = self.writer.as_mut() else {
             return Ok(());
         };
         let time = sample_time_ns(k, self.rate);
-        self.loop_buf.clear();
-        self.loop_buf
-            .extend_from_slice(loop_values.get(1..).unwrap_or(&[]));
+        // `/loop` is the loop's values without `t` (the log time).
         let control = control.get(..self.control_width).unwrap_or(control);
         let r = w
-            .write(0, time, &self.loop_buf)
+            .write(0, time, loop_values.get(1..).unwrap_or(&[]))
             .and_then(|()| w.write(1, time, control));
         if let Err(e) = r {
             self.fail(e);

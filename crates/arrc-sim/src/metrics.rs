@@ -1,6 +1,7 @@
 //! The performance metrics of SPEC §3, one definition used by the CLI table, Python and tests.
 //!
-//! Input: sample times `t` (s), tracking error `e1 = y − y_d` (m) and control `u` (V), all of the
+//! Input: sample times `t` (s), tracking error `e1 = x1 − y_d` on the true position (m) and
+//! control `u` (V), all of the
 //! same length, and the period `T` (s) of the reference (or of the disturbance for regulation).
 //!
 //! * Samples are split into periods by time: sample i belongs to period

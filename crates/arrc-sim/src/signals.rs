@@ -25,6 +25,8 @@ pub const CONTROL_TOPIC: &str = "/control";
 pub const FAULT_TOPIC: &str = "/fault";
 /// Protobuf message of [`FAULT_TOPIC`].
 pub const FAULT_MESSAGE: &str = "arrc.Fault";
+/// Protobuf message of [`CONTROL_TOPIC`].
+pub const CONTROL_MESSAGE: &str = "arrc.Control";
 
 /// One recorded scalar signal.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

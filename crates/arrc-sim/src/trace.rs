@@ -43,7 +43,7 @@ impl Trace {
 
     /// The column of signal `name`.
     pub fn column(&self, name: &str) -> Option<&[f64]> {
-        let i = self.signals.iter().position(|s| s.name == name)?;
+        let i = crate::signals::position(&self.signals, name)?;
         self.columns.get(i).map(Vec::as_slice)
     }
 
@@ -78,7 +78,7 @@ impl Trace {
                     Some(j) => control[j] = v,
                 }
             }
-            let c0 = self.signals.len() - n_loop;
+            let c0 = self.signals.len().saturating_sub(n_loop);
             if let Some(src) = self.estimate_rows.get(row * est_len..(row + 1) * est_len) {
                 control[c0..].copy_from_slice(src);
             }
@@ -167,7 +167,8 @@ impl Sink for TraceSink {
         if k % self.every != 0 {
             return Ok(());
         }
-        let n_signals = self.trace.signals.len() - loop_values.len();
+        // Signals of the controller (a sink not begun has none: nothing is kept).
+        let n_signals = self.trace.signals.len().saturating_sub(loop_values.len());
         let values = loop_values.iter().chain(control.iter().take(n_signals));
         for (col, &v) in self.trace.columns.iter_mut().zip(values) {
             col.push(v);

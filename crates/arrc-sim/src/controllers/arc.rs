@@ -13,7 +13,7 @@ use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use serde_json::{Map, Value};
 
 use super::settings::Flat;
-use super::{LoopInfo, Settings, SimController};
+use super::{write_estimate, LoopInfo, Settings, SimController};
 use crate::error::{Result, SimError};
 use crate::signals::{sig, Estimate, Signal};
 
@@ -127,11 +127,12 @@ impl SimController for MotorArc {
     fn step(&mut self, input: &MotorInput<f64>, out: &mut [f64]) -> Status {
         let o = self.0.step(input);
         write_parts(out, &o);
-        if let Some(dst) = out.get_mut(ARC_SIGNALS.len()..) {
-            for (d, &th) in dst.iter_mut().zip(self.0.theta_hat().iter()) {
-                *d = th;
-            }
-        }
+        write_estimate(
+            out,
+            ARC_SIGNALS.len(),
+            o.status,
+            self.0.theta_hat().as_slice(),
+        );
         o.status
     }
     fn reset(&mut self) {
@@ -289,11 +290,12 @@ where
     fn step(&mut self, input: &MotorInput<f64>, out: &mut [f64]) -> Status {
         let o = self.0.step(&first_order_input(input));
         write_parts(out, &o);
-        if let Some(dst) = out.get_mut(FIRST_ORDER_SIGNALS.len()..) {
-            for (d, &th) in dst.iter_mut().zip(self.0.theta_hat().iter()) {
-                *d = th;
-            }
-        }
+        write_estimate(
+            out,
+            FIRST_ORDER_SIGNALS.len(),
+            o.status,
+            self.0.theta_hat().as_slice(),
+        );
         o.status
     }
     fn reset(&mut self) {

@@ -249,10 +249,7 @@ fn build_of<S: Settings>(
 }
 
 fn names_of<S: Settings>() -> Vec<String> {
-    match serde_json::to_value(S::defaults()) {
-        Ok(Value::Object(m)) => m.keys().cloned().collect(),
-        _ => Vec::new(),
-    }
+    settings::keys_of(&S::defaults())
 }
 
 impl Form {

@@ -16,7 +16,12 @@ use crate::error::{Result, SimError};
 
 /// The field names of `T` (the keys of `T::default()` serialised; `None` fields included).
 pub fn field_names<T: Serialize + Default>() -> Vec<String> {
-    match serde_json::to_value(T::default()) {
+    keys_of(&T::default())
+}
+
+/// The keys of `value` serialised (a struct's field names; `None` fields included).
+pub fn keys_of<T: Serialize>(value: &T) -> Vec<String> {
+    match serde_json::to_value(value) {
         Ok(Value::Object(m)) => m.keys().cloned().collect(),
         _ => Vec::new(),
     }

@@ -152,9 +152,9 @@ impl Sweep {
     fn point_scenario(&self, g: usize) -> Result<Scenario> {
         let (overrides, _) =
             self.point(g * self.seeds().len())
-                .ok_or(SimError::SweepCancelled {
-                    done: 0,
-                    total: self.len(),
+                .ok_or_else(|| SimError::Inconsistent {
+                    field: "run".into(),
+                    reason: format!("the sweep has {} runs", self.len()),
                 })?;
         let mut s = self.base().clone();
         for (k, v) in overrides {

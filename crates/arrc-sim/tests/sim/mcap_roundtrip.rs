@@ -302,8 +302,10 @@ fn foreign_json_log_is_flattened_and_sorted() {
 }
 
 /// Writes `n` samples of the round-trip log to `$ARRC_MCAP_KEEP` (for the official Python
-/// reader check): `ARRC_MCAP_KEEP=/tmp/x.mcap cargo test ... keep_a_log`.
+/// reader check): `ARRC_MCAP_KEEP=/tmp/x.mcap cargo test ... keep_a_log -- --ignored`. A tool,
+/// not a test: it asserts nothing, so it is ignored in a normal run.
 #[test]
+#[ignore = "writes a log for external readers when ARRC_MCAP_KEEP is set; asserts nothing"]
 fn keep_a_log_for_external_readers() {
     let Ok(path) = std::env::var("ARRC_MCAP_KEEP") else {
         return;
