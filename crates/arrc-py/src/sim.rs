@@ -291,6 +291,7 @@ impl PySimResult {
                 "seed",
                 "held",
                 "saturated",
+                "rejected",
                 "samples",
                 "keep_every",
                 "to_mcap",
@@ -378,6 +379,13 @@ impl PySimResult {
     #[getter]
     fn saturated(&self) -> u64 {
         self.result.saturated
+    }
+
+    /// Number of samples whose reading the controller rejected as implausible (DTRC's
+    /// `v_max`): it repeated its last output.
+    #[getter]
+    fn rejected(&self) -> u64 {
+        self.result.rejected
     }
 
     /// Samples affected by each kind of injected fault (`{"encoder-glitch": 1, ...}`, every

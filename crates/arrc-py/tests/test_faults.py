@@ -21,6 +21,8 @@ def last_period_max(r: arrc.SimResult) -> float:
     [
         ("arc", {}, lambda c: (np.array(c["theta_min"]), np.array(c["theta_max"]))),
         ("arrc", {}, lambda c: (c["phi_min"], c["phi_max"])),
+        ("arrc-q", {}, lambda c: (c["phi_min"], c["phi_max"])),
+        ("dtrc", {"u_max": 10.0, "v_max": 1.0}, None),
     ],
 )
 def test_a_1mm_glitch_is_recovered_within_one_period(controller, params, bounds) -> None:
@@ -44,11 +46,12 @@ def test_a_1mm_glitch_is_recovered_within_one_period(controller, params, bounds)
 
 
 def test_dtrc_with_an_output_limit_recovers_from_a_glitch_once_converged() -> None:
-    """DTRC learns what it sees. With u_max its learning guard is on, but the guard compares an
-    error with the previous period's largest: at 1.5 s DTRC is still converging (its first
-    period's error is 1 mm), so a 1 mm glitch there is learned and not recovered within a period
-    (README, Faults). After convergence (a glitch at 3.5 s) the guard keeps it out of the memory:
-    the next period is within 2x of the run without the fault, and |u| never exceeds u_max."""
+    """DTRC learns what it sees. With u_max alone its learning guard is on, but the guard
+    compares an error with the previous period's largest: at 1.5 s DTRC is still converging
+    (its first period's error is 1 mm), so a 1 mm glitch there is learned and replayed (it takes
+    ``v_max`` to reject it, the test above). After convergence (a glitch at 3.5 s) the guard
+    keeps it out of the memory: the next period is within 2x of the run without the fault, and
+    |u| never exceeds u_max."""
     glitch = [dict(GLITCH[0], t_s=3.5)]
     clean = arrc.simulate("tracking", "dtrc", duration=5.0, u_max=10.0)
     r = arrc.simulate("tracking", "dtrc", duration=5.0, u_max=10.0, faults=glitch)
@@ -57,6 +60,16 @@ def test_dtrc_with_an_output_limit_recovers_from_a_glitch_once_converged() -> No
     assert per[3] > 2.0 * per0[3]  # the glitch is felt in its own period
     assert per[4] <= 2.0 * per0[4], (per, per0)
     assert np.all(np.abs(r.u) <= 10.0)
+
+
+def test_dtrc_rejects_the_glitch_only_with_v_max() -> None:
+    kw = dict(duration=2.0, u_max=10.0, faults=GLITCH)
+    assert arrc.simulate("tracking", "dtrc", **kw).rejected == 0
+    # up, down, and the velocity differenced over the glitched count
+    assert arrc.simulate("tracking", "dtrc", v_max=1.0, **kw).rejected == 3
+    assert arrc.simulate("tracking", "dtrc", v_max=1.0, duration=2.0).rejected == 0
+    with pytest.raises(ValueError, match="v_max"):
+        arrc.DTRC(v_max=-1.0)
 
 
 def test_faults_are_validated_by_path() -> None:

@@ -26,13 +26,17 @@ DURATION = 0.002
 def stub_keywords() -> dict[str, set[str]]:
     """The keyword-only parameters of each class's ``__init__`` in the installed _arrc.pyi."""
     stub = pathlib.Path(arrc.__file__).parent / "_arrc.pyi"
+    # compile(), not only ast.parse(): it refuses a keyword listed twice.
+    compile(stub.read_text(), str(stub), "exec")
     tree = ast.parse(stub.read_text())
     out = {}
     for node in tree.body:
         if isinstance(node, ast.ClassDef) and node.name in CLASSES:
             init = next(f for f in node.body if isinstance(f, ast.FunctionDef) and f.name == "__init__")
             assert not init.args.args[1:] and init.args.vararg is None, node.name
-            out[node.name] = {a.arg for a in init.args.kwonlyargs}
+            names = [a.arg for a in init.args.kwonlyargs]
+            assert len(names) == len(set(names)), (node.name, names)
+            out[node.name] = set(names)
     return out
 
 

@@ -58,6 +58,9 @@ pub struct RunResult {
     pub held: u64,
     /// Samples whose output the controller clamped to its `u_max`.
     pub saturated: u64,
+    /// Samples whose reading the controller's learning guard rejected as implausible (a jump,
+    /// [`arrc_core::Status::Rejected`]): it repeated its last output.
+    pub rejected: u64,
     /// Samples affected by each kind of the scenario's faults.
     pub faults: FaultCounts,
     /// Number of samples run.
@@ -262,6 +265,7 @@ pub fn run_with(
         metrics: metrics.finish()?,
         held: counts.held,
         saturated: counts.saturated,
+        rejected: counts.rejected,
         faults: counts.faults,
         samples: n,
         signals: ctrl.signals(),
@@ -274,6 +278,7 @@ pub fn run_with(
 struct Counts {
     held: u64,
     saturated: u64,
+    rejected: u64,
     faults: FaultCounts,
 }
 
@@ -318,6 +323,7 @@ fn run_samples(
                 Status::HeldNonFinite => counts.held += 1,
                 Status::Ok => {}
                 Status::Saturated => counts.saturated += 1,
+                Status::Rejected => counts.rejected += 1,
             }
         }
         let u = control.first().copied().unwrap_or(0.0);

@@ -303,13 +303,14 @@ fn cmd_run(
     )?;
     let m = &result.metrics;
     out!(
-        "scenario {} | controller {} | seed {} | {} samples | held {} | saturated {}",
+        "scenario {} | controller {} | seed {} | {} samples | held {} | saturated {} | rejected {}",
         scenario.name,
         kind,
         scenario.seed,
         result.samples,
         result.held,
-        result.saturated
+        result.saturated,
+        result.rejected
     );
     if !scenario.faults.is_empty() {
         let counts: Vec<String> = arrc_sim::FaultKind::ALL

@@ -42,6 +42,16 @@ pub struct DtrcParams<T> {
     /// [`DtrcLoop`](crate::DtrcLoop), when the baseline's `u_max` is), else off (the paper's
     /// filter: only non-finite errors are stored as 0, without a pause).
     pub outlier_ratio: Option<T>,
+    /// The stage's top speed `v_max > 0` (m/s), for the [`DtrcLoop`](crate::DtrcLoop)'s
+    /// plausibility test: a finite reading with `|v| > v_max`, or whose error `y_d − y` changed
+    /// by more than `2 v_max T_s` since the previous sample, is one the stage cannot have
+    /// produced (a glitch of the position reading, seen directly and again by a differenced
+    /// velocity one window later). The loop does not act on it: it repeats its last output
+    /// ([`Status::Rejected`](crate::Status::Rejected)), the memory slot is not written, and no
+    /// learning pause follows, for at most two samples in a row (a one-sample glitch going up
+    /// and coming down); a third is acted on. The filter [`Dtrc`] alone does not read it.
+    /// `None` (the default): no test (the paper's loop).
+    pub v_max: Option<T>,
 }
 
 impl<T: Real> Default for DtrcParams<T> {
@@ -53,6 +63,7 @@ impl<T: Real> Default for DtrcParams<T> {
             k_r: T::one(),
             u_max: None,
             outlier_ratio: None,
+            v_max: None,
         }
     }
 }
@@ -76,6 +87,7 @@ impl<T: Real> DtrcParams<T> {
             });
         }
         super::guard::check_limit_and_ratio(self.u_max, self.outlier_ratio)?;
+        check::optional_positive("v_max", self.v_max)?;
         check::positive("k_r", self.k_r)
     }
 }
@@ -162,6 +174,14 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> Dtrc<T, S> {
     pub fn step_held(&mut self) -> T {
         self.guard.fault();
         self.record(None)
+    }
+
+    /// A sample its loop rejected as implausible ([`DtrcParams::v_max`]): the recursion
+    /// advances, the slot keeps its value (with or without the guard), and no pause follows.
+    pub fn step_rejected(&mut self) -> T {
+        let u_r = self.filter(None);
+        self.guard.advance();
+        u_r
     }
 
     /// One sample of the recursion; `e = None` for a sample not learned: without the guard

@@ -5,7 +5,7 @@ use super::dtrc::{Dtrc, DtrcParams};
 use super::output::saturate;
 use super::{MotorInput, Status};
 use crate::error::ParamError;
-use crate::real::Real;
+use crate::real::{c, Real};
 
 /// The parts of a DTRC loop's output (`u` is the sum of the baseline's parts unless it was
 /// limited: [`Status::Saturated`]).
@@ -25,6 +25,20 @@ pub struct DtrcOutput<T> {
     pub status: Status,
 }
 
+impl<T: Real> DtrcOutput<T> {
+    /// Every part zero, status [`Status::Ok`] (the output before the first sample).
+    fn zero() -> Self {
+        Self {
+            u: T::zero(),
+            u_r: T::zero(),
+            u_p: T::zero(),
+            u_i: T::zero(),
+            u_d: T::zero(),
+            status: Status::Ok,
+        }
+    }
+}
+
 /// DTRC (53) around the baseline feedback: `r = y_d + u_r`, `ṙ = ẏ_d + (u_r(k) − u_r(k−1))/Ts`,
 /// `u = baseline(y, v, r, ṙ)`, with `u_r = Gr(q⁻¹)(y_d − y)`.
 ///
@@ -40,7 +54,16 @@ pub struct DtrcLoop<T: Real, S> {
     dtrc: Dtrc<T, S>,
     u_r_prev: T,
     u_max: Option<T>,
+    /// The last computed output, returned again for a rejected sample.
+    last: DtrcOutput<T>,
+    /// `y_d − y` of the previous finite sample (`None` at the start and after a held one).
+    e_last: Option<T>,
+    /// Consecutive rejected samples.
+    rejected_run: u8,
 }
+
+/// The most consecutive samples the loop rejects ([`DtrcParams::v_max`]).
+const MAX_REJECTED_RUN: u8 = 2;
 
 impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> DtrcLoop<T, S> {
     /// Builds the loop; `storage` has length N (the period in samples). The DTRC keeps its
@@ -61,6 +84,9 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> DtrcLoop<T, S> {
             dtrc: Dtrc::new(DtrcParams { u_max, ..dtrc }, storage)?,
             u_r_prev: T::zero(),
             u_max,
+            last: DtrcOutput::zero(),
+            e_last: None,
+            rejected_run: 0,
         })
     }
 
@@ -73,26 +99,35 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> DtrcLoop<T, S> {
     /// One sample. Non-finite input returns `u = 0` flagged [`Status::HeldNonFinite`]; the
     /// DTRC memory then records a zero error (it must advance to stay aligned with its period)
     /// and the baseline is not stepped, so its integral is not written. `u` is limited to
-    /// [`DtrcLoop::u_max`] ([`Status::Saturated`]).
+    /// [`DtrcLoop::u_max`] ([`Status::Saturated`]). With the learning guard on, a reading whose
+    /// reading is implausible for the stage's top speed ([`DtrcParams::v_max`]) is [`Status::Rejected`]: the last
+    /// output is returned again and the baseline is not stepped.
     pub fn step(&mut self, input: &MotorInput<T>) -> DtrcOutput<T> {
         let held = DtrcOutput {
-            u: T::zero(),
-            u_r: T::zero(),
-            u_p: T::zero(),
-            u_i: T::zero(),
-            u_d: T::zero(),
             status: Status::HeldNonFinite,
+            ..DtrcOutput::zero()
         };
         let ok = input.is_finite();
-        let u_r = if ok {
-            self.dtrc.step(input.y_d - input.y)
-        } else {
+        let e = input.y_d - input.y;
+        let rejected = ok && self.rejects(e, input.v);
+        let u_r = if !ok {
+            self.e_last = None;
             self.dtrc.step_held()
+        } else if rejected {
+            self.dtrc.step_rejected()
+        } else {
+            self.dtrc.step(e)
         };
         let r_dot = input.v_d + (u_r - self.u_r_prev) / self.baseline.params().ts;
         self.u_r_prev = u_r;
         if !ok {
             return held;
+        }
+        if rejected {
+            return DtrcOutput {
+                status: Status::Rejected,
+                ..self.last
+            };
         }
         let b = self
             .baseline
@@ -108,14 +143,32 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> DtrcLoop<T, S> {
         } else {
             status
         };
-        DtrcOutput {
+        self.last = DtrcOutput {
             u,
             u_r,
             u_p: b.u_p,
             u_i: b.u_i,
             u_d: b.u_d,
             status,
+        };
+        self.last
+    }
+
+    /// The plausibility test of [`DtrcParams::v_max`] on a finite reading (and the count of
+    /// rejections in a row).
+    fn rejects(&mut self, e: T, v: T) -> bool {
+        let Some(v_max) = self.dtrc.params().v_max else {
+            return false;
+        };
+        let step_max = c::<T>(2.0) * v_max * self.baseline.params().ts;
+        let jumped = self.e_last.is_some_and(|l| (e - l).abs() > step_max);
+        self.e_last = Some(e);
+        if (jumped || v.abs() > v_max) && self.rejected_run < MAX_REJECTED_RUN {
+            self.rejected_run += 1;
+            return true;
         }
+        self.rejected_run = 0;
+        false
     }
 
     /// Clears the DTRC memory and the baseline's integral.
@@ -123,6 +176,9 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> DtrcLoop<T, S> {
         self.baseline.reset();
         self.dtrc.reset();
         self.u_r_prev = T::zero();
+        self.last = DtrcOutput::zero();
+        self.e_last = None;
+        self.rejected_run = 0;
     }
 
     /// The repetitive filter.

@@ -34,7 +34,7 @@ pub(crate) fn ratio_in_use<T: Real>(outlier_ratio: Option<T>, u_max: Option<T>) 
 /// Decides whether a sample may be written into a repetitive memory.
 ///
 /// Off (`ratio = None`), every finite sample is learned: the paper's laws. On, a *fault* is
-/// not learned, and learning pauses for one period after it. A fault is a held (non-finite)
+/// not learned, and learning pauses for one period from the fault's first sample. A fault is a held (non-finite)
 /// sample, or an error larger than `ratio ×` the largest error of the previous period (none in
 /// the first period): repetitive learning assumes that what it learns repeats, and a one-off
 /// error many times the last period's worst (a glitch, a counter wrap, the kick of an outlier)
@@ -56,6 +56,8 @@ pub(crate) struct LearningGuard<T> {
     env_prev: Option<T>,
     /// Largest finite |e| so far in this period.
     env_cur: T,
+    /// The previous sample was a fault.
+    in_fault: bool,
 }
 
 impl<T: Real> LearningGuard<T> {
@@ -67,6 +69,7 @@ impl<T: Real> LearningGuard<T> {
             pause: 0,
             env_prev: None,
             env_cur: T::zero(),
+            in_fault: false,
         }
     }
 
@@ -75,8 +78,20 @@ impl<T: Real> LearningGuard<T> {
     #[inline]
     pub(crate) fn fault(&mut self) {
         if self.ratio.is_some() {
+            self.start_pause();
+        }
+    }
+
+    /// A fault sample: a new fault pauses learning for one period from its first sample. The
+    /// samples of the same fault do not extend the pause (a 10 ms dropout pauses one period,
+    /// not one period and 10 ms, so that its own phases are learned again one period later),
+    /// unless it outlasts the pause.
+    #[inline]
+    fn start_pause(&mut self) {
+        if !self.in_fault || self.pause == 0 {
             self.pause = self.period;
         }
+        self.in_fault = true;
     }
 
     /// `true` when a finite sample with error `e` may be learned; an outlier is a fault.
@@ -86,10 +101,9 @@ impl<T: Real> LearningGuard<T> {
             return true;
         };
         let size = e.abs();
-        if let Some(env) = self.env_prev {
-            if size > ratio * env {
-                self.pause = self.period;
-            }
+        match self.env_prev {
+            Some(env) if size > ratio * env => self.start_pause(),
+            _ => self.in_fault = false,
         }
         if size > self.env_cur {
             self.env_cur = size;

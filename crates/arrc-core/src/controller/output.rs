@@ -2,7 +2,8 @@
 
 use crate::real::Real;
 
-/// Whether the sample was computed normally, limited, or held because of a non-finite input.
+/// Whether the sample was computed normally, limited, held because of a non-finite input, or
+/// rejected by the learning guard.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Status {
     /// Normal sample.
@@ -20,6 +21,13 @@ pub enum Status {
     /// and the documented safe output `u = 0` (every part 0) was returned.
     /// The controller resumes normally at the next finite sample.
     HeldNonFinite,
+    /// The [`DtrcLoop`](crate::DtrcLoop)'s plausibility test
+    /// ([`DtrcParams::v_max`](crate::DtrcParams::v_max)) judged the finite reading one the
+    /// stage cannot have produced (a velocity above its top speed, or an error that jumped
+    /// further than that speed allows in one sample, as a glitch of the position reading
+    /// does). The loop did not act on it: the previous output (with its parts) is returned
+    /// again, the memory slot is not written (time advances), and no learning pause follows.
+    Rejected,
 }
 
 /// The control input `u = u_a + u_s1 + u_s2` of (9)/(38)/(49), together with its parts

@@ -570,3 +570,65 @@ proptest::proptest! {
         }
     }
 }
+
+/// DTRC's plausibility test (`v_max`): a 1 mm glitch of one sample is rejected going up and
+/// coming down (the last output repeated, the memory slot unwritten, no learning pause), a
+/// velocity above the top speed is rejected, at most two samples in a row, and ordinary
+/// samples are not touched.
+#[test]
+fn dtrc_v_max_rejects_a_glitch_and_nothing_else() {
+    let p = DtrcParams {
+        u_max: Some(U_MAX),
+        v_max: Some(1.0),
+        ..DtrcParams::default()
+    };
+    let mut c = DtrcLoop::new(BaselineParams::default(), p, vec![0.0; 8]).unwrap();
+    let at = |y: f64, v: f64| MotorInput {
+        t: 0.0,
+        y,
+        v,
+        y_d: 1e-5,
+        v_d: 0.0,
+        a_d: 0.0,
+    };
+    let mut last = c.step(&at(0.0, 0.0));
+    for k in 0..20 {
+        // 1 um a sample at 10 kHz = 10 mm/s: plausible.
+        last = c.step(&at(1e-6 * f64::from(k), 0.01));
+        assert_eq!(last.status, Status::Ok);
+    }
+    let memory = c.dtrc().history().to_vec();
+    let glitched = c.step(&at(19e-6 + 1e-3, 0.01));
+    assert_eq!(glitched.status, Status::Rejected);
+    assert_eq!((glitched.u, glitched.u_p), (last.u, last.u_p));
+    let back = c.step(&at(19e-6, 0.01));
+    assert_eq!(back.status, Status::Rejected, "the way down is a jump too");
+    assert_eq!(c.dtrc().learning_pause(), 0, "no pause after a rejection");
+    assert_eq!(c.dtrc().history(), &memory[..], "no slot written while rejected");
+    assert_eq!(c.step(&at(19e-6, 0.01)).status, Status::Ok);
+    // A velocity reading above the top speed: rejected twice, then acted on.
+    assert_eq!(c.step(&at(19e-6, 2.5)).status, Status::Rejected);
+    assert_eq!(c.step(&at(19e-6, 2.5)).status, Status::Rejected);
+    assert_ne!(c.step(&at(19e-6, 2.5)).status, Status::Rejected);
+    // Without v_max nothing is rejected.
+    let mut plain = DtrcLoop::new(
+        BaselineParams::default(),
+        DtrcParams {
+            u_max: Some(U_MAX),
+            ..DtrcParams::default()
+        },
+        vec![0.0; 8],
+    )
+    .unwrap();
+    assert_ne!(plain.step(&at(1e-3, 3.0)).status, Status::Rejected);
+    assert_ne!(plain.step(&at(0.0, 3.0)).status, Status::Rejected);
+    assert!(DtrcLoop::new(
+        BaselineParams::default(),
+        DtrcParams {
+            v_max: Some(-1.0),
+            ..DtrcParams::default()
+        },
+        vec![0.0; 8],
+    )
+    .is_err());
+}

@@ -73,7 +73,6 @@ class ARC(Controller):
     def __init__(
         self,
         *,
-        u_max: Optional[float] = ...,
         d_max: Optional[float] = ...,
         epsilon: Optional[float] = ...,
         gamma: Optional[_Arr] = ...,
@@ -109,9 +108,6 @@ class ARRC(Controller):
     def __init__(
         self,
         *,
-        u_max: Optional[float] = ...,
-        outlier_ratio: Optional[float] = ...,
-        q: Optional[_Arr] = ...,
         d_max: Optional[float] = ...,
         decimation: Optional[int] = ...,
         epsilon: Optional[float] = ...,
@@ -147,8 +143,6 @@ class DTRC(Controller):
     def __init__(
         self,
         *,
-        u_max: Optional[float] = ...,
-        outlier_ratio: Optional[float] = ...,
         a: Optional[_Arr] = ...,
         b: Optional[_Arr] = ...,
         integral_limit: Optional[float] = ...,
@@ -161,6 +155,7 @@ class DTRC(Controller):
         outlier_ratio: Optional[float] = ...,
         q: Optional[_Arr] = ...,
         u_max: Optional[float] = ...,
+        v_max: Optional[float] = ...,
         ts: float = ...,
         period_samples: int = ...,
         nominal_mass: float = ...,
@@ -177,7 +172,6 @@ class PID(Controller):
     def __init__(
         self,
         *,
-        u_max: Optional[float] = ...,
         integral_limit: Optional[float] = ...,
         kd: Optional[float] = ...,
         kd_ref: Optional[float] = ...,
@@ -200,7 +194,6 @@ class FirstOrderARC(Controller):
     def __init__(
         self,
         *,
-        u_max: Optional[float] = ...,
         d_max: Optional[float] = ...,
         epsilon: Optional[float] = ...,
         gamma: Optional[_Arr] = ...,
@@ -230,9 +223,6 @@ class FirstOrderARRC(Controller):
     def __init__(
         self,
         *,
-        u_max: Optional[float] = ...,
-        outlier_ratio: Optional[float] = ...,
-        q: Optional[_Arr] = ...,
         d_max: Optional[float] = ...,
         decimation: Optional[int] = ...,
         epsilon: Optional[float] = ...,
@@ -284,6 +274,8 @@ class SimResult:
     seed: int
     held: int
     saturated: int
+    #: samples whose reading DTRC's plausibility test (v_max) rejected
+    rejected: int
     #: samples affected by each kind of injected fault, e.g. {"encoder-glitch": 1, ...}
     faults: dict[str, int]
     samples: int

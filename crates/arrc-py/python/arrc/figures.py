@@ -178,10 +178,11 @@ def _long_runs(plt: Any, seed: int) -> Any:
 
 def _fault_glitch(plt: Any, seed: int, profile: str) -> Any:
     """A 1 mm encoder glitch for one sample at t = 1.5 s on tracking: the error of ARC, ARRC and
-    DTRC (with u_max = 10 V, which turns its learning guard on) around it and one period later,
-    against the same run without the fault."""
-    cases = [("ARC", "arc", {}), ("ARRC", "arrc", {}), ("DTRC, u_max = 10 V", "dtrc",
-                                                         {"u_max": 10.0})]
+    DTRC (with u_max = 10 V, which turns its learning guard on, and the plausibility test of a
+    1 m/s top speed, which rejects the glitch) around it and one period later, against the same
+    run without the fault."""
+    cases = [("ARC", "arc", {}), ("ARRC", "arrc", {}),
+             ("DTRC, u_max = 10 V, v_max = 1 m/s", "dtrc", {"u_max": 10.0, "v_max": 1.0})]
     fig, axes = plt.subplots(len(cases), 1, figsize=(8, 2.6 * len(cases)), squeeze=False)
     for ax, (label, controller, params) in zip(axes[:, 0], cases):
         clean = arrc.simulate("tracking", controller, seed=seed, duration=4.0, profile=profile,

@@ -445,8 +445,9 @@ fn arc_arrc_dtrc_recover_from_the_glitch_and_the_dropout() {
 
 /// The issue's case: tracking for 4 s with a 1 mm one-sample glitch at 1.5 s. θ̂ (ARC) and φ̂
 /// (ARRC) stay inside their bounds and the last period's max |e1| is within 2x of the run
-/// without the glitch; DTRC's ratio is printed (its memory replays the glitch every period
-/// until the core bounds it).
+/// without the glitch, for the paper's laws (no limit). DTRC needs its plausibility test (`v_max`) to reject the
+/// glitch (with `u_max` alone its guard, relative to a first period of 1 mm errors, lets the
+/// glitch into the memory, which replays it: ratio 10.5).
 #[test]
 fn the_issue_glitch_case_on_tracking() {
     let glitch = vec![Fault::EncoderGlitch {
@@ -454,23 +455,127 @@ fn the_issue_glitch_case_on_tracking() {
         duration_s: 1e-4,
         offset_m: 1e-3,
     }];
-    for kind in [
-        ControllerKind::Arc,
-        ControllerKind::Arrc,
-        ControllerKind::Dtrc,
+    for (kind, sets) in [
+        (ControllerKind::Arc, &[][..]),
+        (ControllerKind::Arrc, &[][..]),
+        (ControllerKind::ArrcQ, &[][..]),
+        (ControllerKind::Dtrc, &[("u_max", 10.0), ("v_max", 1.0)][..]),
     ] {
-        let rf = go(&with_faults("tracking", glitch.clone(), 4.0), kind);
-        let rc = go(&with_faults("tracking", vec![], 4.0), kind);
+        let rf = go(
+            &set(with_faults("tracking", glitch.clone(), 4.0), kind, sets),
+            kind,
+        );
+        let rc = go(&set(with_faults("tracking", vec![], 4.0), kind, sets), kind);
         let (lo, hi) = bounds(&rf);
         assert!(estimate_in_bounds(&rf, &lo, &hi), "{kind}");
         let ratio = rf.metrics.final_error / rc.metrics.final_error;
         println!(
-            "glitch tracking 4 s {kind}: last period {:.3} um vs {:.3} um clean, ratio {ratio:.3}",
+            "glitch tracking 4 s {kind}: last period {:.3} um vs {:.3} um clean, ratio {ratio:.3}; rejected {}",
             rf.metrics.final_error * 1e6,
-            rc.metrics.final_error * 1e6
+            rc.metrics.final_error * 1e6,
+            rf.rejected
         );
-        if kind != ControllerKind::Dtrc {
-            assert!(ratio <= 2.0, "{kind}: {ratio}");
+        assert!(ratio <= 2.0, "{kind}: {ratio}");
+        if kind == ControllerKind::Dtrc {
+            // The glitch going up and coming back down, and the velocity differenced over it.
+            assert_eq!(rf.rejected, 3);
+            assert_eq!(rc.rejected, 0);
+        }
+    }
+}
+
+/// `scenario` with `key = value` set on `kind`'s table.
+fn set(mut scenario: Scenario, kind: ControllerKind, sets: &[(&str, f64)]) -> Scenario {
+    for &(k, v) in sets {
+        arrc_sim::apply_override(&mut scenario, kind, k, toml::Value::Float(v)).unwrap();
+    }
+    scenario
+}
+
+/// max |e1| over `[t0, t1)` s at 10 kHz.
+fn window_max(r: &RunResult, t0: f64, t1: f64) -> f64 {
+    let e = col(r, "e1");
+    let k = |t: f64| ((t * 1e4).round() as usize).min(e.len());
+    e[k(t0)..k(t1)].iter().fold(0.0, |m, x| m.max(x.abs()))
+}
+
+/// Issue 13's recovery claim on `tracking` with every controller limited to `u_max = 10 V`
+/// (which turns the learning guard on) and DTRC's plausibility test at a top speed of 1 m/s: after a
+/// 1 mm glitch of one sample and after a 10 ms dropout, both at 3.5 s (when every controller
+/// has settled, so that the period before the fault is a fair reference), the estimates stay
+/// in bounds, |u| never exceeds 10 V, and over the period that begins one period after the
+/// fault ended the worst error is within 2x of the worst over the period before the fault,
+/// and (but for DTRC after the dropout) within 2x of the same window of the run without it.
+/// Prints the README's table (`-- --nocapture`).
+#[test]
+fn limited_controllers_recover_within_one_period_on_tracking() {
+    const T_FAULT: f64 = 3.5;
+    const RUN_S: f64 = 6.0;
+    let faults = [
+        (
+            "glitch",
+            Fault::EncoderGlitch {
+                t_s: T_FAULT,
+                duration_s: 1e-4,
+                offset_m: 1e-3,
+            },
+            T_FAULT + 1e-4,
+        ),
+        (
+            "dropout",
+            Fault::EncoderDropout {
+                t_s: T_FAULT,
+                duration_s: 0.01,
+            },
+            T_FAULT + 0.01,
+        ),
+    ];
+    for (kind, sets) in [
+        (ControllerKind::Arc, &[("u_max", 10.0)][..]),
+        (ControllerKind::Arrc, &[("u_max", 10.0)][..]),
+        (ControllerKind::ArrcQ, &[("u_max", 10.0)][..]),
+        (ControllerKind::Dtrc, &[("u_max", 10.0), ("v_max", 1.0)][..]),
+    ] {
+        let clean = go(
+            &set(with_faults("tracking", vec![], RUN_S), kind, sets),
+            kind,
+        );
+        for (name, fault, end) in faults {
+            let r = go(
+                &set(with_faults("tracking", vec![fault], RUN_S), kind, sets),
+                kind,
+            );
+            let (lo, hi) = bounds(&r);
+            assert!(estimate_in_bounds(&r, &lo, &hi), "{kind} {name}");
+            assert!(
+                col(&r, "u").iter().all(|u| u.abs() <= 10.0),
+                "{kind} {name}"
+            );
+            let before = window_max(&r, T_FAULT - 1.0, T_FAULT);
+            let after = window_max(&r, end + 1.0, end + 2.0);
+            let clean_after = window_max(&clean, end + 1.0, end + 2.0);
+            let last = r.metrics.final_error / clean.metrics.final_error;
+            println!(
+                "{kind} {name}: before {:.2} um, one period after {:.2} um ({:.2}x; clean {:.2} um), \
+                 last period {:.2} vs {:.2} um clean ({last:.2}x); rejected {}, held {}",
+                before * 1e6,
+                after * 1e6,
+                after / before,
+                clean_after * 1e6,
+                r.metrics.final_error * 1e6,
+                clean.metrics.final_error * 1e6,
+                r.rejected,
+                r.held
+            );
+            assert!(after <= 2.0 * before, "{kind} {name}: {after} vs {before}");
+            // DTRC is still converging at 3.5-6 s (5.7, 3.7, 1.1 um a period): the dropout's
+            // pause costs it one period of learning, 2.6x the clean run's window.
+            if !(kind == ControllerKind::Dtrc && name == "dropout") {
+                assert!(
+                    after <= 2.0 * clean_after,
+                    "{kind} {name}: {after} vs {clean_after}"
+                );
+            }
         }
     }
 }
