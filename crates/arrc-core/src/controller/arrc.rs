@@ -59,7 +59,7 @@ pub struct ArrcParams<T> {
     pub u_max: Option<T>,
     /// Learning guard `≥ 1`: when on, a held (non-finite) sample or a tracking error |e1|
     /// larger than `outlier_ratio ×` the largest |e1| of the previous period is a fault; it
-    /// is not learned and learning pauses for one period after it, so that neither an outlier
+    /// is not learned and learning pauses for one period from its first sample, so that neither an outlier
     /// (a glitch, a counter wrap) nor the transient it causes (the kick, a dropout's drift)
     /// is written into the memory and replayed one period later. The output is computed (and
     /// limited) as usual; during the pause the memory keeps the previous period's values. A

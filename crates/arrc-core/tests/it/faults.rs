@@ -604,7 +604,11 @@ fn dtrc_v_max_rejects_a_glitch_and_nothing_else() {
     let back = c.step(&at(19e-6, 0.01));
     assert_eq!(back.status, Status::Rejected, "the way down is a jump too");
     assert_eq!(c.dtrc().learning_pause(), 0, "no pause after a rejection");
-    assert_eq!(c.dtrc().history(), &memory[..], "no slot written while rejected");
+    assert_eq!(
+        c.dtrc().history(),
+        &memory[..],
+        "no slot written while rejected"
+    );
     assert_eq!(c.step(&at(19e-6, 0.01)).status, Status::Ok);
     // A velocity reading above the top speed: rejected twice, then acted on.
     assert_eq!(c.step(&at(19e-6, 2.5)).status, Status::Rejected);
