@@ -130,7 +130,8 @@ macro_rules! controller_case {
     ($name:ident, $t:ty) => {
         /// **Controller `step`** (this precision): for any sequence of inputs, ARC, ARRC, DTRC
         /// (with its PD) and first-order ARRC do not panic; a sample with a non-finite input is
-        /// held (`HeldNonFinite`, `u = 0`); an `Ok` sample has a finite `u`; ARC's θ̂ and
+        /// held (`HeldNonFinite`, `u = 0`); any other sample (`Ok`, `Saturated`, `Rejected`) has
+        /// a finite `u`, within ±10 V for a DTRC limited to 10 V with `v_max`; ARC's θ̂ and
         /// ARRC's φ̂ memory stay finite and inside [min, max]; DTRC's memory stays finite; a
         /// calm sample afterwards is `Ok`.
         pub fn $name(seq: &[[f64; 6]]) {
@@ -175,6 +176,18 @@ macro_rules! controller_case {
             ) else {
                 panic!("DTRC refused");
             };
+            // Limited and guarded: |u| <= 10 always, and a rejected sample repeats a finite u.
+            let Ok(mut dtrc_g) = DtrcLoop::new(
+                BaselineParams::<$t>::default(),
+                DtrcParams::<$t> {
+                    u_max: Some(10.0),
+                    v_max: Some(1.0),
+                    ..DtrcParams::default()
+                },
+                [0.0 as $t; 10],
+            ) else {
+                panic!("guarded DTRC refused");
+            };
             let Ok(mut fo) = FirstOrderArrc::new(
                 FirstOrderArrcParams::<$t> {
                     k_s1: 10.0,
@@ -209,6 +222,11 @@ macro_rules! controller_case {
                         let o = dtrc.step(&i);
                         (o.u, o.status)
                     },
+                    {
+                        let o = dtrc_g.step(&i);
+                        assert!(o.u.abs() <= 10.0, "guarded DTRC: u = {}", o.u);
+                        (o.u, o.status)
+                    },
                 ] {
                     if !finite {
                         assert_eq!(status, Status::HeldNonFinite, "{i:?}");
@@ -229,6 +247,7 @@ macro_rules! controller_case {
                     .iter()
                     .all(|&v| v.is_finite() && v >= rp.phi_min && v <= rp.phi_max));
                 assert!(dtrc.dtrc().history().iter().all(|v| v.is_finite()));
+                assert!(dtrc_g.dtrc().history().iter().all(|v| v.is_finite()));
                 let fi = FirstOrderInput::<$t> {
                     t: cast(r[0]),
                     x: cast(r[1]),
