@@ -27,6 +27,8 @@ pub enum ParamError {
     BoundsInverted {
         /// Name of the lower bound parameter.
         name: &'static str,
+        /// Name of the upper bound parameter.
+        upper: &'static str,
         /// Component index (0 for scalars).
         index: usize,
     },
@@ -34,6 +36,10 @@ pub enum ParamError {
     InitialOutsideBounds {
         /// Parameter name.
         name: &'static str,
+        /// Name of the lower bound parameter.
+        lower: &'static str,
+        /// Name of the upper bound parameter.
+        upper: &'static str,
         /// Component index (0 for scalars).
         index: usize,
     },
@@ -59,13 +65,19 @@ impl fmt::Display for ParamError {
             ParamError::NotFinite { name } => write!(f, "parameter `{name}` must be finite"),
             ParamError::NotPositive { name } => write!(f, "parameter `{name}` must be > 0"),
             ParamError::Negative { name } => write!(f, "parameter `{name}` must be >= 0"),
-            ParamError::BoundsInverted { name, index } => write!(
+            ParamError::BoundsInverted { name, upper, index } => write!(
                 f,
-                "parameter `{name}`[{index}] is greater than the matching upper bound"
+                "parameter `{name}`[{index}] is greater than `{upper}`[{index}]"
             ),
-            ParamError::InitialOutsideBounds { name, index } => write!(
+            ParamError::InitialOutsideBounds {
+                name,
+                lower,
+                upper,
+                index,
+            } => write!(
                 f,
-                "parameter `{name}`[{index}] lies outside its bounds [min, max]"
+                "parameter `{name}`[{index}] lies outside its bounds [`{lower}`[{index}], \
+                 `{upper}`[{index}]]"
             ),
             ParamError::TooSmall { name, min } => {
                 write!(f, "parameter `{name}` must be at least {min}")
@@ -133,12 +145,15 @@ pub(crate) mod check {
         if min > max {
             return Err(ParamError::BoundsInverted {
                 name: names.0,
+                upper: names.1,
                 index,
             });
         }
         if init < min || init > max {
             return Err(ParamError::InitialOutsideBounds {
                 name: names.2,
+                lower: names.0,
+                upper: names.1,
                 index,
             });
         }

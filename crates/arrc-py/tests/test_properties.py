@@ -95,8 +95,6 @@ def build(cls, kwargs):
         return cls(**kwargs)
     except (TypeError, ValueError) as e:
         msg = str(e)
-        if known_bounds_message(msg):
-            return None
         assert names_a_field(msg, kwargs), (cls.__name__, kwargs, msg)
         assert not confusing(msg), (cls.__name__, kwargs, msg)
         assert len(msg) < 2000 and "\n" not in msg.strip(), (cls.__name__, kwargs, msg)
@@ -239,28 +237,24 @@ CASES = [("tracking", "arc"), ("tracking", "arrc"), ("tracking", "arrc-q"),
          ("regulation", "dtrc"), ("tracking", "pid"), ("first-order", "arc")]
 
 
-@pytest.mark.xfail(strict=True, reason="arrc-sim reports FirstOrderARRC's phi_hat as v_d - u_a: "
-                                       "outside [phi_min, phi_max] by cancellation at |v_d| ~ 2e16")
-def test_known_first_order_phi_hat_cancellation() -> None:
+def test_first_order_phi_hat_is_the_slot_not_a_difference() -> None:
+    """phi_hat is read from the memory slot the sample used, not recovered as v_d - u_a (which
+    cancels to a value outside [phi_min, phi_max] at |v_d| ~ 2e16)."""
     c = arrc.FirstOrderARRC()
     p = c.step_parts(0.0, 0.11398397586692384, 0.0, 0.0, 2.551831895167026e16, 0.0)
     assert np.all(np.abs(c.memory) <= 2.0)  # the memory itself is in bounds
     assert -2.0 <= p["phi_hat"][0] <= 2.0, p
 
 
-def known_bounds_message(msg: str) -> bool:
-    """A known defect (reported): ``FirstOrderARRC(phi_max=-1)`` (bounds that exclude the default
-    initial value) says "invalid `phi_hat0`: parameter `phi_hat0`[0] lies outside its bounds [min,
-    max]", naming a keyword the user did not pass and no numbers."""
-    return "lies outside its bounds [min, max]" in msg
-
-
-@pytest.mark.xfail(strict=True, reason="the bounds message names phi_hat0, not the phi_max "
-                                       "passed, and gives no values; remove known_bounds_message")
-def test_known_bounds_message() -> None:
-    with pytest.raises(ValueError, match=r"phi_max.*-1"):
+def test_a_bounds_error_quotes_the_bounds_given() -> None:
+    """Bounds that exclude the default initial value: the message names the initial value and
+    quotes the bound the user passed, with its value."""
+    with pytest.raises(ValueError, match=r"phi_hat0.*phi_max = -1"):
         arrc.FirstOrderARRC(phi_max=-1.0)
-
+    with pytest.raises(ValueError, match=r"theta_hat0`\[3\].*theta_max = \[1.0, 1.0, 1.0, 0.05\]"):
+        arrc.ARC(theta_max=[1.0, 1.0, 1.0, 0.05])
+    with pytest.raises(ValueError, match=r"theta_min`\[3\] is greater than `theta_max`\[3\]"):
+        arrc.ARC(theta_max=[1.0, 1.0, 1.0, -0.5])
 
 
 def test_simulate_names_a_keyword_of_the_wrong_type() -> None:
@@ -291,8 +285,6 @@ def test_simulate_overrides_of_any_value(case) -> None:
         r = arrc.simulate(scenario, controller, duration=0.002, keep_every=10**9, **kw)
     except (TypeError, ValueError) as e:
         msg = str(e)
-        if known_bounds_message(msg):
-            return
         assert names_a_field(msg, kw), (kw, msg)
         assert not confusing(msg), (kw, msg)
         return

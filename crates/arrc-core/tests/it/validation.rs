@@ -74,6 +74,7 @@ fn arc_params() {
             },
             BoundsInverted {
                 name: "theta_min",
+                upper: "theta_max",
                 index: 1,
             },
         ),
@@ -91,6 +92,8 @@ fn arc_params() {
             },
             InitialOutsideBounds {
                 name: "theta_hat0",
+                lower: "theta_min",
+                upper: "theta_max",
                 index: 3,
             },
         ),
@@ -154,6 +157,7 @@ fn first_order_arc_params() {
             },
             BoundsInverted {
                 name: "theta_min",
+                upper: "theta_max",
                 index: 2,
             },
         ),
@@ -164,6 +168,8 @@ fn first_order_arc_params() {
             },
             InitialOutsideBounds {
                 name: "theta_hat0",
+                lower: "theta_min",
+                upper: "theta_max",
                 index: 0,
             },
         ),
@@ -207,6 +213,7 @@ fn arrc_params() {
             ArrcParams { phi_min: 3.0, ..ok },
             BoundsInverted {
                 name: "phi_min",
+                upper: "phi_max",
                 index: 0,
             },
         ),
@@ -221,6 +228,8 @@ fn arrc_params() {
             },
             InitialOutsideBounds {
                 name: "phi_hat0",
+                lower: "phi_min",
+                upper: "phi_max",
                 index: 0,
             },
         ),
@@ -301,6 +310,7 @@ fn first_order_arrc_params() {
             FirstOrderArrcParams { phi_min: 1.5, ..ok },
             BoundsInverted {
                 name: "phi_min",
+                upper: "phi_max",
                 index: 0,
             },
         ),
@@ -311,6 +321,8 @@ fn first_order_arrc_params() {
             },
             InitialOutsideBounds {
                 name: "phi_hat0",
+                lower: "phi_min",
+                upper: "phi_max",
                 index: 0,
             },
         ),
@@ -485,6 +497,7 @@ fn display_strings() {
         (
             BoundsInverted {
                 name: "theta_min",
+                upper: "theta_max",
                 index: 7,
             },
             vec!["`theta_min`", "[7]"],
@@ -492,6 +505,8 @@ fn display_strings() {
         (
             InitialOutsideBounds {
                 name: "theta_hat0",
+                lower: "theta_min",
+                upper: "theta_max",
                 index: 2,
             },
             vec!["`theta_hat0`", "[2]"],

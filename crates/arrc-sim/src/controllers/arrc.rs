@@ -166,14 +166,13 @@ impl SimController for FoArrc {
     }
     fn step(&mut self, input: &MotorInput<f64>, out: &mut [f64]) -> Status {
         let fo = first_order_input(input);
+        // The slot this sample uses; read back after the step, it holds the φ̂_d that went
+        // into u_a = −φ̂_d + ẋ_d (recovering it as ẋ_d − u_a would cancel at huge ẋ_d).
+        let slot = self.0.memory().index();
         let o = self.0.step(&fo);
         write_parts(out, &o);
-        write_estimate(
-            out,
-            FIRST_ORDER_SIGNALS.len(),
-            o.status,
-            &[fo.x_d_dot - o.u_a],
-        );
+        let phi_hat = self.0.memory().values().get(slot).copied().unwrap_or(0.0);
+        write_estimate(out, FIRST_ORDER_SIGNALS.len(), o.status, &[phi_hat]);
         o.status
     }
     fn reset(&mut self) {

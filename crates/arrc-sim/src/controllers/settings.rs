@@ -172,13 +172,27 @@ pub fn to_json<T: Serialize>(name: &str, value: &T) -> Result<Value> {
 
 /// A core parameter error as a simulator error naming `controller.<name>.<parameter>`, with
 /// the value given when the table has it.
+///
+/// A bounds error also quotes the bounds the table gives (`FirstOrderARRC(phi_max=-1)`: the
+/// default `phi_hat0 = 0` lies outside, and the message shows `phi_max = -1`).
 pub fn param_error(name: &str, table: &toml::Table, e: arrc_core::ParamError) -> SimError {
+    use arrc_core::ParamError as P;
     let param = param_name(&e);
     let base = param.split('[').next().unwrap_or(param);
-    let got = table
+    let mut got = table
         .get(base)
         .map(|v| format!(", got {v}"))
         .unwrap_or_default();
+    let bounds: &[&str] = match &e {
+        P::InitialOutsideBounds { lower, upper, .. } => &[lower, upper],
+        P::BoundsInverted { upper, .. } => &[upper],
+        _ => &[],
+    };
+    for b in bounds {
+        if let Some(v) = table.get(*b) {
+            got.push_str(&format!(", {b} = {v}"));
+        }
+    }
     SimError::Inconsistent {
         field: format!("controller.{name}.{param}"),
         reason: format!("{e}{got}"),
