@@ -44,34 +44,46 @@ def official_messages(path: pathlib.Path) -> Dict[str, List[int]]:
 
 
 def test_project_log_topics_follow_the_signal_table(sim_log, tracking_arc) -> None:
+    # One message a sample on /loop: the loop's signals (t is the log time), then the
+    # controller's own and its estimate.
     r = tracking_arc
     logs = arrc.read_mcap(sim_log)
-    assert set(logs) == {"/loop", "/control"}
-    assert set(logs["/loop"]) == set(LOOP) | {"log_time"}
-    assert set(logs["/control"]) == {"u", "u_a", "u_s1", "u_s2", "xi", "theta_hat", "log_time"}
+    assert set(logs) == {"/loop"}
+    own = ["u", "u_a", "u_s1", "u_s2", "xi"]
+    assert set(logs["/loop"]) == set(LOOP) | set(own) | {"theta_hat", "log_time"}
     ref = official_messages(sim_log)
-    for topic in ("/loop", "/control"):
-        assert logs[topic]["log_time"].dtype == np.int64
-        np.testing.assert_array_equal(logs[topic]["log_time"], ref[topic])
-        np.testing.assert_array_equal(logs[topic]["log_time"], np.round(r.t * 1e9).astype(np.int64))
-    for name in LOOP:
+    assert set(ref) == {"/loop"}
+    assert logs["/loop"]["log_time"].dtype == np.int64
+    np.testing.assert_array_equal(logs["/loop"]["log_time"], ref["/loop"])
+    np.testing.assert_array_equal(logs["/loop"]["log_time"], np.round(r.t * 1e9).astype(np.int64))
+    for name in LOOP + own:
         np.testing.assert_array_equal(logs["/loop"][name], getattr(r, name), err_msg=name)
-    for name in ("u", "u_a", "u_s1", "u_s2", "xi"):
-        np.testing.assert_array_equal(logs["/control"][name], getattr(r, name), err_msg=name)
-    assert logs["/control"]["theta_hat"].shape == (len(r), 4)
-    np.testing.assert_array_equal(logs["/control"]["theta_hat"], r.theta_hat)
+    assert logs["/loop"]["theta_hat"].shape == (len(r), 4)
+    np.testing.assert_array_equal(logs["/loop"]["theta_hat"], r.theta_hat)
 
 
 def test_official_protobuf_decoder_reads_the_same_values(sim_log, tracking_arc) -> None:
+    """Every field of every message, decoded by mcap-protobuf-support, equals arrc.read_mcap."""
     decoder = pytest.importorskip("mcap_protobuf.decoder")
+    mine = arrc.read_mcap(sim_log)["/loop"]
+    rows: Dict[str, List[Any]] = {}
+    times: List[int] = []
     with open(sim_log, "rb") as f:
         reader = mcap_reader.make_reader(f, decoder_factories=[decoder.DecoderFactory()])
-        u, th = [], []
-        for _s, channel, _m, msg in reader.iter_decoded_messages(topics=["/control"]):
-            u.append(msg.u)
-            th.append(list(msg.theta_hat))
-    np.testing.assert_array_equal(u, tracking_arc.u)
-    np.testing.assert_array_equal(th, tracking_arc.theta_hat)
+        for _s, channel, message, msg in reader.iter_decoded_messages(topics=["/loop"]):
+            assert channel.topic == "/loop"
+            times.append(message.log_time)
+            for field in msg.DESCRIPTOR.fields:
+                value = getattr(msg, field.name)
+                rows.setdefault(field.name, []).append(
+                    list(value) if field.label == field.LABEL_REPEATED else value
+                )
+    assert set(rows) | {"log_time"} == set(mine)
+    np.testing.assert_array_equal(times, mine["log_time"])
+    for name, values in rows.items():
+        np.testing.assert_array_equal(np.array(values), mine[name], err_msg=name)
+    np.testing.assert_array_equal(rows["u"], tracking_arc.u)
+    np.testing.assert_array_equal(rows["theta_hat"], tracking_arc.theta_hat)
 
 
 @pytest.mark.parametrize("controller, absent", [("dtrc", {"u_s1", "u_s2", "theta_hat"}),
@@ -81,9 +93,11 @@ def test_each_controller_logs_its_own_names(tmp_path, controller, absent) -> Non
     r = arrc.simulate(scenario, controller, duration=0.05)
     path = tmp_path / f"{controller}.mcap"
     r.to_mcap(path)
-    control = arrc.read_mcap(path)["/control"]
+    logs = arrc.read_mcap(path)
+    assert set(logs) == {"/loop"}
+    control = logs["/loop"]
     own = [n for n in r.signals if n not in LOOP + ["t"]]
-    assert set(control) == set(own) | {"log_time"}
+    assert set(control) == set(LOOP) | set(own) | {"log_time"}
     assert not absent & set(control)
     for name in own:
         np.testing.assert_array_equal(control[name], getattr(r, name), err_msg=name)
@@ -94,8 +108,8 @@ def test_keep_every_and_options(tmp_path) -> None:
     path = tmp_path / "every10.mcap"
     r.to_mcap(path, compression="lz4", precision="f32")
     logs = arrc.read_mcap(path)
-    assert len(logs["/control"]["log_time"]) == len(r) == 50
-    np.testing.assert_array_equal(logs["/control"]["u"], r.u.astype(np.float32))
+    assert len(logs["/loop"]["log_time"]) == len(r) == 50
+    np.testing.assert_array_equal(logs["/loop"]["u"], r.u.astype(np.float32))
     with pytest.raises(ValueError, match="compression"):
         r.to_mcap(tmp_path / "x.mcap", compression="gzip")
     with pytest.raises(ValueError, match="precision"):
@@ -103,8 +117,8 @@ def test_keep_every_and_options(tmp_path) -> None:
 
 
 def test_topics_filter(sim_log) -> None:
-    only = arrc.read_mcap(sim_log, topics=["/control", "/nope"])
-    assert list(only) == ["/control"]
+    only = arrc.read_mcap(sim_log, topics=["/loop", "/nope"])
+    assert list(only) == ["/loop"]
     with pytest.raises(TypeError, match="`topics`"):
         arrc.read_mcap(sim_log, topics=3)
 

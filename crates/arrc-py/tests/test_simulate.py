@@ -254,18 +254,15 @@ def test_equal_to_the_rust_cli(
     )
     logs = arrc.read_mcap(out)
     r = arrc.simulate(scenario, controller, seed=seed, duration=duration, profile=profile)
-    assert len(logs["/control"]["log_time"]) == len(r)
-    np.testing.assert_array_equal(logs["/control"]["log_time"], np.round(r.t * 1e9).astype(np.int64))
-    np.testing.assert_array_equal(logs["/loop"]["log_time"], logs["/control"]["log_time"])
-    # Topics and fields follow the signal table: /loop has every loop signal but t (the log
-    # time), /control the controller's own signals and its estimate.
+    assert len(logs["/loop"]["log_time"]) == len(r)
+    np.testing.assert_array_equal(logs["/loop"]["log_time"], np.round(r.t * 1e9).astype(np.int64))
+    # One topic whose fields follow the signal tables: every loop signal but t (the log time),
+    # then the controller's own signals and its estimate.
     own = [n for n in r.signals if n not in LOOP]
-    assert set(logs["/loop"]) == set(LOOP[1:]) | {"log_time"}
-    assert set(logs["/control"]) == set(own) | {"log_time"}
-    for name in LOOP[1:]:
+    assert set(logs) == {"/loop"}
+    assert set(logs["/loop"]) == set(LOOP[1:]) | set(own) | {"log_time"}
+    for name in LOOP[1:] + own:
         np.testing.assert_array_equal(logs["/loop"][name], getattr(r, name), err_msg=name)
-    for name in own:
-        np.testing.assert_array_equal(logs["/control"][name], getattr(r, name), err_msg=name)
     meta = arrc.read_metadata(out)["arrc"]
     assert meta["scenario"] == r.scenario and meta["controller_params"] == r.controller_params
     # The same run written from Python gives the same bytes (deterministic logs).

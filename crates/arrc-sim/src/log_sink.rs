@@ -1,9 +1,11 @@
 //! The MCAP log of a run as a [`Sink`]: protobuf topics whose fields are the signal table's.
 //!
-//! * [`LOOP_TOPIC`] (`arrc.Loop`): every signal of [`LOOP_SIGNALS`] except `t`, which is the
-//!   message's log time.
-//! * [`CONTROL_TOPIC`] (`arrc.Control`): the controller's own signals (`u` first) and its
-//!   estimate as a repeated field (`theta_hat`, `phi_hat`), with the controller's names and units.
+//! * [`LOOP_TOPIC`] (`arrc.Loop`), one message per logged sample: every signal of
+//!   [`LOOP_SIGNALS`] except `t` (the message's log time), then the controller's own signals
+//!   (`u` first) and its estimate as a repeated field (`theta_hat`, `phi_hat`), with the
+//!   controller's names and units. One message rather than a topic each for the loop and the
+//!   controller: a message's record header (31 B) and message-index entry (16 B) are paid
+//!   once a sample, not twice (178.5 → 15x B/sample, see `benches/README.md`).
 //! * [`FAULT_TOPIC`] (`arrc.Fault`, only when the scenario has faults): the active faults
 //!   ([`FAULT_SIGNALS`]), at changes only.
 //!
@@ -21,8 +23,7 @@ use crate::error::{Result, SimError};
 use crate::faults::{ActiveFaults, FaultSchedule};
 use crate::mcap_log::{FieldShape, FieldSpec, LogWriter, TopicSpec, WriteOptions};
 use crate::signals::{
-    Signal, CONTROL_MESSAGE, CONTROL_TOPIC, FAULT_MESSAGE, FAULT_SIGNALS, FAULT_TOPIC,
-    LOOP_MESSAGE, LOOP_SIGNALS, LOOP_TOPIC,
+    Signal, FAULT_MESSAGE, FAULT_SIGNALS, FAULT_TOPIC, LOOP_MESSAGE, LOOP_SIGNALS, LOOP_TOPIC,
 };
 use crate::sink::{Layout, Sink};
 
@@ -61,31 +62,29 @@ fn field(s: &Signal) -> FieldSpec {
     }
 }
 
-/// The topics of a run's log for a controller with `layout`'s signals: [`LOOP_TOPIC`],
-/// [`CONTROL_TOPIC`], and [`FAULT_TOPIC`] when the scenario has faults.
+/// The topics of a run's log for a controller with `layout`'s signals: [`LOOP_TOPIC`] (the
+/// loop's signals without `t`, the controller's signals, its estimate), and [`FAULT_TOPIC`] when
+/// the scenario has faults.
 pub fn log_topics(layout: &Layout<'_>) -> Vec<TopicSpec> {
-    let loop_fields = LOOP_SIGNALS.iter().skip(1).map(field).collect();
-    let mut control: Vec<FieldSpec> = layout.signals.iter().map(field).collect();
+    let mut fields: Vec<FieldSpec> = LOOP_SIGNALS
+        .iter()
+        .skip(1)
+        .chain(layout.signals)
+        .map(field)
+        .collect();
     if let Some(e) = layout.estimate {
-        control.push(FieldSpec {
+        fields.push(FieldSpec {
             name: e.name.to_string(),
             unit: e.unit.to_string(),
             description: e.description.to_string(),
             shape: FieldShape::Vector(e.len),
         });
     }
-    let mut topics = vec![
-        TopicSpec {
-            topic: LOOP_TOPIC.to_string(),
-            message: LOOP_MESSAGE.to_string(),
-            fields: loop_fields,
-        },
-        TopicSpec {
-            topic: CONTROL_TOPIC.to_string(),
-            message: CONTROL_MESSAGE.to_string(),
-            fields: control,
-        },
-    ];
+    let mut topics = vec![TopicSpec {
+        topic: LOOP_TOPIC.to_string(),
+        message: LOOP_MESSAGE.to_string(),
+        fields,
+    }];
     if !layout.scenario.faults.is_empty() {
         topics.push(TopicSpec {
             topic: FAULT_TOPIC.to_string(),
@@ -163,9 +162,9 @@ impl LogSink {
         };
         let mut r = Ok(());
         if let (Some(old), Some(prev)) = (last, k.checked_sub(1)) {
-            r = w.write(2, sample_time_ns(prev, self.rate), &old.values());
+            r = w.write(1, sample_time_ns(prev, self.rate), &old.values());
         }
-        let r = r.and_then(|()| w.write(2, sample_time_ns(k, self.rate), &now.values()));
+        let r = r.and_then(|()| w.write(1, sample_time_ns(k, self.rate), &now.values()));
         if let Err(e) = r {
             self.fail(e);
         }
@@ -219,11 +218,10 @@ impl Sink for LogSink {
             return Ok(());
         };
         let time = sample_time_ns(k, self.rate);
-        // `/loop` is the loop's values without `t` (the log time).
+        // One `/loop` message: the loop's values without `t` (the log time), then the
+        // controller's; written from both slices, no per-sample copy.
         let control = control.get(..self.control_width).unwrap_or(control);
-        let r = w
-            .write(0, time, loop_values.get(1..).unwrap_or(&[]))
-            .and_then(|()| w.write(1, time, control));
+        let r = w.write_parts(0, time, &[loop_values.get(1..).unwrap_or(&[]), control]);
         if let Err(e) = r {
             self.fail(e);
         }

@@ -5,28 +5,28 @@
 //! Python `SimResult`, and the signal table in ARCHITECTURE.md.
 //!
 //! * [`LOOP_SIGNALS`]: what the closed loop records at every sample, whatever the controller
-//!   (reference, measurement, true state, tracking error, disturbance, applied input). Logged on
-//!   the topic [`LOOP_TOPIC`].
+//!   (reference, measurement, true state, tracking error, disturbance, applied input).
 //! * Each controller's own table ([`SimController::signals`](crate::SimController::signals)):
 //!   its output `u` first, then the terms it computes, with its own names and units (ARC/ARRC:
 //!   `u_a`, `u_s1`, `u_s2`, `xi`; DTRC: `u_r`, `u_p`, `u_i`, `u_d`; PID: `u_p`, `u_i`, `u_d`), and
 //!   its estimate vector ([`Estimate`]: `theta_hat` for ARC, `phi_hat` for ARRC, none for DTRC
-//!   and PID). Logged on the topic [`CONTROL_TOPIC`].
+//!   and PID).
+//!
+//!   Both are logged as one message per sample on the topic [`LOOP_TOPIC`]: the loop's
+//!   signals (without `t`, the log time), then the controller's, then its estimate. Their names
+//!   share one namespace (as in a [`Trace`](crate::Trace)); the log refuses a name given twice.
 //! * [`FAULT_SIGNALS`]: the active faults, on the topic [`FAULT_TOPIC`], only when the scenario
 //!   has faults (at changes only, see there).
 
-/// Topic of [`LOOP_SIGNALS`] in the MCAP log.
+/// Topic of every sample in the MCAP log: [`LOOP_SIGNALS`] and the controller's signals and
+/// estimate, one message a sample.
 pub const LOOP_TOPIC: &str = "/loop";
 /// Protobuf message of [`LOOP_TOPIC`].
 pub const LOOP_MESSAGE: &str = "arrc.Loop";
-/// Topic of the controller's signals and estimate in the MCAP log.
-pub const CONTROL_TOPIC: &str = "/control";
 /// Topic of the fault flags in the MCAP log (written only when the scenario has faults).
 pub const FAULT_TOPIC: &str = "/fault";
 /// Protobuf message of [`FAULT_TOPIC`].
 pub const FAULT_MESSAGE: &str = "arrc.Fault";
-/// Protobuf message of [`CONTROL_TOPIC`].
-pub const CONTROL_MESSAGE: &str = "arrc.Control";
 
 /// One recorded scalar signal.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

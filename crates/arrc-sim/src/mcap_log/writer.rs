@@ -637,20 +637,26 @@ impl LogWriter {
     /// Proto3 encoding: a scalar whose bits are all zero (`+0.0`) is left out (it reads back as
     /// 0); a vector of length > 0 is always written, packed.
     pub fn write(&mut self, topic: usize, log_time_ns: u64, values: &[f64]) -> Result<()> {
+        self.write_parts(topic, log_time_ns, &[values])
+    }
+
+    /// [`LogWriter::write`] of the values of `parts` one after the other (their lengths must
+    /// add up to the topic's [`TopicSpec::width`]; a part may end inside a vector field): one
+    /// message from several slices without copying them together first.
+    pub fn write_parts(&mut self, topic: usize, log_time_ns: u64, parts: &[&[f64]]) -> Result<()> {
         let Some(ch) = self.channels.get_mut(topic) else {
             return Err(SimError::Inconsistent {
                 field: "topic".into(),
                 reason: format!("topic index must be < {}, got {topic}", self.channels.len()),
             });
         };
-        if values.len() != ch.width {
+        let given: usize = parts.iter().map(|p| p.len()).sum();
+        if given != ch.width {
             return Err(SimError::Inconsistent {
                 field: "values".into(),
                 reason: format!(
-                    "topic `{}` takes {} values, got {}",
-                    ch.topic,
-                    ch.width,
-                    values.len()
+                    "topic `{}` takes {} values, got {given}",
+                    ch.topic, ch.width
                 ),
             });
         }
@@ -670,15 +676,12 @@ impl LogWriter {
         put_u32(buf, ch.sequence);
         put_u64(buf, log_time_ns);
         put_u64(buf, log_time_ns);
-        let mut rest = values;
+        let mut values = parts.iter().flat_map(|p| p.iter().copied());
         for (j, shape) in ch.shapes.iter().enumerate() {
             let number = j as u32 + 1;
-            let w = shape.width();
-            let (these, tail) = rest.split_at(w.min(rest.len()));
-            rest = tail;
             match shape {
                 FieldShape::Scalar => {
-                    let x = these.first().copied().unwrap_or(0.0);
+                    let x = values.next().unwrap_or(0.0);
                     if self.f32 {
                         let y = x as f32;
                         if y.to_bits() != 0 {
@@ -695,12 +698,12 @@ impl LogWriter {
                     wire::put_tag(buf, number, wire::LEN);
                     if self.f32 {
                         wire::put_varint(buf, *n as u64 * 4);
-                        for &x in these {
+                        for x in values.by_ref().take(*n) {
                             buf.extend_from_slice(&(x as f32).to_le_bytes());
                         }
                     } else {
                         wire::put_varint(buf, *n as u64 * 8);
-                        for &x in these {
+                        for x in values.by_ref().take(*n) {
                             buf.extend_from_slice(&x.to_le_bytes());
                         }
                     }

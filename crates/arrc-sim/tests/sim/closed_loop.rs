@@ -68,29 +68,28 @@ fn a_run_written_to_mcap_reads_back_whole() {
     let log = read_log(&path, &ReadLimits::default()).unwrap();
     let n = r.trace.len();
     assert_eq!(n, 2500);
-    for (topic, signals) in [
-        ("/loop", &arrc_sim::LOOP_SIGNALS[1..]),
-        ("/control", r.signals),
-    ] {
-        let data = log
-            .topics
-            .get(topic)
-            .unwrap_or_else(|| panic!("missing {topic}"));
-        assert_eq!(data.log_time_ns.len(), n, "{topic}");
-        for s in signals {
-            let c = data
-                .fields
-                .get(s.name)
-                .unwrap_or_else(|| panic!("{topic}.{}", s.name));
-            assert_eq!(
-                (c.width, c.values.as_slice()),
-                (1, col(&r, s.name)),
-                "{topic}.{}",
-                s.name
-            );
-        }
+    // One topic: the loop's signals without `t` (the log time), the controller's, its estimate.
+    assert_eq!(log.topics.keys().collect::<Vec<_>>(), ["/loop"]);
+    let data = &log.topics["/loop"];
+    assert_eq!(data.log_time_ns.len(), n);
+    let signals: Vec<_> = arrc_sim::LOOP_SIGNALS[1..]
+        .iter()
+        .chain(r.signals)
+        .collect();
+    assert_eq!(data.fields.len(), signals.len() + 1);
+    for s in signals {
+        let c = data
+            .fields
+            .get(s.name)
+            .unwrap_or_else(|| panic!("/loop.{}", s.name));
+        assert_eq!(
+            (c.width, c.values.as_slice()),
+            (1, col(&r, s.name)),
+            "/loop.{}",
+            s.name
+        );
     }
-    let est = &log.topics["/control"].fields["theta_hat"];
+    let est = &log.topics["/loop"].fields["theta_hat"];
     assert_eq!(est.width, 4);
     assert_eq!(est.values.as_slice(), r.trace.estimate().unwrap().1);
     let meta = &log.metadata["arrc"];
@@ -108,9 +107,13 @@ fn a_dtrc_log_names_dtrc_terms() {
     let path = crate::temp_dir("dtrc-log").join("dtrc.mcap");
     r.write_mcap(&path, &WriteOptions::default()).unwrap();
     let log = read_log(&path, &ReadLimits::default()).unwrap();
-    let control = &log.topics["/control"].fields;
-    let names: Vec<&str> = control.keys().map(String::as_str).collect();
-    assert_eq!(names, ["u", "u_d", "u_i", "u_p", "u_r"]);
+    let control = &log.topics["/loop"].fields;
+    let names: Vec<&str> = r.signals.iter().map(|s| s.name).collect();
+    assert_eq!(names, ["u", "u_r", "u_p", "u_i", "u_d"]);
+    for n in names {
+        assert!(control.contains_key(n), "{n}");
+    }
+    assert!(!control.keys().any(|k| k.ends_with("_hat")));
     assert_eq!(control["u_r"].values.as_slice(), col(&r, "u_r"));
     assert!(!log.topics.contains_key("/estimate"));
 }
