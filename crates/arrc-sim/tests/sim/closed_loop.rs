@@ -118,6 +118,51 @@ fn a_dtrc_log_names_dtrc_terms() {
     assert!(!log.topics.contains_key("/estimate"));
 }
 
+/// Every plot path of docs/foxglove-layout.json (`/topic.field` or `/topic.field[i]`) names a
+/// field of the log of ARC, ARRC, DTRC or PID, within its width.
+#[test]
+fn the_foxglove_layout_names_logged_fields() {
+    let layout = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/foxglove-layout.json"),
+    )
+    .unwrap();
+    let layout: serde_json::Value = serde_json::from_str(&layout).unwrap();
+    let dir = crate::temp_dir("foxglove-layout");
+    let logs: Vec<_> = [
+        ("tracking", ControllerKind::Arc),
+        ("tracking", ControllerKind::Arrc),
+        ("regulation", ControllerKind::Dtrc),
+        ("tracking", ControllerKind::Pid),
+    ]
+    .into_iter()
+    .map(|(scenario, kind)| {
+        let path = dir.join(format!("{kind}.mcap"));
+        short(scenario, kind, 0.01)
+            .write_mcap(&path, &WriteOptions::default())
+            .unwrap();
+        read_log(&path, &ReadLimits::default()).unwrap()
+    })
+    .collect();
+    let mut paths = 0;
+    for panel in layout["configById"].as_object().unwrap().values() {
+        for p in panel["paths"].as_array().unwrap() {
+            let path = p["value"].as_str().unwrap();
+            let (topic, field) = path.rsplit_once('.').unwrap();
+            let (name, index) = match field.split_once('[') {
+                Some((n, i)) => (n, i.trim_end_matches(']').parse::<usize>().unwrap()),
+                None => (field, 0),
+            };
+            assert!(
+                logs.iter()
+                    .any(|l| l.field(topic, name).is_some_and(|c| index < c.width)),
+                "{path} is in no log"
+            );
+            paths += 1;
+        }
+    }
+    assert!(paths > 10);
+}
+
 #[test]
 fn a_streamed_run_keeps_no_trace_and_the_same_metrics() {
     let s = Scenario::preset("tracking").unwrap();
