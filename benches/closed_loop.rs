@@ -6,8 +6,8 @@
 //! per wall second** (×real time). Variants: `no-log` streams to the online metrics only (the
 //! CLI's `run` without `--out`); `trace` also keeps every sample in memory (Python's
 //! `simulate`); `log` streams every sample to an MCAP file at full rate with the default
-//! options (the CLI's `--out` path: two protobuf messages per sample, zstd chunks), into the
-//! system temp folder.
+//! options (the CLI's `--out` path: one protobuf message per sample, zstd chunks compressed on a
+//! background thread, fsync and rename at the end), into the system temp folder.
 //!
 //! Group `sim_parts`: the per-sample pieces of that loop alone (plant RK4 step, sensors,
 //! reference, one logged sample), to explain where the closed-loop time goes.
@@ -173,13 +173,10 @@ fn sim_parts(c: &mut Criterion) {
     let loop_values = vec![0.1_f64; arrc::sim::LOOP_SIGNALS.len() - 1];
     let control = vec![0.2_f64; signals.len() + estimate.map_or(0, |e| e.len)];
     let mut k = 0u64;
-    g.bench_function("LogWriter.write (2 protobuf messages)", |b| {
+    g.bench_function("LogWriter.write (1 protobuf message)", |b| {
         b.iter(|| {
             let t = k * 100_000;
-            if let Err(e) = w
-                .write(0, t, black_box(&loop_values))
-                .and_then(|()| w.write(1, t, black_box(&control)))
-            {
+            if let Err(e) = w.write_parts(0, t, &[black_box(&loop_values), black_box(&control)]) {
                 panic!("write: {e}");
             }
             k += 1;

@@ -18,8 +18,8 @@
 //! use arrc_sim::mcap_log::*;
 //!
 //! let topics = [TopicSpec {
-//!     topic: "/control".into(),
-//!     message: "arrc.Control".into(),
+//!     topic: "/loop".into(),
+//!     message: "arrc.Loop".into(),
 //!     fields: vec![
 //!         FieldSpec { name: "u".into(), unit: "V".into(), description: "control".into(), shape: FieldShape::Scalar },
 //!         FieldSpec { name: "theta_hat".into(), unit: "".into(), description: "estimate".into(), shape: FieldShape::Vector(4) },
@@ -29,22 +29,23 @@
 //! w.write(0, 0, &[1.0, 0.1, 0.2, 0.3, 0.4])?;
 //! w.finish()?;
 //! let log = read_log(Path::new("run.mcap"), &ReadLimits::default())?;
-//! assert_eq!(log.field("/control", "theta_hat").map(|c| c.width), Some(4));
+//! assert_eq!(log.field("/loop", "theta_hat").map(|c| c.width), Some(4));
 //! # Ok::<(), arrc_sim::SimError>(())
 //! ```
 //!
 //! # Format written
 //!
 //! * One schema and one channel per topic, in the given order. Schema encoding `protobuf`,
-//!   schema name = the full message name (`arrc.Control`), schema data = a serialized
+//!   schema name = the full message name (`arrc.Loop`), schema data = a serialized
 //!   `google.protobuf.FileDescriptorSet` built at run time from the [`TopicSpec`]: one proto3
-//!   file `arrc/Control.proto`, package = the name before the last dot, field numbers 1, 2, ...
+//!   file `arrc/Loop.proto`, package = the name before the last dot, field numbers 1, 2, ...
 //!   in order, `double` (or `float` at [`Precision::F32`]) scalars and packed `repeated` fields
 //!   for [`FieldShape::Vector`]; each field's description and `[unit]` as its leading comment.
 //!   Message encoding `protobuf`: what Foxglove and the official readers
 //!   (`mcap-protobuf-support`) decode natively.
 //! * `log_time = publish_time =` the time given to [`LogWriter::write`]; no wall clock
-//!   anywhere, single-threaded compression, so equal input gives equal bytes.
+//!   anywhere, and each chunk compressed alone by one single-threaded zstd call with fixed
+//!   parameters (on a background thread or not), so equal input gives equal bytes.
 //! * One metadata record named [`METADATA_NAME`] (`"arrc"`) with the caller's key/values.
 //! * Chunks of [`WriteOptions::chunk_size`] bytes (uncompressed), compressed per
 //!   [`Compression`] with one call per chunk; chunk, data-section and summary CRCs; a message

@@ -47,9 +47,9 @@ pub struct FieldSpec {
 /// One topic (channel) of a log and its message type.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct TopicSpec {
-    /// Topic name (`/control`): non-empty, unique in the log.
+    /// Topic name (`/loop`): non-empty, unique in the log.
     pub topic: String,
-    /// Full protobuf message name (`arrc.Control`): dot-separated identifiers; everything
+    /// Full protobuf message name (`arrc.Loop`): dot-separated identifiers; everything
     /// before the last dot is the package. Also the MCAP schema name.
     pub message: String,
     /// The fields, in order: field numbers are 1, 2, 3, ... in this order.
@@ -98,7 +98,7 @@ pub(crate) fn validate(topics: &[TopicSpec]) -> Result<()> {
             return Err(inconsistent(
                 format!("topics[{i}].message"),
                 format!(
-                    "must be dot-separated identifiers like `arrc.Control`, got `{}`",
+                    "must be dot-separated identifiers like `arrc.Loop`, got `{}`",
                     t.message
                 ),
             ));

@@ -24,8 +24,8 @@ use crate::error::{Result, SimError};
 #[serde(rename_all = "lowercase")]
 #[value(rename_all = "lowercase")]
 pub enum Compression {
-    /// zstd at [`ZSTD_LEVEL`] (-3), single-threaded: the default, chosen by measurement
-    /// (module docs).
+    /// zstd at [`ZSTD_LEVEL`] (-2) with [`ZSTD_MIN_MATCH`], single-threaded (one call per
+    /// chunk): the default, chosen by measurement (module docs).
     #[default]
     Zstd,
     /// LZ4 frames (faster to write, larger files).
@@ -116,26 +116,39 @@ pub struct WriteOptions {
     pub compression: Compression,
     /// Number precision.
     pub precision: Precision,
-    /// Target uncompressed chunk size, bytes (≥ 1024 and ≤ 256 MiB; default 1 MiB).
+    /// Target uncompressed chunk size, bytes (≥ 1024 and ≤ 256 MiB; default
+    /// [`DEFAULT_CHUNK_SIZE`], 128 KiB).
     pub chunk_size: u64,
     /// Paths the log must never replace (e.g. the run's scenario file); compared by device and
     /// inode, so another spelling or a hard link of a protected file is refused too.
     pub protect: Vec<PathBuf>,
-    /// Compress and write chunks on a second thread (default false: on the 2-core test
-    /// machine it made writing slower, see the module docs). The caller's thread then only
-    /// encodes messages; the bytes are identical either way (each chunk is compressed alone,
-    /// in order).
+    /// Compress and write chunks on a second thread (default true). The caller's thread then
+    /// only encodes messages; the bytes are identical either way (each chunk is compressed
+    /// alone, in order, with the same parameters).
     pub background: bool,
     /// zstd level for [`Compression::Zstd`]: -7 (fastest, largest) ..= 19; default
     /// [`ZSTD_LEVEL`].
     pub zstd_level: i32,
 }
 
-/// Default [`WriteOptions::chunk_size`].
-pub const DEFAULT_CHUNK_SIZE: u64 = 1 << 20;
-/// Default zstd level of [`Compression::Zstd`]: -3, one of zstd's fast levels, chosen by
-/// measurement (module docs): 5 % larger than level 1, a third cheaper to write and to read.
-pub const ZSTD_LEVEL: i32 = -3;
+/// Default [`WriteOptions::chunk_size`]: 128 KiB, so that the background thread starts
+/// compressing early and the last chunk, compressed after the run, is short (module docs).
+pub const DEFAULT_CHUNK_SIZE: u64 = 128 << 10;
+/// zstd's minimum match length at levels up to [`ZSTD_MIN_MATCH_UP_TO_LEVEL`] (zstd's own is
+/// 5-7 there): 4-byte matches find the repeated halves of 8-byte values and the one-byte
+/// protobuf tags before them (module docs: smaller at about the same speed).
+pub const ZSTD_MIN_MATCH: u32 = 4;
+/// The highest zstd level given [`ZSTD_MIN_MATCH`] (the measured ones; higher levels keep
+/// zstd's parameters).
+pub const ZSTD_MIN_MATCH_UP_TO_LEVEL: i32 = 3;
+/// Chunks queued for the background thread; when they are this many, the caller's thread
+/// compresses the next chunk itself ([`Backend::submit`]), which keeps the backlog that
+/// [`LogWriter::finish`] waits for short.
+const QUEUE: usize = 2;
+/// Default zstd level of [`Compression::Zstd`]: -2, one of zstd's fast levels (with
+/// [`ZSTD_MIN_MATCH`]), chosen by measurement (module docs): under 160 B a sample at f64, and
+/// fast enough for the background thread to keep up with the loop.
+pub const ZSTD_LEVEL: i32 = -2;
 
 impl Default for WriteOptions {
     fn default() -> Self {
@@ -242,6 +255,8 @@ struct Summary {
 /// One full chunk to be written: its records, time range and per-channel message index.
 struct Job {
     chunk: Vec<u8>,
+    /// `chunk` already compressed by the caller's thread (see [`Backend::submit`]).
+    compressed: Option<Vec<u8>>,
     time: (u64, u64),
     index: Vec<(u16, Vec<(u64, u64)>)>,
 }
@@ -254,32 +269,78 @@ struct Sink {
     compressed: Vec<u8>,
     chunk_indexes: Vec<Vec<u8>>,
     time: Option<(u64, u64)>,
+    /// Bytes handed to the file since the last request to the syncer.
+    unsynced: u64,
+    syncer: Syncer,
+}
+
+/// Bytes written between two early `fdatasync`s of the temporary ([`Syncer`]).
+const SYNC_EVERY: u64 = 512 << 10;
+
+/// A thread that `fdatasync`s the temporary while the log is still being written, so that
+/// the `fsync` before the rename ([`LogWriter::finish`]) finds most of the data already on
+/// disk. It only starts the work earlier: `finish` still syncs the whole file, and an error
+/// of an early sync is returned by `finish` (it shares the file description, so that error
+/// would not be reported twice).
+struct Syncer {
+    requests: Option<mpsc::SyncSender<()>>,
+    handle: Option<thread::JoinHandle<io::Result<()>>>,
+}
+
+impl Syncer {
+    fn start(file: &std::fs::File) -> io::Result<Syncer> {
+        let file = file.try_clone()?;
+        let (requests, rx) = mpsc::sync_channel::<()>(1);
+        let handle = thread::Builder::new().name("arrc-mcap-sync".into()).spawn(
+            move || -> io::Result<()> {
+                for () in rx {
+                    file.sync_data()?;
+                }
+                Ok(())
+            },
+        )?;
+        Ok(Syncer {
+            requests: Some(requests),
+            handle: Some(handle),
+        })
+    }
+
+    /// Asks for a sync of what has been written (ignored while one is pending or after the
+    /// thread stopped on an error, which [`Syncer::finish`] returns).
+    fn request(&self) {
+        if let Some(r) = &self.requests {
+            let _ = r.try_send(());
+        }
+    }
+
+    /// Stops the thread (after the sync it may be doing); its first error, if any.
+    fn finish(&mut self) -> io::Result<()> {
+        drop(self.requests.take());
+        match self.handle.take().map(thread::JoinHandle::join) {
+            Some(Ok(result)) => result,
+            Some(Err(_)) => Err(io::Error::other("the log sync thread panicked")),
+            None => Ok(()),
+        }
+    }
+}
+
+impl Drop for Syncer {
+    fn drop(&mut self) {
+        let _ = self.finish();
+    }
 }
 
 impl Sink {
     fn write_chunk(&mut self, job: &Job) -> io::Result<()> {
         let (start, end) = job.time;
         let crc = crc32fast::hash(&job.chunk);
-        let data: &[u8] = match &mut self.compressor {
-            Compressor::Zstd(z) => {
-                self.compressed.clear();
-                self.compressed
-                    .reserve(zstd::zstd_safe::compress_bound(job.chunk.len()));
-                z.compress_to_buffer(&job.chunk, &mut self.compressed)?;
+        let data: &[u8] = match (&job.compressed, &mut self.compressor) {
+            (Some(done), _) => done,
+            (None, Compressor::None) => &job.chunk,
+            (None, c) => {
+                c.compress(&job.chunk, &mut self.compressed)?;
                 &self.compressed
             }
-            Compressor::Lz4(level) => {
-                self.compressed.clear();
-                let mut enc = lz4::EncoderBuilder::new()
-                    .level(*level)
-                    .block_checksum(lz4::liblz4::BlockChecksum::NoBlockChecksum)
-                    .build(&mut self.compressed)?;
-                enc.write_all(&job.chunk)?;
-                let (_, r) = enc.finish();
-                r?;
-                &self.compressed
-            }
-            Compressor::None => &job.chunk,
         };
         let out = &mut self.out;
         let mut head = Vec::with_capacity(64);
@@ -326,8 +387,24 @@ impl Sink {
         self.chunk_indexes.push(ci);
         let (lo, hi) = self.time.unwrap_or((start, end));
         self.time = Some((lo.min(start), hi.max(end)));
+        self.unsynced += out.pos - chunk_at;
+        if self.unsynced >= SYNC_EVERY {
+            self.unsynced = 0;
+            out.file.flush()?;
+            self.syncer.request();
+        }
         Ok(())
     }
+}
+
+/// `job` compressed on the caller's thread with `helper` (nothing for uncompressed logs).
+fn help(helper: &mut Compressor, job: &mut Job) -> io::Result<()> {
+    if !matches!(helper, Compressor::None) {
+        let mut out = Vec::new();
+        helper.compress(&job.chunk, &mut out)?;
+        job.compressed = Some(out);
+    }
+    Ok(())
 }
 
 /// Where full chunks go.
@@ -338,15 +415,18 @@ enum Backend {
         free: mpsc::Receiver<Vec<u8>>,
         handle: Option<thread::JoinHandle<io::Result<Sink>>>,
         abort: Arc<AtomicBool>,
+        /// The caller's compressor, with the thread's parameters ([`Backend::submit`]).
+        helper: Compressor,
     },
 }
 
 impl Backend {
-    fn start(sink: Sink, background: bool) -> io::Result<Backend> {
-        if !background {
+    fn start(sink: Sink, options: &WriteOptions) -> io::Result<Backend> {
+        if !options.background {
             return Ok(Backend::Inline(Some(Box::new(sink))));
         }
-        let (jobs, rx) = mpsc::sync_channel::<Job>(2);
+        let helper = Compressor::new(options)?;
+        let (jobs, rx) = mpsc::sync_channel::<Job>(QUEUE);
         let (free_tx, free) = mpsc::channel();
         let abort = Arc::new(AtomicBool::new(false));
         let stop = Arc::clone(&abort);
@@ -370,11 +450,18 @@ impl Backend {
             free,
             handle: Some(handle),
             abort,
+            helper,
         })
     }
 
     /// Hands over `job`; returns the buffer to fill next.
-    fn submit(&mut self, job: Job) -> io::Result<Vec<u8>> {
+    ///
+    /// With the thread, the caller's thread compresses `job` itself when the thread is
+    /// behind (its queue is full) and when `last` (nothing else is left to do but wait), with
+    /// a compressor of the same parameters: the two threads share the compression, the bytes
+    /// are the same as if one thread had compressed every chunk, and chunks are written in
+    /// order.
+    fn submit(&mut self, job: Job, last: bool) -> io::Result<Vec<u8>> {
         match self {
             Backend::Inline(Some(sink)) => {
                 sink.write_chunk(&job)?;
@@ -383,15 +470,33 @@ impl Backend {
                 Ok(buf)
             }
             Backend::Inline(None) => Err(io::Error::other("an earlier write of this log failed")),
-            Backend::Thread { jobs, free, .. } => {
+            Backend::Thread {
+                jobs, free, helper, ..
+            } => {
                 let capacity = job.chunk.capacity();
-                let sent = jobs.as_ref().map(|j| j.send(job));
+                let Some(tx) = jobs.as_ref() else {
+                    return Err(io::Error::other("the log writer thread stopped"));
+                };
+                let sent = if last {
+                    let mut job = job;
+                    help(helper, &mut job)?;
+                    tx.send(job).map_err(|_| ())
+                } else {
+                    match tx.try_send(job) {
+                        Ok(()) => Ok(()),
+                        Err(mpsc::TrySendError::Full(mut job)) => {
+                            help(helper, &mut job)?;
+                            tx.send(job).map_err(|_| ())
+                        }
+                        Err(mpsc::TrySendError::Disconnected(_)) => Err(()),
+                    }
+                };
                 match sent {
-                    Some(Ok(())) => Ok(free
+                    Ok(()) => Ok(free
                         .try_recv()
                         .unwrap_or_else(|_| Vec::with_capacity(capacity))),
                     // The thread stopped on an error: return that error.
-                    _ => Err(self
+                    Err(()) => Err(self
                         .take_sink()
                         .err()
                         .unwrap_or_else(|| io::Error::other("the log writer thread stopped"))),
@@ -442,6 +547,46 @@ enum Compressor {
     Zstd(Box<zstd::bulk::Compressor<'static>>),
     Lz4(u32),
     None,
+}
+
+impl Compressor {
+    /// The compressor of `options` (zstd: single-threaded, [`ZSTD_MIN_MATCH`] up to
+    /// [`ZSTD_MIN_MATCH_UP_TO_LEVEL`]); two made from equal options give equal bytes.
+    fn new(options: &WriteOptions) -> io::Result<Compressor> {
+        Ok(match options.compression {
+            Compression::Zstd => {
+                let mut z = zstd::bulk::Compressor::new(options.zstd_level)?;
+                if options.zstd_level <= ZSTD_MIN_MATCH_UP_TO_LEVEL {
+                    z.set_parameter(zstd::zstd_safe::CParameter::MinMatch(ZSTD_MIN_MATCH))?;
+                }
+                Compressor::Zstd(Box::new(z))
+            }
+            Compression::Lz4 => Compressor::Lz4(0),
+            Compression::None => Compressor::None,
+        })
+    }
+
+    /// `chunk` compressed alone into `out` (cleared first); `out` is left empty for `None`.
+    fn compress(&mut self, chunk: &[u8], out: &mut Vec<u8>) -> io::Result<()> {
+        out.clear();
+        match self {
+            Compressor::Zstd(z) => {
+                out.reserve(zstd::zstd_safe::compress_bound(chunk.len()));
+                z.compress_to_buffer(chunk, out)?;
+            }
+            Compressor::Lz4(level) => {
+                let mut enc = lz4::EncoderBuilder::new()
+                    .level(*level)
+                    .block_checksum(lz4::liblz4::BlockChecksum::NoBlockChecksum)
+                    .build(out)?;
+                enc.write_all(chunk)?;
+                let (_, r) = enc.finish();
+                r?;
+            }
+            Compressor::None => {}
+        }
+        Ok(())
+    }
 }
 
 /// Writes one MCAP log of protobuf messages (see the module docs for the format).
@@ -524,14 +669,8 @@ impl LogWriter {
                 ),
             });
         }
-        let compressor = match options.compression {
-            // Single-threaded (no workers): equal input gives equal bytes on any machine.
-            Compression::Zstd => Compressor::Zstd(Box::new(
-                zstd::bulk::Compressor::new(options.zstd_level).map_err(|e| io_error(path, e))?,
-            )),
-            Compression::Lz4 => Compressor::Lz4(0),
-            Compression::None => Compressor::None,
-        };
+        // Single-threaded (no workers): equal input gives equal bytes on any machine.
+        let compressor = Compressor::new(options).map_err(|e| io_error(path, e))?;
         let tmp = safe_file::create_temp(path, &options.protect)?;
         let mut out = Out {
             file: BufWriter::with_capacity(1 << 16, tmp),
@@ -592,6 +731,11 @@ impl LogWriter {
             Compression::Lz4 => "lz4",
             Compression::None => "",
         };
+        let syncer = Syncer::start(out.file.get_ref().as_file()).map_err(|e| SimError::Io {
+            action: "cannot start the log sync thread for",
+            path: path.to_path_buf(),
+            source: e,
+        })?;
         let sink = Sink {
             out,
             compressor,
@@ -599,17 +743,17 @@ impl LogWriter {
             compressed: Vec::new(),
             chunk_indexes: Vec::new(),
             time: None,
+            unsynced: 0,
+            syncer,
         };
         Ok(LogWriter {
             path: path.to_path_buf(),
             protect: options.protect.clone(),
-            backend: Some(
-                Backend::start(sink, options.background).map_err(|e| SimError::Io {
-                    action: "cannot start the log writer thread for",
-                    path: path.to_path_buf(),
-                    source: e,
-                })?,
-            ),
+            backend: Some(Backend::start(sink, options).map_err(|e| SimError::Io {
+                action: "cannot start the log writer thread for",
+                path: path.to_path_buf(),
+                source: e,
+            })?),
             channels,
             f32,
             chunk_size,
@@ -721,14 +865,14 @@ impl LogWriter {
         self.chunk_time = Some((lo.min(log_time_ns), hi.max(log_time_ns)));
         self.messages += 1;
         if self.chunk.len() >= self.chunk_size {
-            self.flush_chunk()?;
+            self.flush_chunk(false)?;
         }
         Ok(())
     }
 
-    /// Hands the open chunk to the backend. After an error the temporary is removed and
-    /// every later call fails.
-    fn flush_chunk(&mut self) -> Result<()> {
+    /// Hands the open chunk to the backend (`last`: at [`LogWriter::finish`]). After an error
+    /// the temporary is removed and every later call fails.
+    fn flush_chunk(&mut self, last: bool) -> Result<()> {
         let Some((start, end)) = self.chunk_time.take() else {
             return Ok(());
         };
@@ -744,10 +888,11 @@ impl LogWriter {
             .collect();
         let job = Job {
             chunk: std::mem::take(&mut self.chunk),
+            compressed: None,
             time: (start, end),
             index,
         };
-        match backend.submit(job) {
+        match backend.submit(job, last) {
             Ok(buf) => {
                 self.chunk = buf;
                 Ok(())
@@ -764,7 +909,7 @@ impl LogWriter {
     /// the target is untouched.
     pub fn finish(mut self) -> Result<PathBuf> {
         let path = self.path.clone();
-        self.flush_chunk()?;
+        self.flush_chunk(true)?;
         let io = |e| io_error(&path, e);
         let sink = match self.backend.take() {
             Some(mut b) => b.take_sink().map_err(io)?,
@@ -776,8 +921,15 @@ impl LogWriter {
             mut out,
             chunk_indexes,
             time,
+            mut syncer,
             ..
         } = sink;
+        // The early syncs are done (or failed: the log fails too) before the final one.
+        syncer.finish().map_err(|e| SimError::Io {
+            action: safe_file::storage_action(&e, "cannot sync the log file"),
+            path: path.clone(),
+            source: e,
+        })?;
         let data_crc = out.crc.clone().finalize();
         out.record(OP_DATA_END, &data_crc.to_le_bytes())
             .map_err(io)?;

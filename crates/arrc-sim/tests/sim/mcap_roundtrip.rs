@@ -21,7 +21,7 @@ fn field(name: &str, unit: &str, shape: FieldShape) -> FieldSpec {
     }
 }
 
-/// Two topics like the closed loop's: `/plant` (scalars) and `/control` (scalars and a vector).
+/// Two topics: `/plant` (scalars) and `/control` (scalars and a vector).
 pub fn specs() -> Vec<TopicSpec> {
     vec![
         TopicSpec {
