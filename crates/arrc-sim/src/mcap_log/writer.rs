@@ -269,65 +269,6 @@ struct Sink {
     compressed: Vec<u8>,
     chunk_indexes: Vec<Vec<u8>>,
     time: Option<(u64, u64)>,
-    /// Bytes handed to the file since the last request to the syncer.
-    unsynced: u64,
-    syncer: Syncer,
-}
-
-/// Bytes written between two early `fdatasync`s of the temporary ([`Syncer`]).
-const SYNC_EVERY: u64 = 512 << 10;
-
-/// A thread that `fdatasync`s the temporary while the log is still being written, so that
-/// the `fsync` before the rename ([`LogWriter::finish`]) finds most of the data already on
-/// disk. It only starts the work earlier: `finish` still syncs the whole file, and an error
-/// of an early sync is returned by `finish` (it shares the file description, so that error
-/// would not be reported twice).
-struct Syncer {
-    requests: Option<mpsc::SyncSender<()>>,
-    handle: Option<thread::JoinHandle<io::Result<()>>>,
-}
-
-impl Syncer {
-    fn start(file: &std::fs::File) -> io::Result<Syncer> {
-        let file = file.try_clone()?;
-        let (requests, rx) = mpsc::sync_channel::<()>(1);
-        let handle = thread::Builder::new().name("arrc-mcap-sync".into()).spawn(
-            move || -> io::Result<()> {
-                for () in rx {
-                    file.sync_data()?;
-                }
-                Ok(())
-            },
-        )?;
-        Ok(Syncer {
-            requests: Some(requests),
-            handle: Some(handle),
-        })
-    }
-
-    /// Asks for a sync of what has been written (ignored while one is pending or after the
-    /// thread stopped on an error, which [`Syncer::finish`] returns).
-    fn request(&self) {
-        if let Some(r) = &self.requests {
-            let _ = r.try_send(());
-        }
-    }
-
-    /// Stops the thread (after the sync it may be doing); its first error, if any.
-    fn finish(&mut self) -> io::Result<()> {
-        drop(self.requests.take());
-        match self.handle.take().map(thread::JoinHandle::join) {
-            Some(Ok(result)) => result,
-            Some(Err(_)) => Err(io::Error::other("the log sync thread panicked")),
-            None => Ok(()),
-        }
-    }
-}
-
-impl Drop for Syncer {
-    fn drop(&mut self) {
-        let _ = self.finish();
-    }
 }
 
 impl Sink {
@@ -387,12 +328,6 @@ impl Sink {
         self.chunk_indexes.push(ci);
         let (lo, hi) = self.time.unwrap_or((start, end));
         self.time = Some((lo.min(start), hi.max(end)));
-        self.unsynced += out.pos - chunk_at;
-        if self.unsynced >= SYNC_EVERY {
-            self.unsynced = 0;
-            out.file.flush()?;
-            self.syncer.request();
-        }
         Ok(())
     }
 }
@@ -731,11 +666,6 @@ impl LogWriter {
             Compression::Lz4 => "lz4",
             Compression::None => "",
         };
-        let syncer = Syncer::start(out.file.get_ref().as_file()).map_err(|e| SimError::Io {
-            action: "cannot start the log sync thread for",
-            path: path.to_path_buf(),
-            source: e,
-        })?;
         let sink = Sink {
             out,
             compressor,
@@ -743,8 +673,6 @@ impl LogWriter {
             compressed: Vec::new(),
             chunk_indexes: Vec::new(),
             time: None,
-            unsynced: 0,
-            syncer,
         };
         Ok(LogWriter {
             path: path.to_path_buf(),
@@ -921,15 +849,8 @@ impl LogWriter {
             mut out,
             chunk_indexes,
             time,
-            mut syncer,
             ..
         } = sink;
-        // The early syncs are done (or failed: the log fails too) before the final one.
-        syncer.finish().map_err(|e| SimError::Io {
-            action: safe_file::storage_action(&e, "cannot sync the log file"),
-            path: path.clone(),
-            source: e,
-        })?;
         let data_crc = out.crc.clone().finalize();
         out.record(OP_DATA_END, &data_crc.to_le_bytes())
             .map_err(io)?;
