@@ -74,9 +74,9 @@ def test_official_protobuf_decoder_reads_the_same_values(sim_log, tracking_arc) 
             assert channel.topic == "/loop"
             times.append(message.log_time)
             for field in msg.DESCRIPTOR.fields:
-                value = getattr(msg, field.name)
+                value = getattr(msg, field.name)  # a float, or a repeated container
                 rows.setdefault(field.name, []).append(
-                    list(value) if field.label == field.LABEL_REPEATED else value
+                    value if isinstance(value, float) else list(value)
                 )
     assert set(rows) | {"log_time"} == set(mine)
     np.testing.assert_array_equal(times, mine["log_time"])
