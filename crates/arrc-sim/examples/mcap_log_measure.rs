@@ -5,7 +5,7 @@
 //!
 //! `cargo run --release -p arrc-sim --example mcap_log_measure [-- REPS]`; `LEVELS=-3,1,3`
 //! gives a zstd row per level (default: the default level only), `CHUNK_KIB=256` another chunk
-//! size.
+//! size, `DURATION=1` runs of 1 s (the criterion `closed_loop` case) instead of 10 s.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::time::{Duration, Instant};
@@ -51,11 +51,14 @@ fn main() {
         .and_then(|a| a.parse().ok())
         .unwrap_or(7);
     let s = Scenario::preset("tracking").unwrap();
+    let duration: f64 = std::env::var("DURATION")
+        .map(|d| d.parse().unwrap())
+        .unwrap_or(10.0);
     let opts = RunOptions {
-        duration_s: Some(10.0),
+        duration_s: Some(duration),
         ..RunOptions::default()
     };
-    let samples = 100_000.0;
+    let samples = (duration * s.sample_rate_hz).round();
     let levels: Vec<i32> = std::env::var("LEVELS")
         .map(|l| l.split(',').map(|x| x.trim().parse().unwrap()).collect())
         .unwrap_or_else(|_| vec![WriteOptions::default().zstd_level]);
@@ -68,7 +71,7 @@ fn main() {
         run_with(&s, ControllerKind::Arc, &opts, Recording::default()).unwrap();
     });
     println!(
-        "tracking/arc, 10 s at 10 kHz; unlogged run {:.1} ms wall (median of {reps}), {:.1} ms CPU (mean)",
+        "tracking/arc, {duration} s at 10 kHz; unlogged run {:.1} ms wall (median of {reps}), {:.1} ms CPU (mean)",
         unlogged.as_secs_f64() * 1e3,
         unlogged_cpu.as_secs_f64() * 1e3
     );

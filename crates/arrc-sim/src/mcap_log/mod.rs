@@ -58,39 +58,47 @@
 //!
 //! # Size and speed (measured, default chosen from this)
 //!
-//! `cargo run --release -p arrc-sim --example mcap_log_measure` (2-core machine shared with
-//! other builds, load average ≈ 4 while measuring; medians of 10 wall times, mean CPU time
-//! of the process from `/proc/self/stat`): the `tracking` preset, ARC, 10 s at 10 kHz
-//! (100 000 samples; unlogged run 28 ms wall, 30 ms CPU), written as `/plant` (y_d, v_d, a_d,
-//! y, v, x1, x2, e1, d, u_applied) and `/control` (u, u_a, u_s1, u_s2, xi, `theta_hat[4]`).
-//! B/sample = file size / samples (both topics).
+//! `LEVELS=-3,-2,-1,1,3 cargo run --release -p arrc-sim --example mcap_log_measure -- 5`
+//! (2-core machine shared with other builds, quiet at the time, load average 1.4; medians of
+//! 5 wall times, mean CPU time of the process from `/proc/self/stat`): the `tracking` preset, ARC, 10 s at 10 kHz (100 000
+//! samples), one `/loop` message a sample (y_d, v_d, a_d, y, v, x1, x2, e1, d, u_applied, u,
+//! u_a, u_s1, u_s2, xi, `theta_hat[4]`: 19 values, 170 B of protobuf, 31 B of record header,
+//! 16 B of message index), 128 KiB chunks. B/sample = file size / samples.
 //!
-//! | compression | precision | B/sample | write ms wall | write ms CPU | (run + write) / run, CPU | read ms CPU |
-//! |---|---|---|---|---|---|---|
-//! | **zstd -3** (default) | f64 | **178.4** | 60 | 49 | **2.6** | 28 |
-//! | zstd -3 | f32 | 123.2 | 44 | 36 | 2.2 | 32 |
-//! | zstd 1 | f64 | 169.5 | 83 | 77 | 3.7 | 45-55 |
-//! | zstd 3 | f64 | 166.1 | 119 | 106 | 4.7 | 45 |
-//! | lz4 | f64 | 190.6 | 85 | 72 | 3.4 | 39 |
-//! | lz4 | f32 | 133.2 | 60 | 51 | 2.7 | 35 |
-//! | none | f64 | 254.0 | 48 | 25 | 1.8 | 27 |
-//! | none | f32 | 182.0 | 34 | 22 | 1.7 | 35 |
+//! | compression | precision | B/sample | logged / unlogged, wall | logged / unlogged, CPU | read ms |
+//! |---|---|---:|---:|---:|---:|
+//! | zstd −3 | f64 | 160.2 | 2.05 | 2.77 | 29.8 |
+//! | **zstd −2 (default)** | **f64** | **155.7** | **1.93** | **2.92** | 32.2 |
+//! | zstd −2 | f32 | 101.1 | 1.76 | 2.38 | 35.1 |
+//! | zstd −1 | f64 | 153.4 | 2.12 | 3.31 | 34.1 |
+//! | zstd 1 | f64 | 149.5 | 2.83 | 4.31 | 43.9 |
+//! | zstd 3 | f64 | 148.5 | 3.11 | 5.15 | 45.1 |
+//! | lz4 | f64 | 172.0 | 2.37 | 3.77 | 34.4 |
+//! | none | f64 | 208.2 | 2.08 | 1.92 | 23.0 |
+//! | none | f32 | 136.2 | 1.87 | 1.77 | 28.7 |
 //!
-//! (Read CPU of the default: 28 ms after the reader's fast path for `double` fields, 34 ms
-//! before it; the other rows were measured before it. zstd 1 and 3 rows: `LEVELS=1,3` run
-//! of the same example; zstd −7/−5/−1 gave
-//! 194/189/175 B at 43/44/58 ms CPU.) Chunk sizes of 256 KiB and 4 MiB change the size by
-//! < 0.2 %. zstd −3 is the default: the logged run stays under 3× the unlogged one (CPU)
-//! and reads back about as fast as the simulation that made it; level 1 is 5 % smaller but
-//! 3.7× and slower to read. Of the 178 B, 32 are the two uncompressed 16-byte message-index
-//! entries and about 60 the two record headers: the issue's ≤ 160 B at f64 is not reached
-//! with two topics; one topic of all 19 values gives 161.6 B (zstd −3) / 153.2 B (zstd 1)
-//! (`ONE_TOPIC=1` run), and f32 gives 123 B.
+//! (Unlogged run 25.7 ms wall, 26.0 ms CPU; CPU times are counted in 10 ms ticks, so the CPU
+//! ratios are rough; the wall ratios move by ±0.5 with the other builds on the machine, the
+//! sizes do not.) The zstd rows are with [`ZSTD_MIN_MATCH`] = 4: zstd's fast levels look for
+//! matches of 5-7 bytes, and 4 finds the repeated halves of the 8-byte values and the one-byte
+//! tags before them: −1.8 B/sample at level −3 (161.6 → 159.8, 1 MiB chunks) and −6.1 B at
+//! level −1 (159.1 → 153.0). Level −2 is the default: the fastest level under the issue's
+//! 160 B/sample at f64 with a margin (level −3 is at 160), and cheap enough for the
+//! compression, shared by the background thread and the loop's thread, to keep up with the
+//! loop. On 1 s runs like the criterion case (`DURATION=1 LEVELS=-3,-2,1,3` and 41 runs,
+//! quiet machine) the logged run took 2.31× the unlogged one (wall) at level −2, 2.24× at −3,
+//! 2.74× at level 1 and 3.59× at level 3. 128 KiB chunks instead of 1 MiB cost +0.6 B/sample and shorten what
+//! [`LogWriter::finish`] waits for (the last chunks, compressed after the run).
 //!
-//! A second thread ([`WriteOptions::background`]: chunks compressed and written there,
-//! bytes identical, tested) did **not** shorten writes on this machine (zstd −3 f64: 88 ms
-//! wall with it, 60 without; other engineers' builds keep both cores busy), so it is off by
-//! default.
+//! Of the 155.7 B, 16 are the message-index entry (uncompressed, needed by indexed readers
+//! such as Foxglove's) and ≈ 140 the compressed record: the 152 B of the 19 doubles are
+//! nearly incompressible. Writing `/loop` and `/control` as two messages a sample cost
+//! 178.5 B (two headers and two index entries); f32 gives 101 B.
+//!
+//! Compression runs on a second thread ([`WriteOptions::background`], default) and, when
+//! that thread is two chunks behind or at [`LogWriter::finish`], on the caller's thread with
+//! a compressor of the same parameters; each chunk is compressed alone, so the bytes are the
+//! same as with one thread (tested).
 //!
 //! # Safe writes
 //!
@@ -153,7 +161,10 @@ mod writer;
 pub use limits::{ReadLimits, RATIO_FREE_BYTES};
 pub use reader::{read_log, read_log_with, read_metadata, Column, LogData, ReadOptions, TopicData};
 pub use schema::{FieldShape, FieldSpec, TopicSpec};
-pub use writer::{Compression, LogWriter, Precision, WriteOptions, DEFAULT_CHUNK_SIZE, ZSTD_LEVEL};
+pub use writer::{
+    Compression, LogWriter, Precision, WriteOptions, DEFAULT_CHUNK_SIZE, ZSTD_LEVEL,
+    ZSTD_MIN_MATCH, ZSTD_MIN_MATCH_UP_TO_LEVEL,
+};
 
 /// Name of the metadata record written by [`LogWriter`].
 pub const METADATA_NAME: &str = "arrc";
