@@ -5,7 +5,7 @@
 //!   (`u` first) and its estimate as a repeated field (`theta_hat`, `phi_hat`), with the
 //!   controller's names and units. One message rather than a topic each for the loop and the
 //!   controller: a message's record header (31 B) and message-index entry (16 B) are paid
-//!   once a sample, not twice (178.5 → 15x B/sample, see `benches/README.md`).
+//!   once a sample, not twice (178.5 → 155.7 B/sample by default, see `benches/README.md`).
 //! * [`FAULT_TOPIC`] (`arrc.Fault`, only when the scenario has faults): the active faults
 //!   ([`FAULT_SIGNALS`]), at changes only.
 //!
