@@ -465,12 +465,13 @@ impl PyController {
             d.set_item(e.name, PyArray1::from_slice(py, values))?;
         }
         d.set_item("held", status == Status::HeldNonFinite)?;
+        d.set_item("rejected", status == Status::Rejected)?;
         Ok(d)
     }
 
     /// Steps every sample of equal-length 1-D arrays in order (GIL released, Ctrl-C checked
     /// every few thousand samples); returns every signal as a float64 array, the estimate by
-    /// its name (samples × N, the value after each sample) and `held` (bool).
+    /// its name (samples × N, the value after each sample), `held` and `rejected` (bool).
     #[allow(clippy::too_many_arguments)]
     fn step_array<'py>(
         &mut self,
@@ -499,6 +500,7 @@ impl PyController {
         }
         let mut estimate = buffer::<f64>(n.saturating_mul(est_len), "the estimate")?;
         let mut held = buffer::<bool>(n, "held")?;
+        let mut rejected = buffer::<bool>(n, "rejected")?;
         let (inner, out) = (
             self.inner.get_mut().unwrap_or_else(PoisonError::into_inner),
             &mut self.out,
@@ -523,6 +525,7 @@ impl PyController {
                 }
                 estimate.extend_from_slice(out.get(n_signals..).unwrap_or(&[]));
                 held.push(status == Status::HeldNonFinite);
+                rejected.push(status == Status::Rejected);
             }
             Ok(())
         })?;
@@ -534,6 +537,7 @@ impl PyController {
             d.set_item(e.name, matrix(py, n, est_len, estimate)?)?;
         }
         d.set_item("held", held.into_pyarray(py))?;
+        d.set_item("rejected", rejected.into_pyarray(py))?;
         Ok(d)
     }
 

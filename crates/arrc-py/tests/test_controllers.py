@@ -116,7 +116,7 @@ def test_step_parts_and_step_array_agree_with_step(cls) -> None:
     assert out["u"].dtype == np.float64 and out["u"].shape == (N,)
     assert out["held"].dtype == np.bool_ and not out["held"].any()
     c0 = cls()
-    assert set(out) == set(c0.signals) | {"held"} and set(parts[0]) == set(out)
+    assert set(out) == set(c0.signals) | {"held", "rejected"} and set(parts[0]) == set(out)
     for key in c0.signals:
         np.testing.assert_array_equal(out[key], [p[key] for p in parts], err_msg=key)
     terms = SUM_OF[cls.__name__]

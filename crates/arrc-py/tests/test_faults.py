@@ -72,6 +72,27 @@ def test_dtrc_rejects_the_glitch_only_with_v_max() -> None:
         arrc.DTRC(v_max=-1.0)
 
 
+def test_step_array_flags_rejected_samples() -> None:
+    """A DTRC with v_max rejects a 1 mm glitch of the position (up and down) and repeats its
+    last output; without v_max nothing is flagged."""
+    n = 40
+    t = np.arange(n) * 1e-4
+    y = np.zeros(n)
+    y[20] = 1e-3
+    z = np.zeros(n)
+    y_d = np.full(n, 1e-5)  # a constant error of 10 um: u is not 0
+    out = arrc.DTRC(u_max=10.0, v_max=1.0).step_array(t, y, z, y_d, z, z)
+    assert out["rejected"].dtype == np.bool_
+    assert np.flatnonzero(out["rejected"]).tolist() == [20, 21]
+    assert out["u"][19] != 0.0
+    assert out["u"][20] == out["u"][19] and out["u"][21] == out["u"][19]
+    assert not out["held"].any()
+    plain = arrc.DTRC(u_max=10.0).step_array(t, y, z, y_d, z, z)
+    assert not plain["rejected"].any()
+    assert plain["u"][20] != out["u"][20]  # without v_max the loop acts on the glitch
+    assert arrc.DTRC(v_max=1.0).step_parts(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)["rejected"] is False
+
+
 def test_faults_are_validated_by_path() -> None:
     with pytest.raises(ValueError, match=r"faults\[0\]\.offset_m"):
         arrc.simulate("tracking", "arc", duration=0.01,

@@ -293,7 +293,7 @@ def test_python_stepped_controllers_equal_simulate() -> None:
     for scenario, name, ctrl in cases:
         r = arrc.simulate(scenario, name, duration=0.5 if scenario != "regulation" else 0.1)
         out = ctrl.step_array(r.t, r.y, r.v, r.y_d, r.v_d, r.a_d)
-        assert set(out) - {"held"} == set(ctrl.signals)
+        assert set(out) - {"held", "rejected"} == set(ctrl.signals)
         for part in ctrl.signals:
             np.testing.assert_array_equal(out[part], getattr(r, part), err_msg=f"{scenario}/{name} {part}")
     # Sample by sample with step(), too.

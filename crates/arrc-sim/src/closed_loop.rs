@@ -58,8 +58,8 @@ pub struct RunResult {
     pub held: u64,
     /// Samples whose output the controller clamped to its `u_max`.
     pub saturated: u64,
-    /// Samples whose reading the controller's learning guard rejected as implausible (a jump,
-    /// [`arrc_core::Status::Rejected`]): it repeated its last output.
+    /// Samples whose reading the controller rejected as implausible for the stage's top speed
+    /// (DTRC's `v_max`, [`arrc_core::Status::Rejected`]): it repeated its last output.
     pub rejected: u64,
     /// Samples affected by each kind of the scenario's faults.
     pub faults: FaultCounts,

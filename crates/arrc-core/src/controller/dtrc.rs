@@ -35,9 +35,9 @@ pub struct DtrcParams<T> {
     /// Learning guard `≥ 1` on the error `|e| = |y_d − y|`. When on, a held (non-finite)
     /// sample or an error larger than `outlier_ratio ×` the largest |e| of the previous period
     /// is a fault: it is not stored (the memory keeps the previous period's values, so the
-    /// internal model repeats unchanged), nor are the samples of the period that follows, so
-    /// that neither the outlier nor the transient it causes is learned and replayed one period
-    /// later. A new error that repeats
+    /// internal model repeats unchanged), nor is any sample within one period of the fault's
+    /// first sample, so that neither the outlier nor the transient it causes is learned and
+    /// replayed one period later. A new error that repeats
     /// is learned one period late. `None` (the default): 4 when `u_max` is set (or, in a
     /// [`DtrcLoop`](crate::DtrcLoop), when the baseline's `u_max` is), else off (the paper's
     /// filter: only non-finite errors are stored as 0, without a pause).
@@ -159,8 +159,8 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> Dtrc<T, S> {
 
     /// One sample: the repetitive output `u_r(k)` for the error `e(k) = y_d − y`. A non-finite
     /// error is stored as 0; with the learning guard on ([`DtrcParams::outlier_ratio`]) neither
-    /// it nor an outlier nor the period after either is stored: the memory keeps the previous
-    /// period's values.
+    /// it nor an outlier nor any sample within one period of the fault's first sample is
+    /// stored: the memory keeps the previous period's values.
     pub fn step(&mut self, e: T) -> T {
         if !finite(e) {
             return self.step_held();

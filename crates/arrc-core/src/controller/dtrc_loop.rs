@@ -21,7 +21,7 @@ pub struct DtrcOutput<T> {
     pub u_i: T,
     /// The baseline's derivative part `kd_ref ṙ − kd v` (V).
     pub u_d: T,
-    /// Normal or held sample.
+    /// Normal, saturated, held or rejected ([`DtrcParams::v_max`]) sample.
     pub status: Status,
 }
 
@@ -47,7 +47,8 @@ impl<T: Real> DtrcOutput<T> {
 ///
 /// Limits: `u` is clamped to the smaller of [`DtrcParams::u_max`] and
 /// [`BaselineParams::u_max`] (either may be set); with a limit, the DTRC's learning guard
-/// ([`DtrcParams::outlier_ratio`]) is on, with ratio 4 unless given.
+/// ([`DtrcParams::outlier_ratio`]) is on, with ratio 4 unless given. With the stage's top
+/// speed [`DtrcParams::v_max`], readings it cannot produce are rejected ([`Status::Rejected`]).
 #[derive(Debug, Clone)]
 pub struct DtrcLoop<T: Real, S> {
     baseline: Baseline<T>,
@@ -99,9 +100,9 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> DtrcLoop<T, S> {
     /// One sample. Non-finite input returns `u = 0` flagged [`Status::HeldNonFinite`]; the
     /// DTRC memory then records a zero error (it must advance to stay aligned with its period)
     /// and the baseline is not stepped, so its integral is not written. `u` is limited to
-    /// [`DtrcLoop::u_max`] ([`Status::Saturated`]). With the learning guard on, a reading whose
-    /// reading is implausible for the stage's top speed ([`DtrcParams::v_max`]) is [`Status::Rejected`]: the last
-    /// output is returned again and the baseline is not stepped.
+    /// [`DtrcLoop::u_max`] ([`Status::Saturated`]). With [`DtrcParams::v_max`] set, a reading
+    /// implausible for the stage's top speed is [`Status::Rejected`]: the last output is
+    /// returned again (the safe `u = 0` after a held sample) and the baseline is not stepped.
     pub fn step(&mut self, input: &MotorInput<T>) -> DtrcOutput<T> {
         let held = DtrcOutput {
             status: Status::HeldNonFinite,
@@ -121,6 +122,7 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> DtrcLoop<T, S> {
         let r_dot = input.v_d + (u_r - self.u_r_prev) / self.baseline.params().ts;
         self.u_r_prev = u_r;
         if !ok {
+            self.hold();
             return held;
         }
         if rejected {
@@ -135,6 +137,7 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> DtrcLoop<T, S> {
         // `step_reference` already returns a held output for a non-finite `u`.
         let status = b.status;
         if status == Status::HeldNonFinite {
+            self.hold();
             return held;
         }
         let (u, limited) = saturate(b.u, self.u_max);
@@ -154,8 +157,17 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> DtrcLoop<T, S> {
         self.last
     }
 
-    /// The plausibility test of [`DtrcParams::v_max`] on a finite reading (and the count of
-    /// rejections in a row).
+    /// A held sample: what a later rejected sample repeats is the safe output `u = 0`, not
+    /// the output from before the fault, and the rejection count starts again.
+    fn hold(&mut self) {
+        self.last = DtrcOutput::zero();
+        self.rejected_run = 0;
+    }
+
+    /// The plausibility test of [`DtrcParams::v_max`] on a finite reading. After
+    /// [`MAX_REJECTED_RUN`] rejections in a row, implausible readings are acted on until a
+    /// plausible one arrives (a real overspeed, or a `v_max` set too low, must not make the
+    /// loop hold its output two samples in three).
     fn rejects(&mut self, e: T, v: T) -> bool {
         let Some(v_max) = self.dtrc.params().v_max else {
             return false;
@@ -163,11 +175,14 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> DtrcLoop<T, S> {
         let step_max = c::<T>(2.0) * v_max * self.baseline.params().ts;
         let jumped = self.e_last.is_some_and(|l| (e - l).abs() > step_max);
         self.e_last = Some(e);
-        if (jumped || v.abs() > v_max) && self.rejected_run < MAX_REJECTED_RUN {
+        if !(jumped || v.abs() > v_max) {
+            self.rejected_run = 0;
+            return false;
+        }
+        if self.rejected_run < MAX_REJECTED_RUN {
             self.rejected_run += 1;
             return true;
         }
-        self.rejected_run = 0;
         false
     }
 

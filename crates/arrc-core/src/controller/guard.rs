@@ -56,6 +56,8 @@ pub(crate) struct LearningGuard<T> {
     env_prev: Option<T>,
     /// Largest finite |e| so far in this period.
     env_cur: T,
+    /// This period has had a finite sample (a period without one keeps the previous bound).
+    seen_cur: bool,
     /// The previous sample was a fault.
     in_fault: bool,
 }
@@ -69,12 +71,13 @@ impl<T: Real> LearningGuard<T> {
             pause: 0,
             env_prev: None,
             env_cur: T::zero(),
+            seen_cur: false,
             in_fault: false,
         }
     }
 
-    /// Records a held sample: with the guard on, learning pauses for the next period (this
-    /// sample included). Off, it does nothing.
+    /// Records a held sample: with the guard on, it is a fault ([`Self::start_pause`]). Off,
+    /// it does nothing.
     #[inline]
     pub(crate) fn fault(&mut self) {
         if self.ratio.is_some() {
@@ -108,6 +111,7 @@ impl<T: Real> LearningGuard<T> {
         if size > self.env_cur {
             self.env_cur = size;
         }
+        self.seen_cur = true;
         self.pause == 0
     }
 
@@ -121,8 +125,13 @@ impl<T: Real> LearningGuard<T> {
         self.phase += 1;
         if self.phase >= self.period {
             self.phase = 0;
-            self.env_prev = Some(self.env_cur);
+            // A period held throughout (a dropout longer than a period) says nothing about
+            // the error: a bound of 0 would make every sample of the next one an outlier.
+            if self.seen_cur {
+                self.env_prev = Some(self.env_cur);
+            }
             self.env_cur = T::zero();
+            self.seen_cur = false;
         }
     }
 

@@ -3,7 +3,7 @@
 use crate::real::Real;
 
 /// Whether the sample was computed normally, limited, held because of a non-finite input, or
-/// rejected by the learning guard.
+/// rejected as implausible (the DTRC loop's `v_max`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Status {
     /// Normal sample.

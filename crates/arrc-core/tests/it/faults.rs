@@ -573,8 +573,9 @@ proptest::proptest! {
 
 /// DTRC's plausibility test (`v_max`): a 1 mm glitch of one sample is rejected going up and
 /// coming down (the last output repeated, the memory slot unwritten, no learning pause), a
-/// velocity above the top speed is rejected, at most two samples in a row, and ordinary
-/// samples are not touched.
+/// velocity above the top speed is rejected, at most two samples in a row and then acted on
+/// while it lasts, a rejection after a held sample repeats u = 0, and ordinary samples are not
+/// touched.
 #[test]
 fn dtrc_v_max_rejects_a_glitch_and_nothing_else() {
     let p = DtrcParams {
@@ -610,10 +611,24 @@ fn dtrc_v_max_rejects_a_glitch_and_nothing_else() {
         "no slot written while rejected"
     );
     assert_eq!(c.step(&at(19e-6, 0.01)).status, Status::Ok);
-    // A velocity reading above the top speed: rejected twice, then acted on.
+    // A velocity reading above the top speed: rejected twice, then acted on for as long as it
+    // lasts (a real overspeed must not be held two samples in three).
     assert_eq!(c.step(&at(19e-6, 2.5)).status, Status::Rejected);
     assert_eq!(c.step(&at(19e-6, 2.5)).status, Status::Rejected);
-    assert_ne!(c.step(&at(19e-6, 2.5)).status, Status::Rejected);
+    for _ in 0..5 {
+        assert_ne!(c.step(&at(19e-6, 2.5)).status, Status::Rejected);
+    }
+    assert_ne!(c.step(&at(19e-6, 0.01)).status, Status::Rejected);
+    assert_eq!(
+        c.step(&at(19e-6, 2.5)).status,
+        Status::Rejected,
+        "count starts again"
+    );
+    // After a held sample, a rejected one repeats the safe output u = 0, not the output from
+    // before the dropout.
+    assert_eq!(c.step(&at(f64::NAN, 0.01)).status, Status::HeldNonFinite);
+    let r = c.step(&at(19e-6, 2.5));
+    assert_eq!((r.status, r.u, r.u_p), (Status::Rejected, 0.0, 0.0));
     // Without v_max nothing is rejected.
     let mut plain = DtrcLoop::new(
         BaselineParams::default(),
@@ -635,4 +650,42 @@ fn dtrc_v_max_rejects_a_glitch_and_nothing_else() {
         vec![0.0; 8],
     )
     .is_err());
+}
+
+/// A dropout longer than a period does not leave the guard with a bound of 0: the period held
+/// throughout keeps the previous period's bound, so the ordinary samples after it are not
+/// outliers and are learned once the pause has run out.
+#[test]
+fn a_period_held_throughout_keeps_the_previous_bound() {
+    let p = ArrcParams {
+        outlier_ratio: Some(4.0),
+        decimation: 1,
+        ..ArrcParams::default()
+    };
+    let mut c = Arrc::new(p, [0.0; 4]).unwrap();
+    let i = MotorInput {
+        t: 0.0,
+        y: 1e-4,
+        v: 0.0,
+        y_d: 0.0,
+        v_d: 0.0,
+        a_d: 0.0,
+    };
+    for _ in 0..4 {
+        c.step(&i);
+    }
+    // Eight held samples: two whole periods. The pause, armed at the first, re-armed at the
+    // fifth (the dropout outlasted it), runs out exactly when the dropout ends.
+    for _ in 0..8 {
+        c.step(&MotorInput { y: f64::NAN, ..i });
+    }
+    assert_eq!(c.learning_pause(), 0);
+    let before = c.memory().values().to_vec();
+    c.step(&i);
+    assert_eq!(
+        c.learning_pause(),
+        0,
+        "an ordinary sample is not an outlier"
+    );
+    assert_ne!(c.memory().values(), &before[..], "and it is learned");
 }

@@ -69,7 +69,7 @@ fn check_output<T: Real>(out: &ControlOutput<T>, input_finite: bool) -> Result<(
     }
     match out.status {
         Status::Saturated => prop_assert!(false, "no output limit is set: {:?}", out),
-        Status::Rejected => prop_assert!(false, "no learning guard is on: {:?}", out),
+        Status::Rejected => prop_assert!(false, "no v_max is set: {:?}", out),
         Status::HeldNonFinite => {
             let z = T::zero();
             prop_assert!(
@@ -228,7 +228,7 @@ fn baseline_case<T: Real>(seq: &[[f64; 6]], cast: fn(f64) -> T) -> Result<(), Te
         }
         match out.status {
             Status::Saturated => prop_assert!(false, "no output limit is set: {:?}", out),
-            Status::Rejected => prop_assert!(false, "no learning guard is on: {:?}", out),
+            Status::Rejected => prop_assert!(false, "no v_max is set: {:?}", out),
             Status::HeldNonFinite => prop_assert!(
                 out.u == T::zero()
                     && out.u_p == T::zero()
@@ -271,7 +271,7 @@ fn dtrc_loop_case<T: Real>(
         }
         match out.status {
             Status::Saturated => prop_assert!(false, "no output limit is set: {:?}", out),
-            Status::Rejected => prop_assert!(false, "no learning guard is on: {:?}", out),
+            Status::Rejected => prop_assert!(false, "no v_max is set: {:?}", out),
             Status::HeldNonFinite => prop_assert!(
                 out.u == T::zero() && out.u_p == T::zero() && out.u_d == T::zero(),
                 "{:?}",

@@ -28,9 +28,11 @@ class Controller:
     """The common base of the controller classes (not built directly).
 
     ``step`` runs one sample; ``step_parts`` returns every signal of the controller by its own
-    name (``signals``: ``u`` first, then its terms, then its estimate), plus ``held``;
-    ``step_array`` runs whole arrays (GIL released, Ctrl-C raises KeyboardInterrupt). A
-    non-finite input returns ``u = 0``, leaves the estimate and is flagged ``held``."""
+    name (``signals``: ``u`` first, then its terms, then its estimate), plus ``held`` and
+    ``rejected``; ``step_array`` runs whole arrays (GIL released, Ctrl-C raises
+    KeyboardInterrupt). A non-finite input returns ``u = 0``, leaves the estimate and is
+    flagged ``held``; a reading DTRC's ``v_max`` test rejects repeats the last output and is
+    flagged ``rejected``."""
 
     def step(self, t: float, y: float, v: float, y_d: float, v_d: float, a_d: float) -> float:
         """One sample (time s, measured position m and velocity m/s, desired position,
@@ -38,13 +40,14 @@ class Controller:
     def step_parts(
         self, t: float, y: float, v: float, y_d: float, v_d: float, a_d: float
     ) -> dict[str, Any]:
-        """As ``step``: every signal (float), the estimate by its name (1-D array) and
-        ``held`` (bool)."""
+        """As ``step``: every signal (float), the estimate by its name (1-D array), ``held``
+        and ``rejected`` (bool)."""
     def step_array(
         self, t: _Arr, y: _Arr, v: _Arr, y_d: _Arr, v_d: _Arr, a_d: _Arr
     ) -> dict[str, npt.NDArray[Any]]:
         """Steps every sample of equal-length 1-D arrays in order: every signal (float64),
-        the estimate by its name (samples × N, the value after each sample) and ``held``."""
+        the estimate by its name (samples × N, the value after each sample), ``held`` and
+        ``rejected`` (bool)."""
     def reset(self) -> None:
         """Back to the initial state."""
     @property
@@ -60,7 +63,7 @@ class Controller:
         builds an equal controller."""
     @property
     def signals(self) -> tuple[str, ...]:
-        """The keys of ``step_parts`` besides ``held``."""
+        """The keys of ``step_parts`` besides ``held`` and ``rejected``."""
     def __getattr__(self, name: str) -> _F64: ...
 
 class ARC(Controller):
