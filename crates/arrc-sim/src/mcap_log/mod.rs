@@ -153,6 +153,7 @@
 
 mod limits;
 mod reader;
+mod records;
 mod safe_file;
 mod schema;
 mod wire;

@@ -18,15 +18,10 @@ use super::schema::{self, DescribedField};
 use super::wire::{self, Value};
 use crate::error::{Result, SimError};
 
-const MAGIC: [u8; 8] = [0x89, b'M', b'C', b'A', b'P', 0x30, b'\r', b'\n'];
-const OP_HEADER: u8 = 0x01;
-const OP_FOOTER: u8 = 0x02;
-const OP_SCHEMA: u8 = 0x03;
-const OP_CHANNEL: u8 = 0x04;
-const OP_MESSAGE: u8 = 0x05;
-const OP_CHUNK: u8 = 0x06;
-const OP_METADATA: u8 = 0x0C;
-const OP_DATA_END: u8 = 0x0F;
+use super::records::{
+    MAGIC, OP_CHANNEL, OP_CHUNK, OP_DATA_END, OP_FOOTER, OP_HEADER, OP_MESSAGE, OP_METADATA,
+    OP_SCHEMA,
+};
 /// Footer record (opcode, length, 8 + 8 + 4 bytes) plus the closing magic.
 const TAIL: u64 = 1 + 8 + 20 + 8;
 /// Magic, an empty Header, a DataEnd, the Footer and the closing magic.

@@ -13,6 +13,10 @@ use std::thread;
 use serde::{Deserialize, Serialize};
 use tempfile::NamedTempFile;
 
+use super::records::{
+    MAGIC, OP_CHANNEL, OP_CHUNK, OP_CHUNK_INDEX, OP_DATA_END, OP_FOOTER, OP_HEADER, OP_MESSAGE,
+    OP_MESSAGE_INDEX, OP_METADATA, OP_METADATA_INDEX, OP_SCHEMA, OP_STATISTICS, OP_SUMMARY_OFFSET,
+};
 use super::safe_file;
 use super::schema::{self, FieldShape, TopicSpec};
 use super::wire;
@@ -215,21 +219,6 @@ fn put_map(buf: &mut Vec<u8>, f: impl FnOnce(&mut Vec<u8>)) {
         slot.copy_from_slice(&n.to_le_bytes());
     }
 }
-
-const OP_HEADER: u8 = 0x01;
-const OP_FOOTER: u8 = 0x02;
-const OP_SCHEMA: u8 = 0x03;
-const OP_CHANNEL: u8 = 0x04;
-const OP_MESSAGE: u8 = 0x05;
-const OP_CHUNK: u8 = 0x06;
-const OP_MESSAGE_INDEX: u8 = 0x07;
-const OP_CHUNK_INDEX: u8 = 0x08;
-const OP_STATISTICS: u8 = 0x0B;
-const OP_METADATA: u8 = 0x0C;
-const OP_METADATA_INDEX: u8 = 0x0D;
-const OP_SUMMARY_OFFSET: u8 = 0x0E;
-const OP_DATA_END: u8 = 0x0F;
-const MAGIC: [u8; 8] = [0x89, b'M', b'C', b'A', b'P', 0x30, b'\r', b'\n'];
 
 #[derive(Debug)]
 struct Channel {
