@@ -61,6 +61,8 @@ pub struct DtrcLoop<T: Real, S> {
     e_last: Option<T>,
     /// Consecutive rejected samples.
     rejected_run: u8,
+    /// `(v_max, 2 v_max T_s)` of [`DtrcParams::v_max`], fixed by the parameters.
+    plausible: Option<(T, T)>,
 }
 
 /// The most consecutive samples the loop rejects ([`DtrcParams::v_max`]).
@@ -80,6 +82,8 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> DtrcLoop<T, S> {
             (Some(a), Some(b)) => Some(a.min(b)),
             (a, b) => a.or(b),
         };
+        let ts = baseline.params().ts;
+        let plausible = dtrc.v_max.map(|v| (v, c::<T>(2.0) * v * ts));
         Ok(Self {
             baseline,
             dtrc: Dtrc::new(DtrcParams { u_max, ..dtrc }, storage)?,
@@ -88,6 +92,7 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> DtrcLoop<T, S> {
             last: DtrcOutput::zero(),
             e_last: None,
             rejected_run: 0,
+            plausible,
         })
     }
 
@@ -169,10 +174,9 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> DtrcLoop<T, S> {
     /// plausible one arrives (a real overspeed, or a `v_max` set too low, must not make the
     /// loop hold its output two samples in three).
     fn rejects(&mut self, e: T, v: T) -> bool {
-        let Some(v_max) = self.dtrc.params().v_max else {
+        let Some((v_max, step_max)) = self.plausible else {
             return false;
         };
-        let step_max = c::<T>(2.0) * v_max * self.baseline.params().ts;
         let jumped = self.e_last.is_some_and(|l| (e - l).abs() > step_max);
         self.e_last = Some(e);
         if !(jumped || v.abs() > v_max) {
