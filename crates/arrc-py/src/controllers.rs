@@ -139,7 +139,7 @@ impl Spec {
             if typed.is_instance_of::<PyMemoryError>(py) {
                 PyMemoryError::new_err(py_msg)
             } else {
-                PyValueError::new_err(py_msg)
+                crate::error::parameter_error(py_msg)
             }
         })
     }

@@ -8,18 +8,28 @@ use std::io;
 use arrc_sim::SimError;
 use pyo3::exceptions::{
     PyFileNotFoundError, PyKeyboardInterrupt, PyMemoryError, PyOSError, PyPermissionError,
-    PyValueError,
 };
 use pyo3::PyErr;
 
+// The classes of `arrc.errors` (python/arrc/errors.py), imported when first raised.
+pyo3::import_exception!(arrc.errors, ArrcError);
+pyo3::import_exception!(arrc.errors, ParameterError);
+pyo3::import_exception!(arrc.errors, ScenarioError);
+pyo3::import_exception!(arrc.errors, LogError);
+pyo3::import_exception!(arrc.errors, CorruptLogError);
+
 /// A simulator error on its way to Python (foxglove-sdk style transparent newtype).
 ///
-/// * `SimError::Io` (and a refused log target) → `OSError` (`FileNotFoundError` /
-///   `PermissionError` where the operating system says so), never `ValueError`;
+/// * `SimError::Io` → `OSError` (`FileNotFoundError` / `PermissionError` where the operating
+///   system says so), never `ValueError`;
 /// * `SimError::OutOfMemory` → `MemoryError`;
 /// * `SimError::Interrupted` → `KeyboardInterrupt` (when the Python error that stopped the run
 ///   is not at hand; callers raise that one);
-/// * every other variant is a bad argument or a bad file: `ValueError`.
+/// * a refused log target → `arrc.LogError`; a corrupt, over-limit or undecodable log →
+///   `arrc.CorruptLogError` (both `OSError`s and `ValueError`s);
+/// * a refused controller parameter (a field under `controller.`) → `arrc.ParameterError`;
+/// * a refused scenario, scenario field or sweep spec → `arrc.ScenarioError`;
+/// * anything else → `arrc.ArrcError` (a `ValueError`).
 #[derive(Debug)]
 pub struct PySimError(pub SimError);
 
@@ -32,14 +42,55 @@ impl From<SimError> for PySimError {
 impl From<PySimError> for PyErr {
     fn from(e: PySimError) -> Self {
         let msg = e.0.to_string();
-        match &e.0 {
+        let mut cause = &e.0;
+        // A failed sweep run is raised as what made it fail (the message keeps the run).
+        while let SimError::SweepRun { source, .. } = cause {
+            cause = source;
+        }
+        match cause {
             SimError::Io { source, .. } => io_error(source.kind(), msg),
-            SimError::UnsafeLogTarget { .. } => PyOSError::new_err(msg),
             SimError::OutOfMemory { .. } => PyMemoryError::new_err(msg),
-            SimError::Interrupted { .. } => PyKeyboardInterrupt::new_err(msg),
-            _ => PyValueError::new_err(msg),
+            SimError::Interrupted { .. } | SimError::SweepCancelled { .. } => {
+                PyKeyboardInterrupt::new_err(msg)
+            }
+            SimError::UnsafeLogTarget { .. } => LogError::new_err(msg),
+            SimError::CorruptLog { .. }
+            | SimError::LogLimit { .. }
+            | SimError::UnsupportedEncoding { .. }
+            | SimError::MissingMetadata { .. }
+            | SimError::Json { .. } => CorruptLogError::new_err(msg),
+            SimError::InvalidParameter { field, .. }
+            | SimError::OutOfRange { field, .. }
+            | SimError::Inconsistent { field, .. } => {
+                if is_controller_field(field) {
+                    ParameterError::new_err(msg)
+                } else {
+                    ScenarioError::new_err(msg)
+                }
+            }
+            SimError::UnknownPreset { .. }
+            | SimError::ScenarioParse { .. }
+            | SimError::ScenarioSerialize(_)
+            | SimError::SweepSpec { .. } => ScenarioError::new_err(msg),
+            _ => ArrcError::new_err(msg),
         }
     }
+}
+
+/// Whether an error's field path is a controller parameter (`controller`, `controller.arc.k`)
+/// rather than a scenario field.
+fn is_controller_field(field: &str) -> bool {
+    field == "controller" || field.starts_with("controller.")
+}
+
+/// A refused controller parameter, as `arrc.ParameterError`.
+pub fn parameter_error(msg: String) -> PyErr {
+    ParameterError::new_err(msg)
+}
+
+/// A corrupt or undecodable log, as `arrc.CorruptLogError`.
+pub fn corrupt_log_error(msg: String) -> PyErr {
+    CorruptLogError::new_err(msg)
 }
 
 /// The Python exception for an I/O failure of kind `kind`.

@@ -16,6 +16,8 @@ module ``arrc._arrc``); this package only re-exports them.
   profile=None, progress=False, **fixed)``: one run per grid point and seed on any
   ``concurrent.futures`` executor (threads by default, processes, Dask) or pool, a
   ``SweepResult`` table out (``arrc.sweep`` module).
+* ``ArrcError`` (a ``ValueError``) and its ``ParameterError``, ``ScenarioError``, ``LogError``
+  (also an ``OSError``) and ``CorruptLogError``: what arrc refuses (``arrc.errors``).
 * ``python -m arrc.figures OUT_DIR``: the paper's Figs 2-8 (needs ``pip install 'arrc[plot]'``).
 """
 
@@ -35,9 +37,15 @@ from ._arrc import (
     read_metadata,
     simulate,
 )
+from .errors import ArrcError, CorruptLogError, LogError, ParameterError, ScenarioError
 from .sweep import SweepResult, sweep
 
 __all__ = [
+    "ArrcError",
+    "CorruptLogError",
+    "LogError",
+    "ParameterError",
+    "ScenarioError",
     "ARC",
     "ARRC",
     "CONTROLLERS",
