@@ -153,10 +153,14 @@ fn sim_parts(c: &mut Criterion) {
     let r = recorded;
     let dir = log_dir();
     let (signals, estimate) = r.control_layout();
+    let controller_params = match r.settings.to_json() {
+        Ok(v) => v.to_string(),
+        Err(e) => panic!("settings: {e}"),
+    };
     let layout = Layout {
         scenario: &r.scenario,
         controller: r.controller,
-        controller_params: &r.controller_params,
+        controller_params: &controller_params,
         signals,
         estimate,
         samples: r.samples,

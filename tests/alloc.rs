@@ -12,7 +12,7 @@ use std::hint::black_box;
 use allocation_counter::{measure, AllocationInfo};
 use arrc::core::MotorInput;
 use arrc::sim::{
-    build_controller, loop_info, run, ControllerKind, Hooks, RunOptions, Scenario, System,
+    loop_info, run, ControllerKind, ControllerSettings, Hooks, RunOptions, Scenario, System,
 };
 
 #[path = "../benches/common/mod.rs"]
@@ -99,7 +99,8 @@ fn simulator_controllers_do_not_allocate() {
     let info = loop_info(&scenario);
     let inputs = motor_inputs::<f64>(11);
     for kind in ControllerKind::ALL {
-        let mut ctrl = match build_controller(kind, System::Motor, None, &info) {
+        let built = ControllerSettings::defaults(kind, System::Motor).and_then(|s| s.build(&info));
+        let mut ctrl = match built {
             Ok(c) => c,
             Err(e) => panic!("{kind}: {e}"),
         };
@@ -121,7 +122,9 @@ fn simulator_controllers_do_not_allocate() {
         if harmonics > 0 {
             table.insert("harmonics".into(), toml::Value::Integer(harmonics));
         }
-        let mut ctrl = match build_controller(kind, System::FirstOrder, Some(&table), &info) {
+        let built =
+            ControllerSettings::read(kind, System::FirstOrder, table).and_then(|s| s.build(&info));
+        let mut ctrl = match built {
             Ok(c) => c,
             Err(e) => panic!("first-order {kind}: {e}"),
         };

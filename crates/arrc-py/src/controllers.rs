@@ -17,8 +17,8 @@ use std::sync::{Mutex, PoisonError};
 
 use arrc_core::{MotorInput, Status};
 use arrc_sim::{
-    form, loop_info, ControllerKind, Estimate, Form, LoopInfo, Scenario, Signal, SimController,
-    SimError, System, MAX_MEMORY,
+    form, loop_info, ControllerKind, ControllerSettings, Estimate, Form, LoopInfo, Scenario,
+    Signal, SimController, SimError, System, MAX_MEMORY,
 };
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2};
@@ -221,9 +221,7 @@ fn parse_keywords(
         } else if names.contains(&key) {
             // None: the arrc-core default (TOML has no null).
             if !value.is_none() {
-                let v = toml_value(&value, &key)?;
-                refuse_non_finite(&format!("{}: `{key}`", spec.class), &v)?;
-                table.insert(key.clone(), v);
+                table.insert(key.clone(), toml_value(&value, &key)?);
             }
         } else {
             return Err(PyTypeError::new_err(format!(
@@ -245,12 +243,13 @@ fn parse_keywords(
 
 /// `e` naming the keyword at fault when it names only `controller.<name>` (a settings type
 /// made of two structs reports no field): the first keyword refused on its own.
-fn culprit(form: &Form, name: &str, table: &toml::Table, e: SimError) -> SimError {
+fn culprit(spec: &Spec, table: &toml::Table, e: SimError) -> SimError {
+    let name = spec.kind.name();
     match &e {
         SimError::Inconsistent { field, reason } if *field == format!("controller.{name}") => {
             for (k, v) in table {
                 let one = toml::Table::from_iter([(k.clone(), v.clone())]);
-                if (form.check)(name, &one).is_err() {
+                if ControllerSettings::read(spec.kind, spec.system, one).is_err() {
                     return SimError::Inconsistent {
                         field: format!("controller.{name}.{k}"),
                         reason: reason.clone(),
@@ -261,24 +260,6 @@ fn culprit(form: &Form, name: &str, table: &toml::Table, e: SimError) -> SimErro
         }
         _ => e,
     }
-}
-
-/// A NaN or infinite number refused here, naming the keyword: the settings travel as JSON,
-/// which has no such numbers (they would arrive as `null`), and no parameter may be one.
-pub(crate) fn refuse_non_finite(what: &str, v: &toml::Value) -> PyResult<()> {
-    let bad = match v {
-        toml::Value::Float(x) => !x.is_finite(),
-        toml::Value::Array(xs) => xs
-            .iter()
-            .any(|x| matches!(x, toml::Value::Float(f) if !f.is_finite())),
-        _ => false,
-    };
-    if bad {
-        return Err(PyValueError::new_err(format!(
-            "{what} must be finite, got {v}"
-        )));
-    }
-    Ok(())
 }
 
 /// The estimate before the first sample: the settings' initial value `<name>0` (`theta_hat0`,
@@ -327,12 +308,11 @@ pub struct PyController {
 impl PyController {
     /// Builds `spec`'s controller from its keywords.
     pub fn build(spec: &'static Spec, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
-        let form = spec.form()?;
         let (table, info) = parse_keywords(spec, kwargs)?;
-        let name = spec.kind.name();
-        let params =
-            (form.check)(name, &table).map_err(|e| spec.error(culprit(form, name, &table, e)))?;
-        let inner = (form.build)(name, &table, &info).map_err(|e| spec.error(e))?;
+        let settings = ControllerSettings::read(spec.kind, spec.system, table.clone())
+            .map_err(|e| spec.error(culprit(spec, &table, e)))?;
+        let params = settings.to_json().map_err(|e| spec.error(e))?;
+        let inner = settings.build(&info).map_err(|e| spec.error(e))?;
         let n_signals = inner.signals().len();
         let initial = inner
             .estimate()

@@ -1,142 +1,79 @@
 //! Conversions of Python arguments (numbers, sequences, numpy arrays) into Rust values, with
 //! errors that name the argument.
 
-use numpy::{PyArrayDescrMethods, PyReadonlyArray1, PyUntypedArray, PyUntypedArrayMethods};
-use pyo3::exceptions::{PyTypeError, PyValueError};
+use numpy::{
+    AllowTypeChange, PyArrayDescrMethods, PyArrayLike1, PyUntypedArray, PyUntypedArrayMethods,
+};
+use pyo3::exceptions::{PyMemoryError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+use pyo3::types::{PyBool, PyList, PyString, PyTuple};
 use serde_json::Value;
 
 /// A 1-D array argument as a `Vec<f64>` (copied, so the GIL can be released while it is used
 /// without Python code changing it underneath).
 ///
-/// Accepts a 1-D numpy array of a real dtype (float, int, unsigned; converted to float64) or a
-/// list/tuple of numbers. Anything else is a `TypeError`, another number of dimensions a
-/// `ValueError`, both naming `name`.
+/// Accepts a 1-D numpy array of a real dtype (float, int, unsigned; converted to float64 by
+/// rust-numpy's [`PyArrayLike1`]) or a list/tuple of numbers. Anything else is a `TypeError`,
+/// another number of dimensions a `ValueError`, both naming `name`; an array too large to copy
+/// is a `MemoryError`.
 pub fn vec_f64(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<f64>> {
-    let py = obj.py();
     let type_err = |detail: String| {
         PyTypeError::new_err(format!(
             "argument `{name}` must be a 1-D float64 numpy array (or a sequence of numbers), {detail}"
         ))
     };
-    let array = if let Ok(a) = obj.cast::<PyUntypedArray>() {
-        let kind = a.dtype().kind();
-        if !matches!(kind, b'f' | b'i' | b'u') {
+    if let Ok(a) = obj.cast::<PyUntypedArray>() {
+        if !matches!(a.dtype().kind(), b'f' | b'i' | b'u') {
             return Err(type_err(format!("got an array of dtype {}", a.dtype())));
         }
-        a.clone().into_any()
-    } else if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() {
-        obj.clone()
-    } else {
-        let ty = obj
-            .get_type()
-            .name()
-            .map(|n| n.to_string())
-            .unwrap_or_default();
-        return Err(type_err(format!("got {ty}")));
-    };
-    let np = py.import("numpy")?;
-    let kwargs = pyo3::types::PyDict::new(py);
-    kwargs.set_item("dtype", np.getattr("float64")?)?;
-    let converted = np
-        .call_method("asarray", (array,), Some(&kwargs))
-        .map_err(|e| type_err(format!("but it could not be converted: {e}")))?;
-    let ndim = converted
-        .cast::<PyUntypedArray>()
-        .map(|a| a.ndim())
-        .unwrap_or(0);
-    if ndim != 1 {
-        return Err(PyValueError::new_err(format!(
-            "argument `{name}` must be 1-D, got an array with {ndim} dimensions"
-        )));
-    }
-    let ro: PyReadonlyArray1<'_, f64> = converted
-        .extract()
-        .map_err(|e| type_err(format!("but it could not be read as float64: {e}")))?;
-    Ok(ro.as_array().to_vec())
-}
-
-/// A Python value given as a controller keyword (`ARC(k=30)`) or a scenario/controller override
-/// (`simulate(..., k=30)`) as TOML.
-///
-/// bool, int, float, str and (nested) lists/tuples/1-D arrays of these; anything else is a
-/// `TypeError` naming the argument.
-pub fn toml_value(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<toml::Value> {
-    value(obj, name, false)
-}
-
-/// [`toml_value`] that also takes dicts with str keys, as TOML tables: a scenario field given
-/// whole (`faults=[{"kind": "encoder-glitch", ...}]`).
-pub fn toml_value_with_tables(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<toml::Value> {
-    value(obj, name, true)
-}
-
-fn value(obj: &Bound<'_, PyAny>, name: &str, tables: bool) -> PyResult<toml::Value> {
-    let type_err = || {
-        let ty = obj
-            .get_type()
-            .name()
-            .map(|n| n.to_string())
-            .unwrap_or_default();
-        PyTypeError::new_err(format!(
-            "`{name}`: values may be bool, int, float, str or a list of numbers, got {ty}"
-        ))
-    };
-    if obj.is_instance_of::<PyBool>() {
-        return Ok(toml::Value::Boolean(obj.extract()?));
-    }
-    if obj.is_instance_of::<PyInt>() {
-        let v: i64 = obj.extract().map_err(|_| {
-            PyValueError::new_err(format!("`{name}`: integer out of the 64-bit range"))
-        })?;
-        return Ok(toml::Value::Integer(v));
-    }
-    if obj.is_instance_of::<PyFloat>() {
-        return Ok(toml::Value::Float(obj.extract()?));
-    }
-    if obj.is_instance_of::<PyString>() {
-        return Ok(toml::Value::String(obj.extract()?));
-    }
-    // numpy scalars (np.int64, np.float32, np.bool_) and 1-D arrays.
-    if let Ok(a) = obj.cast::<PyUntypedArray>() {
         if a.ndim() != 1 {
-            return Err(type_err());
+            return Err(PyValueError::new_err(format!(
+                "argument `{name}` must be 1-D, got an array with {} dimensions",
+                a.ndim()
+            )));
         }
-        let list = obj.call_method0("tolist")?;
-        return value(&list, name, tables);
+    } else if !(obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>()) {
+        return Err(type_err(format!("got {}", type_name(obj))));
     }
-    if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() {
-        let mut items = Vec::new();
-        for item in obj.try_iter()? {
-            items.push(value(&item?, name, tables)?);
-        }
-        return Ok(toml::Value::Array(items));
-    }
-    // A table (`faults=[{"kind": "encoder-glitch", "t_s": 1.5, ...}]`): str keys only.
-    if let (true, Ok(d)) = (tables, obj.cast::<PyDict>()) {
-        let mut table = toml::Table::new();
-        for (k, v) in d.iter() {
-            let key: String = k.extract().map_err(|_| {
-                PyTypeError::new_err(format!(
-                    "override `{name}`: dict keys must be str, got {}",
-                    type_name(&k)
-                ))
-            })?;
-            let item = value(&v, &format!("{name}.{key}"), tables)?;
-            table.insert(key, item);
-        }
-        return Ok(toml::Value::Table(table));
-    }
-    if obj.hasattr("dtype")? && obj.hasattr("item")? {
-        let item = obj.call_method0("item")?;
-        if !item.is(obj) {
-            return value(&item, name, tables);
-        }
-    }
-    Err(type_err())
+    let array: PyArrayLike1<'_, f64, AllowTypeChange> = obj
+        .extract()
+        .map_err(|e| type_err(format!("but it could not be converted: {e}")))?;
+    let view = array.as_array();
+    let mut out = Vec::new();
+    out.try_reserve_exact(view.len()).map_err(|_| {
+        PyMemoryError::new_err(format!(
+            "argument `{name}`: cannot copy {} values",
+            view.len()
+        ))
+    })?;
+    out.extend(view.iter());
+    Ok(out)
 }
 
+/// A Python value given as a controller keyword (`ARC(k=30)`), a scenario/controller override
+/// (`simulate(..., k=30)`, `faults=[{"kind": "encoder-glitch", ...}]`) or a grid value, as the
+/// TOML value the settings are read from, by pythonize (serde): bool, int, float, str, lists,
+/// tuples and dicts with str keys; a numpy array or scalar as its `tolist()`. Anything else is
+/// a `TypeError` naming the argument.
+pub fn toml_value(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<toml::Value> {
+    let py = obj.py();
+    let np = py.import("numpy")?;
+    let plain =
+        if obj.is_instance(&np.getattr("ndarray")?)? || obj.is_instance(&np.getattr("generic")?)? {
+            obj.call_method0("tolist")?
+        } else {
+            obj.clone()
+        };
+    pythonize::depythonize::<toml::Value>(&plain).map_err(|e| {
+        PyTypeError::new_err(format!(
+            "`{name}`: values may be bool, int (64-bit), float, str, or lists and dicts of \
+             these; got {} ({e})",
+            type_name(obj)
+        ))
+    })
+}
+
+/// The type name of `obj`, for messages.
 pub fn type_name(obj: &Bound<'_, PyAny>) -> String {
     obj.get_type()
         .name()
@@ -183,30 +120,7 @@ pub fn path_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<std::path::PathB
 }
 
 /// A JSON value as a Python object (dict, list, float, int, str, bool, None): settings,
-/// defaults and metrics.
+/// defaults and metrics, by pythonize.
 pub fn json_to_py<'py>(py: Python<'py>, v: &Value) -> PyResult<Bound<'py, PyAny>> {
-    Ok(match v {
-        Value::Null => py.None().into_bound(py),
-        Value::Bool(b) => PyBool::new(py, *b).to_owned().into_any(),
-        Value::Number(n) => match (n.as_i64(), n.as_u64()) {
-            (Some(i), _) => i.into_pyobject(py)?.into_any(),
-            (None, Some(u)) => u.into_pyobject(py)?.into_any(),
-            _ => n.as_f64().unwrap_or(f64::NAN).into_pyobject(py)?.into_any(),
-        },
-        Value::String(s) => PyString::new(py, s).into_any(),
-        Value::Array(xs) => {
-            let items = xs
-                .iter()
-                .map(|x| json_to_py(py, x))
-                .collect::<PyResult<Vec<_>>>()?;
-            PyList::new(py, items)?.into_any()
-        }
-        Value::Object(m) => {
-            let d = PyDict::new(py);
-            for (k, x) in m {
-                d.set_item(k, json_to_py(py, x)?)?;
-            }
-            d.into_any()
-        }
-    })
+    pythonize::pythonize(py, v).map_err(|e| PyValueError::new_err(format!("conversion: {e}")))
 }

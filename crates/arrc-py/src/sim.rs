@@ -3,8 +3,8 @@
 use std::path::PathBuf;
 
 use arrc_sim::{
-    apply_override, parameter_names, run_with, ControllerKind, Profile, Recording, RunOptions,
-    RunResult, Scenario,
+    apply_override, parameter_names, run_with, set_parameter, ControllerKind, Profile, Recording,
+    RunOptions, RunResult, Scenario,
 };
 use numpy::PyArray1;
 use pyo3::exceptions::{PyAttributeError, PyTypeError, PyValueError};
@@ -12,7 +12,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 
 use crate::controllers::matrix;
-use crate::convert::{arg, json_to_py, opt_f64, path_arg, toml_value, toml_value_with_tables};
+use crate::convert::{arg, json_to_py, opt_f64, path_arg, toml_value};
 use crate::error::PySimError;
 
 /// The names of the scenario presets.
@@ -133,23 +133,11 @@ fn simulate(
         for (key, value) in overrides.iter() {
             let key: String = key.extract()?;
             if value.is_none() && names.contains(&key) {
-                // None: the controller's default (TOML has no null).
-                if let Some(t) = sc.controller.get_mut(&kind) {
-                    t.remove(&key);
-                }
+                // None: the controller's default.
+                set_parameter(&mut sc, kind, &key, None).map_err(PySimError)?;
                 continue;
             }
-            // A controller parameter is never a table; a scenario field may be (`faults`).
-            let value = if names.contains(&key) {
-                toml_value(&value, &key)?
-            } else {
-                toml_value_with_tables(&value, &key)?
-            };
-            if names.contains(&key) {
-                let what = format!("`controller.{kind}.{key}`");
-                crate::controllers::refuse_non_finite(&what, &value)?;
-            }
-            apply_override(&mut sc, kind, &key, value).map_err(PySimError)?;
+            apply_override(&mut sc, kind, &key, toml_value(&value, &key)?).map_err(PySimError)?;
         }
     }
     if let Some(d) = duration {
@@ -357,10 +345,12 @@ impl PySimResult {
         self.result.controller.name()
     }
 
-    /// The controller's settings as run (defaults filled in), as JSON text (the log's metadata).
+    /// The controller's settings as run (defaults filled in), as a dict `{field: value}` (the
+    /// log's metadata records the same values as JSON text).
     #[getter]
-    fn controller_params(&self) -> &str {
-        &self.result.controller_params
+    fn controller_params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let params = self.result.settings.to_json().map_err(PySimError)?;
+        json_to_py(py, &params)
     }
 
     /// The noise seed used.

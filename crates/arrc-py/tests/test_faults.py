@@ -36,9 +36,7 @@ def test_a_1mm_glitch_is_recovered_within_one_period(controller, params, bounds)
     assert last_period_max(r) <= 2.0 * last_period_max(clean), (
         last_period_max(r), last_period_max(clean))
     if bounds is not None:
-        import json
-
-        lo, hi = bounds(json.loads(r.controller_params))
+        lo, hi = bounds(r.controller_params)
         est = r.estimate
         assert np.all(est >= np.asarray(lo) - 1e-12) and np.all(est <= np.asarray(hi) + 1e-12)
     if "u_max" in params:

@@ -131,7 +131,7 @@ def test_read_metadata(sim_log, tracking_arc) -> None:
     a = meta["arrc"]
     assert a["controller"] == "arc" and a["seed"] == "0"
     assert a["scenario"] == tracking_arc.scenario
-    assert a["controller_params"] == tracking_arc.controller_params
+    assert json.loads(a["controller_params"]) == tracking_arc.controller_params
     assert a["version"] == arrc.__version__
 
 

@@ -69,7 +69,7 @@ def test_result_arrays_and_metrics(tracking_arc) -> None:
     assert r.controller == "arc" and r.scenario_name == "tracking" and r.seed == 0
     assert r.held == 0 and r.saturated == 0
     assert "duration_s = 0.5" in r.scenario
-    assert '"l1":400.0' in r.controller_params.replace(" ", "")
+    assert isinstance(r.controller_params, dict) and r.controller_params["l1"] == 400.0
     assert "tracking" in repr(r) and "arc" in repr(r)
 
 
@@ -133,20 +133,20 @@ def test_seed_and_duration() -> None:
 def test_overrides() -> None:
     base = arrc.simulate("tracking", "arc", duration=0.2)
     k = arrc.simulate("tracking", "arc", duration=0.2, k=50)
-    assert '"k":50.0' in k.controller_params.replace(" ", "") and not np.array_equal(base.u, k.u)
+    assert k.controller_params["k"] == 50.0 and not np.array_equal(base.u, k.u)
     g = arrc.simulate("tracking", "arc", duration=0.2, gamma=np.array([0.0, 0, 0, 0]))
     assert (g.theta_hat == [0, 0, 0, 0.1]).all()
     assert_same_run(arrc.simulate("tracking", "arc", duration=0.2, k=50, h=None), k)
     dtrc_ki = arrc.simulate("regulation", "dtrc", duration=0.05, ki=1.0, integral_limit=5.0)
-    assert '"ki":1.0' in dtrc_ki.controller_params.replace(" ", "")
+    assert dtrc_ki.controller_params["ki"] == 1.0
     mass = arrc.simulate("tracking", "arc", duration=0.2, plant__mass=0.05)
     assert "mass = 0.05" in mass.scenario
     noise = arrc.simulate("tracking", "arc", duration=0.2, **{"sensors.position_noise_std": 1e-6})
     assert "position_noise_std = 1e-6" in noise.scenario or "position_noise_std = 0.000001" in noise.scenario
     full = arrc.simulate("tracking", "arrc", duration=0.2, decimation=1)
-    assert '"decimation":1' in full.controller_params.replace(" ", "")
+    assert full.controller_params["decimation"] == 1
     exact = arrc.simulate("tracking", "arc", duration=0.2, sign="exact", omega=2 * math.pi)
-    assert '"sign":"exact"' in exact.controller_params.replace(" ", "")
+    assert exact.controller_params["sign"] == "exact"
     np_scalar = arrc.simulate("tracking", "arc", duration=0.2, k=np.float64(50.0))
     np.testing.assert_array_equal(np_scalar.u, k.u)
 
@@ -264,7 +264,8 @@ def test_equal_to_the_rust_cli(
     for name in LOOP[1:] + own:
         np.testing.assert_array_equal(logs["/loop"][name], getattr(r, name), err_msg=name)
     meta = arrc.read_metadata(out)["arrc"]
-    assert meta["scenario"] == r.scenario and meta["controller_params"] == r.controller_params
+    assert meta["scenario"] == r.scenario
+    assert json.loads(meta["controller_params"]) == r.controller_params
     # The same run written from Python gives the same bytes (deterministic logs).
     mine = tmp_path / "py.mcap"
     r.to_mcap(mine)
@@ -273,7 +274,7 @@ def test_equal_to_the_rust_cli(
 
 def preset_params(scenario: str, controller: str) -> dict:
     """The settings a preset runs its controller with."""
-    return json.loads(arrc.simulate(scenario, controller, duration=1e-4).controller_params)
+    return arrc.simulate(scenario, controller, duration=1e-4).controller_params
 
 
 def test_python_stepped_controllers_equal_simulate() -> None:

@@ -19,17 +19,18 @@
 
 use arrc_core::{MotorInput, Status};
 
-use crate::controllers::{build_controller, form, ControllerKind, LoopInfo, SimController};
+use crate::controllers::{ControllerKind, ControllerSettings, LoopInfo, SimController};
 use crate::disturbance::DisturbanceSet;
 use crate::error::{Result, SimError};
 use crate::faults::{ActiveFaults, FaultCounts, FaultSchedule};
 use crate::first_order::FirstOrderPlant;
 use crate::metrics::{Metrics, MetricsAccumulator};
 use crate::plant::Plant;
-use crate::scenario::{Scenario, System};
+use crate::scenario::Scenario;
 use crate::sensors::Sensors;
 use crate::signals::{loop_index as li, LOOP_SIGNALS};
 use crate::sink::{Layout, Sink};
+use crate::system::System;
 use crate::trace::{Trace, TraceSink};
 
 /// Changes applied to a scenario for one run.
@@ -48,8 +49,9 @@ pub struct RunResult {
     pub scenario: Scenario,
     /// The controller.
     pub controller: ControllerKind,
-    /// The controller's settings as run (defaults filled in), as JSON: the log's metadata.
-    pub controller_params: String,
+    /// The controller's settings as run (typed; [`ControllerSettings::to_json`] gives the values
+    /// with the defaults filled in, as the log's metadata records them).
+    pub settings: ControllerSettings,
     /// The recorded signals (empty when the run kept no trace).
     pub trace: Trace,
     /// SPEC §3 metrics of e1 and u over the scenario's period, of every sample.
@@ -214,11 +216,9 @@ pub fn run_with(
 ) -> Result<RunResult> {
     let scenario = prepare(scenario, options)?;
     let info = loop_info(&scenario);
-    let table = scenario.controller.get(&kind);
-    let controller_params =
-        (form(kind, scenario.system)?.check)(kind.name(), table.unwrap_or(&toml::Table::new()))?
-            .to_string();
-    let mut ctrl = build_controller(kind, scenario.system, table, &info)?;
+    let settings = scenario.controller.settings(kind, scenario.system)?;
+    let controller_params = settings.to_json()?.to_string();
+    let mut ctrl = settings.build(&info)?;
     let mut plant = PlantSide::new(&scenario)?;
     let mut dist = scenario.build_disturbances()?;
     let mut trace = match recording.trace_every {
@@ -259,7 +259,7 @@ pub fn run_with(
         s.end()?;
     }
     Ok(RunResult {
-        controller_params,
+        settings,
         controller: kind,
         trace: trace.map(TraceSink::into_trace).unwrap_or_default(),
         metrics: metrics.finish()?,

@@ -59,6 +59,7 @@ mod sensors;
 mod signals;
 mod sink;
 pub mod sweep;
+mod system;
 mod trace;
 
 pub use closed_loop::*;
@@ -79,4 +80,5 @@ pub use scenario::*;
 pub use sensors::*;
 pub use signals::*;
 pub use sink::*;
+pub use system::System;
 pub use trace::*;

@@ -1,8 +1,6 @@
 //! Changing one parameter of a scenario or of its controller by name (Python's `**overrides`,
 //! the CLI's `--set key=value`).
 
-use serde::Deserialize;
-
 use crate::controllers::{parameter_names, ControllerKind};
 use crate::error::{Result, SimError};
 use crate::scenario::Scenario;
@@ -13,9 +11,11 @@ use crate::scenario::Scenario;
 /// `decimation`, ...: a field of its arrc-core parameter struct) goes to the scenario's
 /// `[controller.<name>]` table; any other key is a scenario path whose levels are separated by
 /// `.` or `__` (`duration_s`, `plant.mass`, `sensors__position_noise_std`,
-/// `controller.arc.k`). The changed scenario is parsed and validated again (the same path as a
-/// scenario file), so an unknown name or a bad value is refused with a message naming it, and
-/// `scenario` is left unchanged on error.
+/// `controller.arc.k`). A controller parameter edits the scenario's typed settings of
+/// `controller` ([`ControllerSettings::with`](crate::ControllerSettings::with): that one table
+/// is read and checked again); a scenario path edits the scenario's TOML form, which is read and
+/// validated again (the same path as a scenario file). An unknown name or a bad value is refused
+/// with a message naming it, and `scenario` is left unchanged on error.
 pub fn apply_override(
     scenario: &mut Scenario,
     controller: ControllerKind,
@@ -24,35 +24,26 @@ pub fn apply_override(
 ) -> Result<()> {
     let names = parameter_names(controller, scenario.system)?;
     if names.iter().any(|n| n == key) {
-        let mut changed = scenario.clone();
-        changed
-            .controller
-            .entry(controller)
-            .or_default()
-            .insert(key.to_string(), value);
-        changed.validate_controllers()?;
-        *scenario = changed;
-        return Ok(());
+        return set_parameter(scenario, controller, key, Some(value));
     }
     let path: Vec<&str> = key.split("__").flat_map(|p| p.split('.')).collect();
     if path.iter().any(|p| p.is_empty()) {
         return Err(bad_key(key, controller, &names));
     }
-    let mut root = toml::Value::try_from(&*scenario)?;
+    let mut root = toml::Table::try_from(&*scenario)?;
     let mut node = &mut root;
     for (i, level) in path.iter().enumerate() {
-        let table = node
-            .as_table_mut()
-            .ok_or_else(|| bad_key(key, controller, &names))?;
         if i + 1 == path.len() {
-            table.insert((*level).to_string(), value);
+            node.insert((*level).to_string(), value);
             break;
         }
-        node = table
+        node = node
             .entry((*level).to_string())
-            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+            .as_table_mut()
+            .ok_or_else(|| bad_key(key, controller, &names))?;
     }
-    let changed = Scenario::deserialize(root).map_err(|e| SimError::Inconsistent {
+    *scenario = Scenario::from_table_with(root, |e| SimError::Inconsistent {
         field: shown(key),
         reason: format!(
             "{}; controller `{controller}` parameters are: {}",
@@ -60,8 +51,23 @@ pub fn apply_override(
             names.join(", ")
         ),
     })?;
-    changed.validate()?;
-    *scenario = changed;
+    Ok(())
+}
+
+/// Sets the parameter `key` of `controller`'s settings on `scenario` to `value` (`None`: back
+/// to its default), reading and checking those settings again; `scenario` is unchanged on
+/// error.
+pub fn set_parameter(
+    scenario: &mut Scenario,
+    controller: ControllerKind,
+    key: &str,
+    value: Option<toml::Value>,
+) -> Result<()> {
+    let changed = scenario
+        .controller
+        .settings(controller, scenario.system)?
+        .with(key, value)?;
+    scenario.controller.insert(changed);
     Ok(())
 }
 

@@ -23,7 +23,8 @@
 use serde::{Deserialize, Serialize};
 
 use crate::plant::CoggingHarmonic;
-use crate::scenario::{Scenario, System};
+use crate::scenario::Scenario;
+use crate::system::System;
 
 /// Which unmodelled parts a run has.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]

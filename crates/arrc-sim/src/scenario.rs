@@ -14,7 +14,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::controllers::{form, ControllerKind};
+use crate::controllers::{ControllerKind, Controllers};
 use crate::disturbance::{Disturbance, DisturbanceSet};
 use crate::error::{positive, ParseDetail, Result, SimError};
 use crate::faults::Fault;
@@ -22,6 +22,7 @@ use crate::first_order::{FirstOrderParams, FirstOrderPlant};
 use crate::plant::{Plant, PlantParams};
 use crate::reference::Reference;
 use crate::sensors::{SensorParams, Sensors};
+use crate::system::System;
 
 /// Largest number of samples a scenario may ask for (`duration_s · sample_rate_hz`): 10¹⁰
 /// (about 11.6 days at 10 kHz). A run streams its samples, so its memory does not depend on its
@@ -29,24 +30,30 @@ use crate::sensors::{SensorParams, Sensors};
 /// [`MAX_TRACE_SAMPLES`](crate::MAX_TRACE_SAMPLES).
 pub const MAX_SAMPLES: f64 = 1e10;
 
-/// The plant a scenario simulates; TOML `system = "motor" | "first-order"`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum System {
-    /// The linear motor (43) with [`PlantParams`] (default).
-    #[default]
-    Motor,
-    /// The first-order system (1) with [`FirstOrderParams`].
-    FirstOrder,
+/// The scenario's `[controller.<name>]` tables, as written (sparse: a missing field is the
+/// default of the controller's arrc-core parameter struct), before they are read into
+/// [`Controllers`].
+pub type ControllerTables = BTreeMap<ControllerKind, toml::Table>;
+
+/// What a scenario document says about its controllers: its system and its
+/// `[controller.<name>]` tables. Read beside [`Scenario`]'s own fields, because which settings
+/// type a table is read into depends on the system.
+#[derive(Deserialize)]
+struct WrittenControllers {
+    #[serde(default)]
+    system: System,
+    #[serde(default)]
+    controller: ControllerTables,
 }
 
-/// The scenario's `[controller.<name>]` tables, as written (sparse: a missing field is the
-/// default of the controller's arrc-core parameter struct).
-///
-/// Every table is read into its controller's typed settings and checked by
-/// [`Scenario::validate`], whichever controller runs, so a bad value is refused when the
-/// scenario is loaded, with its path (`controller.arc.k`).
-pub type ControllerTables = BTreeMap<ControllerKind, toml::Table>;
+/// The `controller` field as [`Scenario`]'s derived `Deserialize` sees it: left empty, for
+/// [`Scenario::from_table`] (and the text and file readers) to read with the system known.
+fn read_later<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> std::result::Result<Controllers, D::Error> {
+    serde::de::IgnoredAny::deserialize(d)?;
+    Ok(Controllers::default())
+}
 
 fn default_sample_rate() -> f64 {
     10_000.0
@@ -93,9 +100,17 @@ pub struct Scenario {
     /// Faults injected into the loop, `[[faults]]` (default none; see [`Fault`]).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub faults: Vec<Fault>,
-    /// Controller settings, `[controller.<name>]` (see [`ControllerTables`]).
-    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
-    pub controller: ControllerTables,
+    /// Controller settings, `[controller.<name>]`: typed and checked when the scenario is read,
+    /// whichever controller runs, so a bad value is refused with its path
+    /// (`controller.arc.k`). serde alone does not read this field (its type depends on
+    /// `system`): read scenarios with [`Scenario::from_toml_str`], [`Scenario::from_file`] or
+    /// [`Scenario::from_table`].
+    #[serde(
+        default,
+        skip_serializing_if = "Controllers::is_empty",
+        deserialize_with = "read_later"
+    )]
+    pub controller: Controllers,
 }
 
 const PRESETS: [&str; 8] = [
@@ -114,7 +129,7 @@ const PRESETS: [&str; 8] = [
 /// Fourier basis of m = 5 harmonics (N = 11) for ARC (φ_d(t) = φ(sin 2πt) has little content
 /// above 5ω) with every amplitude in [−2, 2], starting at 0, Γ = 5000, d_max = 1; and ARRC
 /// learning at the full rate with Γ = 1000, φ̂ in [−2, 2] from 0, d_max = 1.
-fn first_order_controllers() -> ControllerTables {
+fn first_order_controllers() -> Result<Controllers> {
     fn table(text: &str) -> toml::Table {
         text.parse().unwrap_or_default()
     }
@@ -131,7 +146,10 @@ fn first_order_controllers() -> ControllerTables {
         "k_s1 = 20.0\nepsilon = 0.05\ngamma = 1000.0\ndecimation = 1\n\
          phi_min = -2.0\nphi_max = 2.0\nphi_hat0 = 0.0\nd_max = 1.0\n",
     );
-    BTreeMap::from([(ControllerKind::Arc, arc), (ControllerKind::Arrc, arrc)])
+    Controllers::read(
+        System::FirstOrder,
+        BTreeMap::from([(ControllerKind::Arc, arc), (ControllerKind::Arrc, arrc)]),
+    )
 }
 
 impl Scenario {
@@ -174,7 +192,7 @@ impl Scenario {
             first_order: FirstOrderParams::default(),
             sensors: SensorParams::default(),
             faults: Vec::new(),
-            controller: ControllerTables::new(),
+            controller: Controllers::default(),
         };
         let regulation = Scenario {
             name: "regulation".into(),
@@ -276,7 +294,7 @@ impl Scenario {
                     period: 1.0,
                 },
                 duration_s: 10.0,
-                controller: first_order_controllers(),
+                controller: first_order_controllers()?,
                 ..tracking
             },
             _ => {
@@ -295,7 +313,7 @@ impl Scenario {
     }
 
     fn parse(text: &str, origin: Option<&Path>) -> Result<Scenario> {
-        let scenario: Scenario = toml::from_str(text).map_err(|source| {
+        let parse_error = |source: toml::de::Error| {
             let start = source.span().map(|span| span.start);
             SimError::ScenarioParse {
                 origin: origin.map(Path::to_path_buf),
@@ -307,7 +325,34 @@ impl Scenario {
                 }),
                 source: Box::new(source),
             }
-        })?;
+        };
+        // The scenario's fields, then its controller tables for its system (both from the text,
+        // so that an error points at its line).
+        let mut scenario: Scenario = toml::from_str(text).map_err(parse_error)?;
+        let written: WrittenControllers = toml::from_str(text).map_err(parse_error)?;
+        scenario.controller = Controllers::read(written.system, written.controller)?;
+        scenario.validate()?;
+        Ok(scenario)
+    }
+
+    /// Reads a scenario from a TOML table (a scenario document already parsed, or one written
+    /// by [`toml::Value::try_from`] and edited) and validates it.
+    pub fn from_table(table: toml::Table) -> Result<Scenario> {
+        Self::from_table_with(table, |e| SimError::Inconsistent {
+            field: "scenario".into(),
+            reason: crate::error::one_line(&e.to_string()),
+        })
+    }
+
+    /// [`Scenario::from_table`] with the error a field that does not deserialise becomes.
+    pub(crate) fn from_table_with(
+        table: toml::Table,
+        parse_error: impl Fn(toml::de::Error) -> SimError,
+    ) -> Result<Scenario> {
+        let value = toml::Value::Table(table);
+        let written = WrittenControllers::deserialize(value.clone()).map_err(&parse_error)?;
+        let mut scenario = Scenario::deserialize(value).map_err(&parse_error)?;
+        scenario.controller = Controllers::read(written.system, written.controller)?;
         scenario.validate()?;
         Ok(scenario)
     }
@@ -389,12 +434,20 @@ impl Scenario {
         self.validate_controllers()
     }
 
-    /// Reads and checks every `[controller.<name>]` table for this scenario's system.
+    /// Checks that every controller's settings are for this scenario's system (they were read
+    /// and checked when they were set).
     pub fn validate_controllers(&self) -> Result<()> {
-        for (kind, table) in &self.controller {
-            (form(*kind, self.system)?.check)(kind.name(), table)?;
+        match self.controller.iter().find(|c| c.system() != self.system) {
+            Some(c) => Err(SimError::Inconsistent {
+                field: format!("controller.{}", c.kind()),
+                reason: format!(
+                    "settings read for system `{}`, but the scenario's system is `{}`",
+                    c.system().name(),
+                    self.system.name()
+                ),
+            }),
+            None => Ok(()),
         }
-        Ok(())
     }
 
     /// Sample time `1 / sample_rate_hz`, s.

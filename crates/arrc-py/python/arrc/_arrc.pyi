@@ -273,7 +273,8 @@ class SimResult:
     """The scenario that ran, as TOML text."""
     scenario_name: str
     controller: str
-    controller_params: str
+    controller_params: dict[str, Any]
+    """The controller's settings as run (defaults filled in): ``{field: value}``."""
     seed: int
     held: int
     saturated: int

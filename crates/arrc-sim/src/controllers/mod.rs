@@ -2,8 +2,9 @@
 //! controller and plant form in [`FORMS`].
 //!
 //! A controller's settings are read from the scenario's `[controller.<name>]` table over the
-//! defaults of its arrc-core parameter struct (serde; see [`settings`]), so a parameter is
-//! declared once, in arrc-core, with its default and its doc comment. Adding a controller means
+//! defaults of its arrc-core parameter struct (serde; see [`settings`]), once, into a typed
+//! [`ControllerSettings`] (see [`typed`]), so a parameter is declared once, in arrc-core, with
+//! its default and its doc comment. Adding a controller means
 //! one arrc-core type, one file here implementing [`Settings`] and [`SimController`] for it, and
 //! one line in [`FORMS`] (plus its [`ControllerKind`] variant).
 //!
@@ -15,6 +16,7 @@ mod arrc;
 mod dtrc;
 mod pid;
 pub mod settings;
+pub mod typed;
 
 use std::fmt;
 use std::str::FromStr;
@@ -28,10 +30,11 @@ pub use arrc::{ArrcQSettings, ArrcSettings, FirstOrderArrcSettings, RECOMMENDED_
 pub use dtrc::{DtrcLoopSettings, DtrcSettings};
 pub use pid::PidSettings;
 pub use settings::Flat;
+pub use typed::{ControllerSettings, Controllers};
 
 use crate::error::{Result, SimError};
-use crate::scenario::System;
 use crate::signals::{Estimate, Signal};
+use crate::system::System;
 
 /// Which controller runs the loop (the name used by the CLI, TOML and Python).
 #[derive(
@@ -190,7 +193,9 @@ pub trait SimController: Send + fmt::Debug {
 }
 
 /// The settings of one controller form: the arrc-core parameters read from a table.
-pub trait Settings: Serialize + DeserializeOwned + Clone + Send + 'static {
+pub trait Settings:
+    Serialize + DeserializeOwned + Clone + Send + Sync + fmt::Debug + 'static
+{
     /// The defaults (the paper's values).
     fn defaults() -> Self;
 
@@ -208,7 +213,7 @@ pub trait Settings: Serialize + DeserializeOwned + Clone + Send + 'static {
 }
 
 /// One registered controller form: a [`ControllerKind`] on a [`System`], with its settings
-/// type erased to functions of a `[controller.<name>]` table.
+/// type erased behind [`ControllerSettings`].
 #[derive(Clone, Copy)]
 pub struct Form {
     /// The controller.
@@ -217,35 +222,14 @@ pub struct Form {
     pub system: System,
     /// Its defaults as JSON (`{field: value}`).
     pub defaults: fn(&str) -> Result<Value>,
-    /// Reads and checks a table; `Ok` with the settings as JSON (defaults filled in).
-    pub check: fn(&str, &toml::Table) -> Result<Value>,
-    /// Reads, checks and builds.
-    pub build: fn(&str, &toml::Table, &LoopInfo) -> Result<Box<dyn SimController>>,
+    /// Reads and checks a table into the typed settings ([`ControllerSettings::read`]).
+    pub(crate) read: fn(&str, &toml::Table) -> Result<std::sync::Arc<dyn typed::TypedSettings>>,
     /// The field names a table may hold.
     pub names: fn() -> Vec<String>,
 }
 
 fn defaults_of<S: Settings>(name: &str) -> Result<Value> {
     settings::to_json(name, &S::defaults())
-}
-
-fn read<S: Settings>(name: &str, table: &toml::Table) -> Result<S> {
-    let s: S = settings::from_table(name, table, &S::defaults_for(table))?;
-    s.check()
-        .map_err(|e| settings::param_error(name, table, e))?;
-    Ok(s)
-}
-
-fn check_of<S: Settings>(name: &str, table: &toml::Table) -> Result<Value> {
-    settings::to_json(name, &read::<S>(name, table)?)
-}
-
-fn build_of<S: Settings>(
-    name: &str,
-    table: &toml::Table,
-    info: &LoopInfo,
-) -> Result<Box<dyn SimController>> {
-    read::<S>(name, table)?.build(name, info)
 }
 
 fn names_of<S: Settings>() -> Vec<String> {
@@ -258,8 +242,7 @@ impl Form {
             kind,
             system,
             defaults: defaults_of::<S>,
-            check: check_of::<S>,
-            build: build_of::<S>,
+            read: typed::read::<S>,
             names: names_of::<S>,
         }
     }
@@ -302,17 +285,6 @@ pub fn kinds_on(system: System) -> Vec<&'static str> {
         .collect()
 }
 
-/// Builds `kind` for `system` from its `[controller.<name>]` table (empty: the defaults).
-pub fn build_controller(
-    kind: ControllerKind,
-    system: System,
-    table: Option<&toml::Table>,
-    info: &LoopInfo,
-) -> Result<Box<dyn SimController>> {
-    let empty = toml::Table::new();
-    (form(kind, system)?.build)(kind.name(), table.unwrap_or(&empty), info)
-}
-
 /// The parameter names `kind` accepts on `system` (its settings' fields).
 pub fn parameter_names(kind: ControllerKind, system: System) -> Result<Vec<String>> {
     Ok((form(kind, system)?.names)())
@@ -346,7 +318,10 @@ mod tests {
             let name = f.kind.name();
             let d = (f.defaults)(name).unwrap();
             assert!(d.as_object().is_some_and(|m| !m.is_empty()), "{name}");
-            let c = (f.build)(name, &toml::Table::new(), &info).unwrap();
+            let c = ControllerSettings::defaults(f.kind, f.system)
+                .unwrap()
+                .build(&info)
+                .unwrap();
             assert_eq!(c.signals()[0].name, "u");
             assert!(!(f.names)().is_empty());
         }

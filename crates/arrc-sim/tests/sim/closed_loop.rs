@@ -264,7 +264,9 @@ fn overrides_reach_the_controller_and_the_scenario() {
     )
     .unwrap();
     assert_eq!(
-        s.controller[&ControllerKind::Arc].get("k"),
+        s.controller
+            .get(ControllerKind::Arc)
+            .and_then(|c| c.given().get("k")),
         Some(&toml::Value::Float(30.0))
     );
     assert_eq!(s.plant.mass, 0.03);
@@ -279,11 +281,8 @@ fn overrides_reach_the_controller_and_the_scenario() {
         Hooks::default(),
     )
     .unwrap();
-    assert!(
-        r.controller_params.contains("\"k\":30.0"),
-        "{}",
-        r.controller_params
-    );
+    let params = r.settings.to_json().unwrap();
+    assert_eq!(params["k"], serde_json::json!(30.0), "{params}");
 }
 
 #[test]

@@ -378,7 +378,7 @@ fn estimate_in_bounds(r: &RunResult, lo: &[f64], hi: &[f64]) -> bool {
 }
 
 fn bounds(r: &RunResult) -> (Vec<f64>, Vec<f64>) {
-    let p: serde_json::Value = serde_json::from_str(&r.controller_params).unwrap();
+    let p = r.settings.to_json().unwrap();
     let v = |k: &str| -> Vec<f64> {
         match &p[k] {
             serde_json::Value::Array(a) => a.iter().map(|x| x.as_f64().unwrap()).collect(),
