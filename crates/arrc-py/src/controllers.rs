@@ -27,7 +27,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyTuple, PyType};
 use serde_json::Value;
 
-use crate::convert::{f64_arg, json_to_py, toml_value, vec_f64};
+use crate::convert::{f64_arg, json_to_py, parameter_value, vec_f64};
 use crate::error::PySimError;
 
 /// Samples `step_array` runs between two checks for Ctrl-C (about 1 ms of work).
@@ -221,7 +221,7 @@ fn parse_keywords(
         } else if names.contains(&key) {
             // None: the arrc-core default (TOML has no null).
             if !value.is_none() {
-                table.insert(key.clone(), toml_value(&value, &key)?);
+                table.insert(key.clone(), parameter_value(&value, &key)?);
             }
         } else {
             return Err(PyTypeError::new_err(format!(

@@ -6,7 +6,7 @@ use numpy::{
 };
 use pyo3::exceptions::{PyMemoryError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyList, PyString, PyTuple};
+use pyo3::types::{PyBool, PyInt, PyList, PyString, PyTuple};
 use serde_json::Value;
 
 /// A 1-D array argument as a `Vec<f64>` (copied, so the GIL can be released while it is used
@@ -56,6 +56,24 @@ pub fn vec_f64(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<f64>> {
 /// tuples and dicts with str keys; a numpy array or scalar as its `tolist()`. Anything else is
 /// a `TypeError` naming the argument.
 pub fn toml_value(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<toml::Value> {
+    value(obj, name, true)
+}
+
+/// [`toml_value`] for a controller parameter, which is never a table: a dict anywhere in it is
+/// a `TypeError` naming the argument.
+pub fn parameter_value(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<toml::Value> {
+    value(obj, name, false)
+}
+
+fn has_table(v: &toml::Value) -> bool {
+    match v {
+        toml::Value::Table(_) => true,
+        toml::Value::Array(xs) => xs.iter().any(has_table),
+        _ => false,
+    }
+}
+
+fn value(obj: &Bound<'_, PyAny>, name: &str, tables: bool) -> PyResult<toml::Value> {
     let py = obj.py();
     let np = py.import("numpy")?;
     let plain =
@@ -64,13 +82,28 @@ pub fn toml_value(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<toml::Value> {
         } else {
             obj.clone()
         };
-    pythonize::depythonize::<toml::Value>(&plain).map_err(|e| {
+    if obj.is_instance_of::<PyInt>() && obj.extract::<i64>().is_err() {
+        return Err(PyValueError::new_err(format!(
+            "`{name}`: integer out of the 64-bit range, got {obj}"
+        )));
+    }
+    let what = if tables {
+        "bool, int (64-bit), float, str, or lists and dicts of these"
+    } else {
+        "bool, int (64-bit), float, str or a list of numbers"
+    };
+    let refused = |detail: String| {
         PyTypeError::new_err(format!(
-            "`{name}`: values may be bool, int (64-bit), float, str, or lists and dicts of \
-             these; got {} ({e})",
+            "`{name}`: values may be {what}, got {}{detail}",
             type_name(obj)
         ))
-    })
+    };
+    let v =
+        pythonize::depythonize::<toml::Value>(&plain).map_err(|e| refused(format!(" ({e})")))?;
+    if !tables && has_table(&v) {
+        return Err(refused(String::new()));
+    }
+    Ok(v)
 }
 
 /// The type name of `obj`, for messages.

@@ -12,7 +12,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 
 use crate::controllers::matrix;
-use crate::convert::{arg, json_to_py, opt_f64, path_arg, toml_value};
+use crate::convert::{arg, json_to_py, opt_f64, parameter_value, path_arg, toml_value};
 use crate::error::PySimError;
 
 /// The names of the scenario presets.
@@ -137,7 +137,13 @@ fn simulate(
                 set_parameter(&mut sc, kind, &key, None).map_err(PySimError)?;
                 continue;
             }
-            apply_override(&mut sc, kind, &key, toml_value(&value, &key)?).map_err(PySimError)?;
+            // A controller parameter is never a table; a scenario field may be (`faults`).
+            let value = if names.contains(&key) {
+                parameter_value(&value, &key)?
+            } else {
+                toml_value(&value, &key)?
+            };
+            apply_override(&mut sc, kind, &key, value).map_err(PySimError)?;
         }
     }
     if let Some(d) = duration {

@@ -99,7 +99,7 @@ def test_faults_are_validated_by_path() -> None:
     with pytest.raises(ValueError, match="gremlin"):
         arrc.simulate("tracking", "arc", duration=0.01,
                       faults=[{"kind": "gremlin", "t_s": 0.0, "duration_s": 1e-4}])
-    with pytest.raises(TypeError, match="dict keys must be str"):
+    with pytest.raises(TypeError, match="expected a string key"):
         arrc.simulate("tracking", "arc", duration=0.01, faults=[{1: 2}])
 
 
