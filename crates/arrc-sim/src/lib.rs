@@ -38,47 +38,19 @@
 #![deny(missing_docs)]
 #![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
 
-mod closed_loop;
+// The files are grouped by what they are (ARCHITECTURE.md): the world the loop acts on, the
+// scenarios that describe a run, the controllers, the run itself and its sinks, and sweeps of
+// many runs. Everything public is re-exported here, so paths do not change with the layout.
 mod controllers;
-mod disturbance;
 mod error;
-mod experiments;
-mod faults;
-mod first_order;
-mod gaussian;
-mod log_sink;
 pub mod mcap_log;
-mod metrics;
-mod overrides;
-mod plant;
-mod profile;
-mod ranges;
-mod reference;
+mod run;
 mod scenario;
-mod sensors;
-mod signals;
-mod sink;
 pub mod sweep;
-mod system;
-mod trace;
+mod world;
 
-pub use closed_loop::*;
 pub use controllers::*;
-pub use disturbance::*;
 pub use error::{compact, one_line, ParseDetail, Result, SimError};
-pub use experiments::*;
-pub use faults::*;
-pub use first_order::*;
-pub use gaussian::*;
-pub use log_sink::*;
-pub use metrics::*;
-pub use overrides::*;
-pub use plant::*;
-pub use profile::*;
-pub use reference::*;
+pub use run::*;
 pub use scenario::*;
-pub use sensors::*;
-pub use signals::*;
-pub use sink::*;
-pub use system::System;
-pub use trace::*;
+pub use world::*;

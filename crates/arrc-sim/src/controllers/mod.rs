@@ -33,8 +33,8 @@ pub use settings::Flat;
 pub use typed::{ControllerSettings, Controllers};
 
 use crate::error::{Result, SimError};
-use crate::signals::{Estimate, Signal};
-use crate::system::System;
+use crate::run::signals::{Estimate, Signal};
+use crate::world::system::System;
 
 /// Which controller runs the loop (the name used by the CLI, TOML and Python).
 #[derive(

@@ -22,7 +22,7 @@ use serde_json::Value;
 
 use super::{form, settings, ControllerKind, Form, LoopInfo, Settings, SimController};
 use crate::error::Result;
-use crate::system::System;
+use crate::world::system::System;
 
 /// The type-erased settings of one form (any [`Settings`] type).
 pub(crate) trait TypedSettings: Send + Sync + fmt::Debug {

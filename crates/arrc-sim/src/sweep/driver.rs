@@ -7,8 +7,8 @@ use std::sync::Arc;
 use rayon::prelude::*;
 
 use crate::error::{one_line, Result, SimError};
-use crate::log_sink::{LogOptions, LogSink};
-use crate::overrides::apply_override;
+use crate::run::log_sink::{LogOptions, LogSink};
+use crate::scenario::overrides::apply_override;
 use crate::scenario::Scenario;
 
 use super::plan::Sweep;

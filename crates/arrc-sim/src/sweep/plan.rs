@@ -3,10 +3,10 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::closed_loop::{prepare, RunOptions};
 use crate::controllers::ControllerKind;
 use crate::error::{one_line, Result, SimError};
-use crate::overrides::apply_override;
+use crate::run::closed_loop::{prepare, RunOptions};
+use crate::scenario::overrides::apply_override;
 use crate::scenario::Scenario;
 
 use super::spec::{ScenarioSource, SweepSpec};

@@ -1,13 +1,13 @@
 //! One point of a sweep: a scenario with overrides and a seed, run with no trace, reduced to a
 //! row of scalars.
 
-use crate::closed_loop::{run_with, Recording, RunOptions, RunResult};
 use crate::controllers::ControllerKind;
 use crate::error::Result;
-use crate::experiments::diverges;
-use crate::log_sink::LogSink;
-use crate::overrides::apply_override;
-use crate::profile::Profile;
+use crate::run::closed_loop::{run_with, Recording, RunOptions, RunResult};
+use crate::run::log_sink::LogSink;
+use crate::scenario::experiments::diverges;
+use crate::scenario::overrides::apply_override;
+use crate::scenario::profile::Profile;
 use crate::scenario::Scenario;
 
 use super::spec::ScenarioSource;

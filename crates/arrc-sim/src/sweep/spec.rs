@@ -8,7 +8,7 @@ use toml::Spanned;
 
 use crate::controllers::ControllerKind;
 use crate::error::{one_line, Result, SimError};
-use crate::profile::Profile;
+use crate::scenario::profile::Profile;
 
 /// A sweep spec as written (parsed, not yet validated: [`Sweep::from_spec`](super::Sweep::from_spec)
 /// checks it as a whole).

@@ -20,18 +20,18 @@
 use arrc_core::{MotorInput, Status};
 
 use crate::controllers::{ControllerKind, ControllerSettings, LoopInfo, SimController};
-use crate::disturbance::DisturbanceSet;
 use crate::error::{Result, SimError};
-use crate::faults::{ActiveFaults, FaultCounts, FaultSchedule};
-use crate::first_order::FirstOrderPlant;
-use crate::metrics::{Metrics, MetricsAccumulator};
-use crate::plant::Plant;
+use crate::run::metrics::{Metrics, MetricsAccumulator};
+use crate::run::signals::{loop_index as li, LOOP_SIGNALS};
+use crate::run::sink::{Layout, Sink};
+use crate::run::trace::{Trace, TraceSink};
 use crate::scenario::Scenario;
-use crate::sensors::Sensors;
-use crate::signals::{loop_index as li, LOOP_SIGNALS};
-use crate::sink::{Layout, Sink};
-use crate::system::System;
-use crate::trace::{Trace, TraceSink};
+use crate::world::disturbance::DisturbanceSet;
+use crate::world::faults::{ActiveFaults, FaultCounts, FaultSchedule};
+use crate::world::first_order::FirstOrderPlant;
+use crate::world::plant::Plant;
+use crate::world::sensors::Sensors;
+use crate::world::system::System;
 
 /// Changes applied to a scenario for one run.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -68,9 +68,9 @@ pub struct RunResult {
     /// Number of samples run.
     pub samples: u64,
     /// The controller's signals (`u` first).
-    pub signals: &'static [crate::signals::Signal],
+    pub signals: &'static [crate::run::signals::Signal],
     /// The controller's estimate.
-    pub estimate: Option<crate::signals::Estimate>,
+    pub estimate: Option<crate::run::signals::Estimate>,
 }
 
 impl RunResult {
@@ -78,8 +78,8 @@ impl RunResult {
     pub fn control_layout(
         &self,
     ) -> (
-        &'static [crate::signals::Signal],
-        Option<crate::signals::Estimate>,
+        &'static [crate::run::signals::Signal],
+        Option<crate::run::signals::Estimate>,
     ) {
         (self.signals, self.estimate)
     }
@@ -175,7 +175,7 @@ impl PlantSide {
                 (x1, x2, m.y, m.v)
             }
             PlantSide::FirstOrder(p) => {
-                // No encoder: the faults act on y = x directly (see crate::faults).
+                // No encoder: the faults act on y = x directly (see crate::world::faults).
                 let x = p.x();
                 let mut y = x;
                 if faults.stuck {

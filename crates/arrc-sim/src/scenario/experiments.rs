@@ -2,10 +2,10 @@
 
 use std::fmt::Write as _;
 
-use crate::closed_loop::{run, Hooks, RunOptions, RunResult};
 use crate::controllers::ControllerKind;
 use crate::error::Result;
-use crate::profile::Profile;
+use crate::run::closed_loop::{run, Hooks, RunOptions, RunResult};
+use crate::scenario::profile::Profile;
 use crate::scenario::Scenario;
 
 /// One run of the paper's comparison.
@@ -174,7 +174,12 @@ impl Experiment {
     pub fn scenario(&self, profile: Profile) -> Result<Scenario> {
         let mut s = profile.apply(Scenario::preset(self.scenario)?);
         for &(k, v) in self.overrides {
-            crate::overrides::apply_override(&mut s, self.controller, k, toml::Value::Integer(v))?;
+            crate::scenario::overrides::apply_override(
+                &mut s,
+                self.controller,
+                k,
+                toml::Value::Integer(v),
+            )?;
         }
         Ok(s)
     }

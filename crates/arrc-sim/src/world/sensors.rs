@@ -15,8 +15,8 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{positive, Result, SimError};
-use crate::faults::ActiveFaults;
-use crate::gaussian::{Gaussian, POSITION_NOISE_STREAM, VELOCITY_NOISE_STREAM};
+use crate::world::faults::ActiveFaults;
+use crate::world::gaussian::{Gaussian, POSITION_NOISE_STREAM, VELOCITY_NOISE_STREAM};
 
 /// Largest allowed velocity window.
 pub const MAX_VELOCITY_WINDOW: u32 = 100_000;
@@ -49,7 +49,7 @@ impl Default for SensorParams {
 impl SensorParams {
     /// Checks every field; error field names are prefixed with `sensors.`.
     pub fn validate(&self) -> Result<()> {
-        use crate::ranges::{check, Range};
+        use crate::scenario::ranges::{check, Range};
         check(
             "sensors.resolution",
             self.resolution,

@@ -10,7 +10,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, SimError};
-use crate::plant::MAX_SUBSTEPS;
+use crate::world::plant::MAX_SUBSTEPS;
 
 /// One harmonic `sin · sin(k x) + cos · cos(k x)` of φ.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -65,7 +65,7 @@ impl Default for FirstOrderParams {
 impl FirstOrderParams {
     /// Checks every field; error field names are prefixed with `first_order.`.
     pub fn validate(&self) -> Result<()> {
-        use crate::ranges::{check, check_with, Range};
+        use crate::scenario::ranges::{check, check_with, Range};
         const COEF: Range = Range::closed(-1e3, 1e3, "1/s");
         for (i, t) in self.phi.iter().enumerate() {
             if t.order > 64 {

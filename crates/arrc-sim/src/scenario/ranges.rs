@@ -41,9 +41,9 @@
 //! | `faults[i].offset_m` | [-1e4, 1e4] (a 32-bit counter wrap of 1 µm counts is 4295 m) | m |
 //! | `faults[i].u_max` | [0, 1e3] | V |
 
-use crate::disturbance::Disturbance;
 use crate::error::{Result, SimError};
-use crate::reference::Reference;
+use crate::world::disturbance::Disturbance;
+use crate::world::reference::Reference;
 
 /// An interval with open or closed ends and a unit.
 #[derive(Debug, Clone, Copy, PartialEq)]

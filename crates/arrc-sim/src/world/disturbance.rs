@@ -10,7 +10,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{finite, non_negative, positive, Result};
-use crate::gaussian::{Gaussian, DISTURBANCE_STREAM};
+use crate::world::gaussian::{Gaussian, DISTURBANCE_STREAM};
 
 /// One disturbance source; TOML `kind = "sine" | "step" | "noise"`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

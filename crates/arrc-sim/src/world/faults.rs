@@ -5,7 +5,7 @@
 //! round(duration_s·fs)` (integer sample indices, so a run is bit-identical whatever the
 //! platform; `duration_s` must cover at least one sample; a window after the end of the run
 //! does not act). Where the faults act in the loop of
-//! [`crate::closed_loop`]:
+//! [`crate::run::closed_loop`]:
 //!
 //! * **Reading faults** act on the encoder's count, *before* the velocity estimator, as on a real
 //!   encoder pipeline: the estimator differences the faulty positions.
@@ -37,7 +37,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::Result;
-use crate::ranges::{check, Range};
+use crate::scenario::ranges::{check, Range};
 
 /// One scheduled fault; TOML `[[faults]]` with `kind = "encoder-dropout" | "encoder-glitch" |
 /// "sensor-stuck" | "actuator-limit" | "missed-samples"`, its window `t_s` and `duration_s`

@@ -20,12 +20,12 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use crate::error::{Result, SimError};
-use crate::faults::{ActiveFaults, FaultSchedule};
 use crate::mcap_log::{FieldShape, FieldSpec, LogWriter, TopicSpec, WriteOptions};
-use crate::signals::{
+use crate::run::signals::{
     Signal, FAULT_MESSAGE, FAULT_SIGNALS, FAULT_TOPIC, LOOP_MESSAGE, LOOP_SIGNALS, LOOP_TOPIC,
 };
-use crate::sink::{Layout, Sink};
+use crate::run::sink::{Layout, Sink};
+use crate::world::faults::{ActiveFaults, FaultSchedule};
 
 /// Name of the metadata record of a run's log.
 pub const METADATA_NAME: &str = "arrc";
@@ -229,7 +229,7 @@ impl Sink for LogSink {
     }
 }
 
-impl crate::closed_loop::RunResult {
+impl crate::run::closed_loop::RunResult {
     /// Writes the run's kept trace as its MCAP log at `path` (the file `arrc-sim run --out`
     /// writes when the trace holds every sample; every n-th sample when it holds those).
     pub fn write_mcap(&self, path: impl AsRef<Path>, options: &WriteOptions) -> Result<PathBuf> {

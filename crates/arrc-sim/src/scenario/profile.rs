@@ -22,9 +22,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::plant::CoggingHarmonic;
 use crate::scenario::Scenario;
-use crate::system::System;
+use crate::world::plant::CoggingHarmonic;
+use crate::world::system::System;
 
 /// Which unmodelled parts a run has.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]

@@ -9,20 +9,29 @@
 //! Sample times are `t_k = k / sample_rate_hz` ([`Scenario::time`]), computed from the integer
 //! sample index so that long runs do not drift and a step at `t = 4.0` lands on sample 40 000.
 
+pub(crate) mod experiments;
+pub(crate) mod overrides;
+pub(crate) mod profile;
+pub(crate) mod ranges;
+
+pub use experiments::*;
+pub use overrides::*;
+pub use profile::*;
+
 use std::collections::BTreeMap;
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
 use crate::controllers::{ControllerKind, Controllers};
-use crate::disturbance::{Disturbance, DisturbanceSet};
 use crate::error::{positive, ParseDetail, Result, SimError};
-use crate::faults::Fault;
-use crate::first_order::{FirstOrderParams, FirstOrderPlant};
-use crate::plant::{Plant, PlantParams};
-use crate::reference::Reference;
-use crate::sensors::{SensorParams, Sensors};
-use crate::system::System;
+use crate::world::disturbance::{Disturbance, DisturbanceSet};
+use crate::world::faults::Fault;
+use crate::world::first_order::{FirstOrderParams, FirstOrderPlant};
+use crate::world::plant::{Plant, PlantParams};
+use crate::world::reference::Reference;
+use crate::world::sensors::{SensorParams, Sensors};
+use crate::world::system::System;
 
 /// Largest number of samples a scenario may ask for (`duration_s · sample_rate_hz`): 10¹⁰
 /// (about 11.6 days at 10 kHz). A run streams its samples, so its memory does not depend on its
@@ -402,13 +411,13 @@ impl Scenario {
             });
         }
         self.reference.validate()?;
-        crate::ranges::check_reference(&self.reference)?;
+        crate::scenario::ranges::check_reference(&self.reference)?;
         let period_field = if self.period_s.is_some() {
             "period_s"
         } else {
             "reference.period"
         };
-        crate::ranges::check_timing(
+        crate::scenario::ranges::check_timing(
             self.sample_rate_hz,
             self.duration_s,
             period_field,
@@ -417,7 +426,7 @@ impl Scenario {
         for (i, d) in self.disturbances.iter().enumerate() {
             let prefix = format!("disturbances[{i}]");
             d.validate(&prefix)?;
-            crate::ranges::check_disturbance(&prefix, d)?;
+            crate::scenario::ranges::check_disturbance(&prefix, d)?;
         }
         for (i, f) in self.faults.iter().enumerate() {
             f.validate(&format!("faults[{i}]"), self.sample_rate_hz)?;
