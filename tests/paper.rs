@@ -1,8 +1,9 @@
-//! The paper's section 4, claim by claim, on the simulated stage (SPEC §3).
+//! The paper's section 4, claim by claim, on the simulated stage (docs/model.md § Scenarios).
 //!
 //! Each test runs the presets of `arrc-sim paper` and asserts what the paper claims where our
 //! simulation reproduces it; where it does not, the test asserts what does hold instead and says
-//! so (the README's "Reproducing the paper" lists both). Numbers are the SPEC §3 metrics.
+//! so (the README's "Reproducing the paper" lists both). Numbers are the metrics of
+//! docs/model.md § Metrics.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use arrc_sim::{
@@ -172,8 +173,8 @@ fn step_disturbance_is_absorbed_by_the_arc_estimates_within_a_period() {
     assert!(jump < frozen_jump);
 }
 
-/// The paper's central claim (SPEC's noise scenario): point-to-point learning chatters under
-/// measurement noise, smooth bases do not.
+/// The paper's central claim (the `noise` scenario, docs/model.md § Scenarios): point-to-point
+/// learning chatters under measurement noise, smooth bases do not.
 #[test]
 fn noise_arrc_chatters_and_its_chattering_grows_arc_stays_flat() {
     let p = Profile::Ideal;

@@ -1,8 +1,8 @@
 """The peer a user would otherwise write: the ARC tracking loop in plain Python + numpy.
 
-Same scenario as ``arrc.simulate("tracking", "arc")``: the plant (43) with SPEC §3's defaults
-(M = 0.025, B = 0.1, Coulomb 0.1 V + Stribeck 0.02 V at 2 mm/s with the smooth sign
-tanh(v / 1e-4), cogging 0.02 V sin(2πx/0.06) + 0.005 V sin(4πx/0.06), ±10 V saturation,
+Same scenario as ``arrc.simulate("tracking", "arc")``: the plant (43) with the defaults of
+docs/model.md § Plant (M = 0.025, B = 0.1, Coulomb 0.1 V + Stribeck 0.02 V at 2 mm/s with the
+smooth sign tanh(v / 1e-4), cogging 0.02 V sin(2πx/0.06) + 0.005 V sin(4πx/0.06), ±10 V saturation,
 zero-order hold, classic RK4 with 4 sub-steps per 100 µs sample), the sensors (1 µm encoder,
 round half away from zero; velocity = (y_k − y_{k−4}) / (4 Ts), shorter window at the start),
 the reference y_d = 0.05 (1 − cos 2πt), and the ARC of (51) with the project's defaults
@@ -41,7 +41,7 @@ TS = 1.0 / FS
 AMPLITUDE, PERIOD = 0.05, 1.0
 W_REF = 2.0 * math.pi / PERIOD
 
-# --- plant (43), SPEC §3 defaults ----------------------------------------------------------
+# --- plant (43), defaults of docs/model.md § Plant -------------------------------------------
 MASS, DAMPING = 0.025, 0.1
 COULOMB, STRIBECK, V_STRIBECK, V_SIGN = 0.1, 0.02, 0.002, 1e-4
 PITCH = 0.06

@@ -23,7 +23,7 @@ pub fn finite<T: Real>(x: T) -> bool {
 }
 
 /// The sign function used by the friction regressor: exact `sgn` (with `sgn(0) = 0`) or the smooth
-/// `tanh(v / v_s)` that removes the discontinuity at zero velocity (SPEC reading 3).
+/// `tanh(v / v_s)` that removes the discontinuity at zero velocity (docs/model.md § Readings, 3).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum SignFn<T> {
     /// `sgn(v)`: `1` for `v > 0`, `-1` for `v < 0`, `0` at `v = 0`.

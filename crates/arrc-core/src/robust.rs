@@ -6,7 +6,7 @@
 
 use crate::real::{c, Real};
 
-/// The bound `h` of (49) in the reading of SPEC (reading 2):
+/// The bound `h` of (49) as we read it (docs/model.md § Readings, 2):
 /// `h = ‖θmax − θmin‖ · ‖Φ‖ + d_max`, which bounds `|Φᵀθ̃| + |d|` (condition i of (42)).
 #[inline]
 pub fn h_bound<T: Real>(range_norm: T, phi_norm: T, d_max: T) -> T {

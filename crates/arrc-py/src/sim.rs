@@ -203,7 +203,8 @@ pub struct PySimResult {
     seed: u64,
 }
 
-/// Aliases of trace columns: SPEC §4's `e` is the signal table's `e1`.
+/// Aliases of trace columns: the Python result's `e` is the signal table's `e1`
+/// (docs/model.md § Signals).
 const ALIASES: [(&str, &str); 1] = [("e", "e1")];
 
 impl PySimResult {
@@ -332,8 +333,9 @@ impl PySimResult {
         Ok(d)
     }
 
-    /// The SPEC §3 metrics (of every sample, whatever `keep_every`): transient, final_error,
-    /// convergence_time, chattering, period_s, per_period (list of dicts).
+    /// The metrics of docs/model.md § Metrics (of every sample, whatever `keep_every`):
+    /// transient, final_error, convergence_time, chattering, period_s, per_period (list of
+    /// dicts).
     #[getter]
     fn metrics<'py>(&self, py: Python<'py>) -> Bound<'py, PyDict> {
         self.metrics.bind(py).clone()

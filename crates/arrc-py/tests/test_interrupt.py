@@ -30,7 +30,7 @@ except KeyboardInterrupt:
 """
 
 
-# The bound of the delay between SIGINT and KeyboardInterrupt: the brief's 0.5 s for
+# The bound of the delay between SIGINT and KeyboardInterrupt: 0.5 s for
 # simulate; for step_array below one call's duration, so that an interrupt seen only between
 # calls would fail it most of the time.
 @pytest.mark.parametrize("what, bound", [("simulate", 0.5), ("step_array", 0.15)])

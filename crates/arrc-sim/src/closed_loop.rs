@@ -52,7 +52,8 @@ pub struct RunResult {
     pub controller_params: String,
     /// The recorded signals (empty when the run kept no trace).
     pub trace: Trace,
-    /// SPEC §3 metrics of e1 and u over the scenario's period, of every sample.
+    /// The metrics (docs/model.md § Metrics) of e1 and u over the scenario's period, of every
+    /// sample.
     pub metrics: Metrics,
     /// Samples the controller held because of a non-finite input.
     pub held: u64,

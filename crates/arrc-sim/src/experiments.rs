@@ -19,14 +19,15 @@ pub struct Experiment {
     pub label: &'static str,
     /// Controller overrides `(key, value)` applied on top of the preset.
     pub overrides: &'static [(&'static str, i64)],
-    /// What the paper reports for this case (figure and numbers), or SPEC's claim.
+    /// What the paper reports for this case (figure and numbers), or what the scenario tests
+    /// (docs/model.md § Scenarios).
     pub paper: &'static str,
 }
 
-/// Every run of `arrc-sim paper`: SPEC §3's table, plus the baseline PD where the comparison
-/// needs what the feedback alone leaves, and `arrc-q` (ARRC with the recommended Q filter, not
-/// in the paper; docs/long-runs.md) after the paper's rows of regulation, tracking, payload,
-/// step and noise.
+/// Every run of `arrc-sim paper`: the presets of docs/model.md § Scenarios, plus the baseline PD
+/// where the comparison needs what the feedback alone leaves, and `arrc-q` (ARRC with the
+/// recommended Q filter, not in the paper; docs/long-runs.md) after the paper's rows of
+/// regulation, tracking, payload, step and noise.
 pub fn paper_experiments() -> Vec<Experiment> {
     use ControllerKind::*;
     let e = |scenario, controller, label, overrides, paper| Experiment {
@@ -202,7 +203,7 @@ impl Experiment {
 
 /// `true` when the run did not converge, `!r.metrics.converged` (the one rule of
 /// [`Metrics::converged`](crate::Metrics::converged)): the last full period's error is more
-/// than 1.5 times the first period's (or NaN), so SPEC's convergence time (0 whenever |e1| never
+/// than 1.5 times the first period's (or NaN), so the convergence time (0 whenever |e1| never
 /// exceeds twice the final value) would read as instant convergence.
 pub fn diverges(r: &RunResult) -> bool {
     !r.metrics.converged

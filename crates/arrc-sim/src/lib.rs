@@ -19,7 +19,7 @@
 //!   online metrics, a [`LogSink`], an optional [`Trace`]); the signals are [`LOOP_SIGNALS`] and
 //!   each controller's own table.
 //! * [`compute_metrics`] / [`MetricsAccumulator`]: transient, final error, convergence time and
-//!   chattering (SPEC §3).
+//!   chattering (docs/model.md § Metrics).
 //! * [`LogWriter`](mcap_log::LogWriter) / [`read_log`](mcap_log::read_log): deterministic MCAP logs that Foxglove opens as they are.
 //! * [`sweep`]: gain grids and Monte Carlo seeds run in parallel, one table row per run.
 //!

@@ -1,4 +1,5 @@
-//! The performance metrics of SPEC §3, one definition used by the CLI table, Python and tests.
+//! The performance metrics (docs/model.md § Metrics), one definition used by the CLI table,
+//! Python and tests.
 //!
 //! Input: sample times `t` (s), tracking error `e1 = x1 − y_d` on the true position (m) and
 //! control `u` (V), all of the
@@ -52,7 +53,7 @@ pub struct PeriodMetrics {
     pub rms_du: f64,
 }
 
-/// The SPEC §3 metrics of one run.
+/// The metrics of one run (docs/model.md § Metrics).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Metrics {
     /// The period used, s.

@@ -5,8 +5,9 @@
 //! M ẋ2 = u − B x2 − F_fn(x2) − F_EM(x1, x2) + d(x, t),      y = x1,  u in volts.
 //! ```
 //!
-//! The paper gives no plant numbers; the defaults of [`PlantParams`] are those of SPEC §3 (M, B and
-//! A_f as in public course code for the same kind of stage, the rest ours). Forces are expressed in
+//! The paper gives no plant numbers; the defaults of [`PlantParams`] are those of
+//! docs/model.md § Plant (M, B and A_f as in public course code for the same kind of stage, the
+//! rest ours). Forces are expressed in
 //! volts (force divided by the force constant, ≈ 91 N/V), masses in V·s²/m.
 //!
 //! * Friction `F_fn(v) = (A_f + A_s·exp(−(v/v_s)²)) · tanh(v/v_ε)`: Coulomb friction A_f plus a
@@ -30,8 +31,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{positive, Result, SimError};
 
-/// Force constant of the stage used for the payload preset (SPEC §3): ≈ 91 N/V, so a payload of
-/// m kg adds m / 91 V·s²/m to the mass M.
+/// Force constant of the stage used for the payload preset (docs/model.md § Plant): ≈ 91 N/V,
+/// so a payload of m kg adds m / 91 V·s²/m to the mass M.
 pub const FORCE_CONSTANT_N_PER_V: f64 = 91.0;
 
 /// Largest allowed number of RK4 sub-steps per sample.
@@ -59,7 +60,8 @@ pub struct CoggingHarmonic {
 
 /// Physical parameters of the linear-motor plant (43), all in volts, metres and seconds.
 ///
-/// Every field has a default (SPEC §3), so a scenario file may give only the ones it changes.
+/// Every field has a default (docs/model.md § Plant), so a scenario file may give only the
+/// ones it changes.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct PlantParams {

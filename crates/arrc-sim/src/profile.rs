@@ -1,8 +1,9 @@
 //! Sensor/plant profiles: the parts of the stage the paper does not give.
 //!
 //! The paper reports a final ARC tracking error of 6-7 µm (Fig 5) but gives no plant numbers, no
-//! noise levels and no cogging amplitude. With SPEC §3's defaults and only the 1 µm encoder
-//! quantisation (the **ideal** profile, what every preset uses), ARC's final tracking error on
+//! noise levels and no cogging amplitude. With the defaults of docs/model.md § Plant and only the
+//! 1 µm encoder quantisation (the **ideal** profile, what every preset uses), ARC's final tracking
+//! error on
 //! the simulator is about 1.6 µm: the simulated stage is cleaner than the real one. The
 //! **paper** profile adds the unmodelled parts a real iron-core linear-motor stage has, chosen so
 //! that ARC's final tracking error lands in the paper's range without touching any controller
@@ -30,7 +31,8 @@ use crate::scenario::{Scenario, System};
 #[serde(rename_all = "lowercase")]
 #[value(rename_all = "lowercase")]
 pub enum Profile {
-    /// The preset as it is: SPEC §3's plant, 1 µm quantisation, no added noise.
+    /// The preset as it is: the default plant (docs/model.md § Plant), 1 µm quantisation, no
+    /// added noise.
     #[default]
     Ideal,
     /// The calibrated stage of the module docs.

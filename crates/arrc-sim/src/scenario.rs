@@ -1,5 +1,5 @@
-//! Scenarios: everything a run needs except the controller, as presets (SPEC §3's table) or
-//! loaded from a TOML file.
+//! Scenarios: everything a run needs except the controller, as presets (docs/model.md
+//! § Scenarios) or loaded from a TOML file.
 //!
 //! A scenario file is refused before any run if it does not parse (unknown field, unknown
 //! `kind`, wrong type: serde's message names the field and lists the allowed values) or if
@@ -52,7 +52,7 @@ fn default_sample_rate() -> f64 {
     10_000.0
 }
 
-/// One simulation scenario (SPEC §3).
+/// One simulation scenario (docs/model.md § Scenarios).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Scenario {
@@ -140,7 +140,7 @@ impl Scenario {
         &PRESETS
     }
 
-    /// The preset of SPEC §3's table called `name`:
+    /// The preset of docs/model.md § Scenarios called `name`:
     ///
     /// | name | reference | disturbance | other | duration |
     /// |---|---|---|---|---|

@@ -21,7 +21,7 @@ use crate::gaussian::{Gaussian, POSITION_NOISE_STREAM, VELOCITY_NOISE_STREAM};
 /// Largest allowed velocity window.
 pub const MAX_VELOCITY_WINDOW: u32 = 100_000;
 
-/// Sensor parameters (SPEC §3 defaults).
+/// Sensor parameters (defaults: docs/model.md § Sensors).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SensorParams {

@@ -8,12 +8,12 @@ use crate::real::{c, Real, SignFn};
 /// `Φ = [1, cos ωt, sin ωt, −sgn(v)]ᵀ`, i.e. a one-harmonic [`Fourier`] basis stacked with a
 /// [`Friction`] term.
 ///
-/// The friction entry is `−sgn(·)` (SPEC reading 3) so that θ4 ∈ [0, 0.15] is the Coulomb
-/// amplitude A_f and `u_a = −Φᵀθ̂` compensates friction with the right sign.
+/// The friction entry is `−sgn(·)` (docs/model.md § Readings, 3) so that θ4 ∈ [0, 0.15] is the
+/// Coulomb amplitude A_f and `u_a = −Φᵀθ̂` compensates friction with the right sign.
 pub type MotorRegressor<T> = Stack<Fourier<T, 3>, Friction<T>, 3, 1>;
 
 /// Builds the regressor of (51) for the fundamental `omega` (rad/s): 2π for the tracking
-/// experiments (T = 1 s), 200π for set-point regulation (SPEC reading 4).
+/// experiments (T = 1 s), 200π for set-point regulation (docs/model.md § Readings, 4).
 ///
 /// The friction sign defaults to the smooth sign `tanh(v_d / 1 mm/s)` of the **desired**
 /// velocity: (46) defines φ_d(t) on the desired trajectory (`F_fn(ẏ_d)`), and the measured
@@ -37,8 +37,8 @@ pub fn motor_regressor_with<T: Real>(
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
 pub enum SignKind {
-    /// `"smooth"`: `tanh(v / sign_velocity_scale)`, continuous at zero velocity (SPEC
-    /// reading 3). The default.
+    /// `"smooth"`: `tanh(v / sign_velocity_scale)`, continuous at zero velocity
+    /// (docs/model.md § Readings, 3). The default.
     #[default]
     Smooth,
     /// `"exact"`: `sgn(v)` as printed in (51), with `sgn(0) = 0`.

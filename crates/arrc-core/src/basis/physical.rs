@@ -42,7 +42,7 @@ pub struct Friction<T> {
     pub sign: SignFn<T>,
     /// Measured or desired velocity.
     pub source: VelocitySource,
-    /// Multiplier (−1 for the motor convention of (51), SPEC reading 3).
+    /// Multiplier (−1 for the motor convention of (51), docs/model.md § Readings, 3).
     pub scale: T,
 }
 

@@ -11,8 +11,9 @@ use crate::real::{c, Real};
 
 /// Parameters of the motor-form ARC (49) with the adaptation law `θ̂̇ = Proj(ΓΦξ)` (39).
 ///
-/// `Default` (for `N = 4`) is the paper's (51) as read in SPEC: θmin = [−2, −2, −2, 0] (the
-/// printed `[−2, 2, 2, 0]` is a typo, reading 1), `Ts = 100 µs` (10 kHz).
+/// `Default` (for `N = 4`) is the paper's (51) as read in docs/model.md § Readings:
+/// θmin = [−2, −2, −2, 0] (the printed `[−2, 2, 2, 0]` is a typo, reading 1), `Ts = 100 µs`
+/// (10 kHz).
 ///
 /// Units are those of the motor loop: `u` in V, `y` in m, ξ in m/s. With the `serde` feature
 /// the struct reads from and writes to any serde format; a missing field takes its `Default`
@@ -62,7 +63,7 @@ pub struct ArcParams<T, const N: usize> {
     #[cfg_attr(feature = "serde", serde(with = "crate::serde_vec"))]
     pub gamma: SVector<T, N>,
     /// Override of the bound `h ≥ 0` (V) of u_s2 (49); `None` (the default) evaluates
-    /// `‖θmax−θmin‖·‖Φ‖ + d_max` every sample (SPEC reading 2).
+    /// `‖θmax−θmin‖·‖Φ‖ + d_max` every sample (docs/model.md § Readings, 2).
     pub h: Option<T>,
     /// Output limit `u_max > 0` (V): `|u|` is clamped to it and the sample reported
     /// [`Status::Saturated`](crate::Status::Saturated) (the parts stay as computed, θ̂ adapts

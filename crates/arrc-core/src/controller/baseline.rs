@@ -15,8 +15,8 @@ use crate::real::{c, finite, Real};
 /// `(kd_ref s + kp) / (M s² + (B + kd) s + kp)` (for `ki = 0`). [`BaselineParams::matched`]
 /// places its poles and zero on those of the DTRC's closed-loop model `B(q⁻¹)/A(q⁻¹)` of (53),
 /// mapped to continuous time by `s = ln(z)/Ts`; `Default` is that design for the paper's A, B
-/// on SPEC §3's default plant (M = 0.025, B = 0.1, Ts = 100 µs), where it gives kp ≈ 2040.4,
-/// kd ≈ 9.897, kd_ref ≈ 3.797.
+/// on the default plant of docs/model.md § Plant (M = 0.025, B = 0.1, Ts = 100 µs), where it
+/// gives kp ≈ 2040.4, kd ≈ 9.897, kd_ref ≈ 3.797.
 ///
 /// How close the nominal sampled loop (zero-order hold, 10 kHz) is to B/A, as printed (and
 /// asserted below 2.5 %, 6 % and 0.45) by

@@ -12,8 +12,9 @@ use crate::scenario::Scenario;
 
 use super::spec::ScenarioSource;
 
-/// The scalars of one run: the SPEC §3 metrics of [`Metrics`](crate::Metrics) and the
-/// controller's counts. One row of a sweep's table (with the run's grid values).
+/// The scalars of one run: the metrics (docs/model.md § Metrics) of
+/// [`Metrics`](crate::Metrics) and the controller's counts. One row of a sweep's table (with the
+/// run's grid values).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PointRow {
     /// The seed the run used.
