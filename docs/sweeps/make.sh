@@ -5,6 +5,11 @@
 # then PYTHON=.venv/bin/python sh docs/sweeps/make.sh).
 set -eu
 cd "$(dirname "$0")/../.."
+if ! "${PYTHON:-python3}" -c 'import matplotlib' 2>/dev/null; then
+    echo "docs/sweeps/make.sh: ${PYTHON:-python3} has no matplotlib; install it (see above) and" \
+        "run PYTHON=.venv/bin/python sh docs/sweeps/make.sh" >&2
+    exit 1
+fi
 mkdir -p out/sweeps
 for s in gain_study mc_arc mc_arrc mc_arrc_q; do
     cargo run -q --release -p arrc-sim -- sweep "docs/sweeps/$s.toml" --out "out/sweeps/$s.csv"
