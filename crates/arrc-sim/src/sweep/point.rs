@@ -1,19 +1,20 @@
 //! One point of a sweep: a scenario with overrides and a seed, run with no trace, reduced to a
 //! row of scalars.
 
-use crate::closed_loop::{run_with, Recording, RunOptions, RunResult};
 use crate::controllers::ControllerKind;
 use crate::error::Result;
-use crate::experiments::diverges;
-use crate::log_sink::LogSink;
-use crate::overrides::apply_override;
-use crate::profile::Profile;
+use crate::run::closed_loop::{run_with, Recording, RunOptions, RunResult};
+use crate::run::log_sink::LogSink;
+use crate::scenario::experiments::diverges;
+use crate::scenario::overrides::apply_override;
+use crate::scenario::profile::Profile;
 use crate::scenario::Scenario;
 
 use super::spec::ScenarioSource;
 
-/// The scalars of one run: the SPEC §3 metrics of [`Metrics`](crate::Metrics) and the
-/// controller's counts. One row of a sweep's table (with the run's grid values).
+/// The scalars of one run: the metrics (docs/model.md § Metrics) of
+/// [`Metrics`](crate::Metrics) and the controller's counts. One row of a sweep's table (with the
+/// run's grid values).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PointRow {
     /// The seed the run used.
