@@ -43,14 +43,18 @@
 // many runs. Everything public is re-exported here, so paths do not change with the layout.
 mod controllers;
 mod error;
+mod experiments;
 pub mod mcap_log;
 mod run;
 mod scenario;
+mod signals;
 pub mod sweep;
 mod world;
 
 pub use controllers::*;
 pub use error::{compact, one_line, ParseDetail, Result, SimError};
+pub use experiments::*;
 pub use run::*;
 pub use scenario::*;
+pub use signals::*;
 pub use world::*;

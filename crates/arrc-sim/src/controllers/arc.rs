@@ -15,7 +15,7 @@ use serde_json::{Map, Value};
 use super::settings::Flat;
 use super::{write_estimate, LoopInfo, Settings, SimController};
 use crate::error::{Result, SimError};
-use crate::run::signals::{sig, Estimate, Signal};
+use crate::signals::{sig, Estimate, Signal};
 
 /// The signals of both ARC forms (and of ARRC, whose control law has the same parts).
 pub(crate) const ARC_SIGNALS: [Signal; 5] = [

@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 use super::arc::{core_err, first_order_input, write_parts, ARC_SIGNALS, FIRST_ORDER_SIGNALS};
 use super::{memory, write_estimate, LoopInfo, Settings, SimController};
 use crate::error::{Result, SimError};
-use crate::run::signals::{Estimate, Signal};
+use crate::signals::{Estimate, Signal};
 
 /// The motor ARRC's settings (`[controller.arrc]`): [`ArrcParams`] (52).
 pub type ArrcSettings = ArrcParams<f64>;

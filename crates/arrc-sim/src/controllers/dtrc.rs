@@ -7,7 +7,7 @@ use super::arc::core_err;
 use super::settings::Flat;
 use super::{memory, LoopInfo, Settings, SimController};
 use crate::error::Result;
-use crate::run::signals::{sig, Estimate, Signal};
+use crate::signals::{sig, Estimate, Signal};
 
 /// The loop around DTRC (`[controller.dtrc]` besides the [`DtrcParams`] of (53)): its period
 /// and the baseline feedback it plugs into.

@@ -33,7 +33,7 @@ pub use settings::Flat;
 pub use typed::{ControllerSettings, Controllers};
 
 use crate::error::{Result, SimError};
-use crate::run::signals::{Estimate, Signal};
+use crate::signals::{Estimate, Signal};
 use crate::world::system::System;
 
 /// Which controller runs the loop (the name used by the CLI, TOML and Python).

@@ -5,7 +5,7 @@ use arrc_core::{Baseline, BaselineParams, MotorInput, ParamError, Status};
 use super::arc::core_err;
 use super::{LoopInfo, Settings, SimController};
 use crate::error::Result;
-use crate::run::signals::{sig, Estimate, Signal};
+use crate::signals::{sig, Estimate, Signal};
 
 /// The baseline's settings (`[controller.pid]`): [`BaselineParams`] (the sample time is the
 /// scenario's).

@@ -22,10 +22,10 @@ use arrc_core::{MotorInput, Status};
 use crate::controllers::{ControllerKind, ControllerSettings, LoopInfo, SimController};
 use crate::error::{Result, SimError};
 use crate::run::metrics::{Metrics, MetricsAccumulator};
-use crate::run::signals::{loop_index as li, LOOP_SIGNALS};
 use crate::run::sink::{Layout, Sink};
 use crate::run::trace::{Trace, TraceSink};
 use crate::scenario::Scenario;
+use crate::signals::{loop_index as li, LOOP_SIGNALS};
 use crate::world::disturbance::DisturbanceSet;
 use crate::world::faults::{ActiveFaults, FaultCounts, FaultSchedule};
 use crate::world::first_order::FirstOrderPlant;
@@ -69,9 +69,9 @@ pub struct RunResult {
     /// Number of samples run.
     pub samples: u64,
     /// The controller's signals (`u` first).
-    pub signals: &'static [crate::run::signals::Signal],
+    pub signals: &'static [crate::signals::Signal],
     /// The controller's estimate.
-    pub estimate: Option<crate::run::signals::Estimate>,
+    pub estimate: Option<crate::signals::Estimate>,
 }
 
 impl RunResult {
@@ -79,8 +79,8 @@ impl RunResult {
     pub fn control_layout(
         &self,
     ) -> (
-        &'static [crate::run::signals::Signal],
-        Option<crate::run::signals::Estimate>,
+        &'static [crate::signals::Signal],
+        Option<crate::signals::Estimate>,
     ) {
         (self.signals, self.estimate)
     }

@@ -21,10 +21,10 @@ use std::path::{Path, PathBuf};
 
 use crate::error::{Result, SimError};
 use crate::mcap_log::{FieldShape, FieldSpec, LogWriter, TopicSpec, WriteOptions};
-use crate::run::signals::{
+use crate::run::sink::{Layout, Sink};
+use crate::signals::{
     Signal, FAULT_MESSAGE, FAULT_SIGNALS, FAULT_TOPIC, LOOP_MESSAGE, LOOP_SIGNALS, LOOP_TOPIC,
 };
-use crate::run::sink::{Layout, Sink};
 use crate::world::faults::{ActiveFaults, FaultSchedule};
 
 /// Name of the metadata record of a run's log.

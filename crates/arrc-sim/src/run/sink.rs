@@ -4,8 +4,8 @@
 
 use crate::controllers::ControllerKind;
 use crate::error::Result;
-use crate::run::signals::{Estimate, Signal};
 use crate::scenario::Scenario;
+use crate::signals::{Estimate, Signal};
 
 /// What a sink is told before the first sample.
 #[derive(Debug, Clone, Copy)]

@@ -2,8 +2,8 @@
 //! caller asks for it (every sample, or every n-th).
 
 use crate::error::{Result, SimError};
-use crate::run::signals::{Estimate, Signal, LOOP_SIGNALS};
 use crate::run::sink::{Layout, Sink};
+use crate::signals::{Estimate, Signal, LOOP_SIGNALS};
 
 /// Largest number of trace rows a run may keep: 5·10⁷ (5 000 s at 10 kHz at every sample);
 /// a longer run keeps every n-th sample, or none, and streams the rest to its log.
@@ -43,7 +43,7 @@ impl Trace {
 
     /// The column of signal `name`.
     pub fn column(&self, name: &str) -> Option<&[f64]> {
-        let i = crate::run::signals::position(&self.signals, name)?;
+        let i = crate::signals::position(&self.signals, name)?;
         self.columns.get(i).map(Vec::as_slice)
     }
 

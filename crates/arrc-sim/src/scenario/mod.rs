@@ -9,12 +9,9 @@
 //! Sample times are `t_k = k / sample_rate_hz` ([`Scenario::time`]), computed from the integer
 //! sample index so that long runs do not drift and a step at `t = 4.0` lands on sample 40 000.
 
-pub(crate) mod experiments;
 pub(crate) mod overrides;
 pub(crate) mod profile;
-pub(crate) mod ranges;
 
-pub use experiments::*;
 pub use overrides::*;
 pub use profile::*;
 
@@ -385,7 +382,7 @@ impl Scenario {
     /// Checks every value range; the error names the field (`plant.mass`, `duration_s`,
     /// `faults[1].duration_s`, ...) and its allowed range. Besides the physical constraints
     /// (positive masses, ...) every value must be plausible: see the table of ranges in
-    /// `src/ranges.rs` (`plant.mass` in (0, 1e3] V·s²/m, `sample_rate_hz` in [1, 1e7] Hz, a
+    /// `src/world/ranges.rs` (`plant.mass` in (0, 1e3] V·s²/m, `sample_rate_hz` in [1, 1e7] Hz, a
     /// metrics period of at least 2 samples and at most 1e6 periods per run, ...).
     pub fn validate(&self) -> Result<()> {
         positive("duration_s", self.duration_s)?;
@@ -411,13 +408,13 @@ impl Scenario {
             });
         }
         self.reference.validate()?;
-        crate::scenario::ranges::check_reference(&self.reference)?;
+        crate::world::ranges::check_reference(&self.reference)?;
         let period_field = if self.period_s.is_some() {
             "period_s"
         } else {
             "reference.period"
         };
-        crate::scenario::ranges::check_timing(
+        crate::world::ranges::check_timing(
             self.sample_rate_hz,
             self.duration_s,
             period_field,
@@ -426,7 +423,7 @@ impl Scenario {
         for (i, d) in self.disturbances.iter().enumerate() {
             let prefix = format!("disturbances[{i}]");
             d.validate(&prefix)?;
-            crate::scenario::ranges::check_disturbance(&prefix, d)?;
+            crate::world::ranges::check_disturbance(&prefix, d)?;
         }
         for (i, f) in self.faults.iter().enumerate() {
             f.validate(&format!("faults[{i}]"), self.sample_rate_hz)?;

@@ -3,9 +3,9 @@
 
 use crate::controllers::ControllerKind;
 use crate::error::Result;
+use crate::experiments::diverges;
 use crate::run::closed_loop::{run_with, Recording, RunOptions, RunResult};
 use crate::run::log_sink::LogSink;
-use crate::scenario::experiments::diverges;
 use crate::scenario::overrides::apply_override;
 use crate::scenario::profile::Profile;
 use crate::scenario::Scenario;

@@ -37,7 +37,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::Result;
-use crate::scenario::ranges::{check, Range};
+use crate::world::ranges::{check, Range};
 
 /// One scheduled fault; TOML `[[faults]]` with `kind = "encoder-dropout" | "encoder-glitch" |
 /// "sensor-stuck" | "actuator-limit" | "missed-samples"`, its window `t_s` and `duration_s`

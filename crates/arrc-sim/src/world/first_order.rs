@@ -65,7 +65,7 @@ impl Default for FirstOrderParams {
 impl FirstOrderParams {
     /// Checks every field; error field names are prefixed with `first_order.`.
     pub fn validate(&self) -> Result<()> {
-        use crate::scenario::ranges::{check, check_with, Range};
+        use crate::world::ranges::{check, check_with, Range};
         const COEF: Range = Range::closed(-1e3, 1e3, "1/s");
         for (i, t) in self.phi.iter().enumerate() {
             if t.order > 64 {

@@ -148,7 +148,7 @@ impl PlantParams {
 
     /// Checks every field; error field names are prefixed with `plant.`.
     pub fn validate(&self) -> Result<()> {
-        use crate::scenario::ranges::{check, check_with, Range, PHASE, VOLTS};
+        use crate::world::ranges::{check, check_with, Range, PHASE, VOLTS};
         const FRICTION: Range = Range::closed(0.0, 1e3, "V");
         check(
             "plant.mass",

@@ -49,7 +49,7 @@ impl Default for SensorParams {
 impl SensorParams {
     /// Checks every field; error field names are prefixed with `sensors.`.
     pub fn validate(&self) -> Result<()> {
-        use crate::scenario::ranges::{check, Range};
+        use crate::world::ranges::{check, Range};
         check(
             "sensors.resolution",
             self.resolution,
