@@ -348,10 +348,10 @@ fn run_samples(
         lv[li::U_APPLIED] = u_applied;
         metrics.push(t, lv[li::E1], u);
         if let Some(tr) = trace.as_deref_mut() {
-            tr.sample(k, &lv, &control)?;
+            tr.sample(k, &lv, &control, &faults)?;
         }
         for s in recording.sinks.iter_mut() {
-            s.sample(k, &lv, &control)?;
+            s.sample(k, &lv, &control, &faults)?;
         }
         if k % 1000 == 999 {
             if let Some(p) = recording.progress.as_mut() {

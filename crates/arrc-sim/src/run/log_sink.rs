@@ -25,7 +25,7 @@ use crate::run::sink::{Layout, Sink};
 use crate::signals::{
     Signal, FAULT_MESSAGE, FAULT_SIGNALS, FAULT_TOPIC, LOOP_MESSAGE, LOOP_SIGNALS, LOOP_TOPIC,
 };
-use crate::world::faults::{ActiveFaults, FaultSchedule};
+use crate::world::faults::ActiveFaults;
 
 /// Name of the metadata record of a run's log.
 pub const METADATA_NAME: &str = "arrc";
@@ -48,8 +48,8 @@ pub struct LogSink {
     error: Option<SimError>,
     rate: f64,
     control_width: usize,
-    /// The scenario's faults (empty: no fault topic) and the state last logged.
-    faults: FaultSchedule,
+    /// Whether the scenario has faults (else no fault topic), and the state last logged.
+    has_faults: bool,
     last_faults: Option<ActiveFaults>,
 }
 
@@ -119,7 +119,7 @@ impl LogSink {
             error: None,
             rate: 1.0,
             control_width: 0,
-            faults: FaultSchedule::default(),
+            has_faults: false,
             last_faults: None,
         }
     }
@@ -147,12 +147,11 @@ impl LogSink {
         }
     }
 
-    /// The fault topic at sample `k`: the schedule is the loop's, so the states agree.
-    fn log_faults(&mut self, k: u64) {
-        if self.faults.is_empty() {
+    /// The fault topic at sample `k`, from the loop's fault state `now`.
+    fn log_faults(&mut self, k: u64, now: ActiveFaults) {
+        if !self.has_faults {
             return;
         }
-        let now = self.faults.at(k);
         let last = self.last_faults.replace(now);
         if last == Some(now) {
             return;
@@ -197,7 +196,7 @@ impl Sink for LogSink {
             ("version".to_string(), env!("CARGO_PKG_VERSION").to_string()),
         ]);
         self.rate = s.sample_rate_hz;
-        self.faults = FaultSchedule::new(&s.faults, s.sample_rate_hz);
+        self.has_faults = !s.faults.is_empty();
         self.last_faults = None;
         self.control_width = layout.signals.len() + layout.estimate.map_or(0, |e| e.len);
         self.writer = Some(LogWriter::create(
@@ -209,8 +208,14 @@ impl Sink for LogSink {
         Ok(())
     }
 
-    fn sample(&mut self, k: u64, loop_values: &[f64], control: &[f64]) -> Result<()> {
-        self.log_faults(k);
+    fn sample(
+        &mut self,
+        k: u64,
+        loop_values: &[f64],
+        control: &[f64],
+        faults: &ActiveFaults,
+    ) -> Result<()> {
+        self.log_faults(k, *faults);
         if k % self.options.every != 0 {
             return Ok(());
         }

@@ -6,6 +6,7 @@ use crate::controllers::ControllerKind;
 use crate::error::Result;
 use crate::scenario::Scenario;
 use crate::signals::{Estimate, Signal};
+use crate::world::faults::ActiveFaults;
 
 /// What a sink is told before the first sample.
 #[derive(Debug, Clone, Copy)]
@@ -31,9 +32,16 @@ pub trait Sink {
         Ok(())
     }
 
-    /// Sample `k`: the [`LOOP_SIGNALS`](crate::LOOP_SIGNALS) values and the controller's
-    /// signals followed by its estimate.
-    fn sample(&mut self, k: u64, loop_values: &[f64], control: &[f64]) -> Result<()>;
+    /// Sample `k`: the [`LOOP_SIGNALS`](crate::LOOP_SIGNALS) values, the controller's signals
+    /// followed by its estimate, and the faults active at this sample (the loop's own state, so
+    /// a sink never recomputes it).
+    fn sample(
+        &mut self,
+        k: u64,
+        loop_values: &[f64],
+        control: &[f64],
+        faults: &ActiveFaults,
+    ) -> Result<()>;
 
     /// Called once after the last sample (not after an error).
     fn end(&mut self) -> Result<()> {

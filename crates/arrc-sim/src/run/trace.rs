@@ -4,6 +4,7 @@
 use crate::error::{Result, SimError};
 use crate::run::sink::{Layout, Sink};
 use crate::signals::{Estimate, Signal, LOOP_SIGNALS};
+use crate::world::faults::{ActiveFaults, FaultSchedule};
 
 /// Largest number of trace rows a run may keep: 5·10⁷ (5 000 s at 10 kHz at every sample);
 /// a longer run keeps every n-th sample, or none, and streams the rest to its log.
@@ -66,6 +67,9 @@ impl Trace {
     /// values, the controller's values (signals then estimate). `layout` must be the run's.
     pub fn replay(&self, sink: &mut dyn Sink, layout: &Layout<'_>) -> Result<()> {
         sink.begin(layout)?;
+        // The trace keeps no fault state: the schedule is the loop's, so the states agree.
+        let scenario = layout.scenario;
+        let mut schedule = FaultSchedule::new(&scenario.faults, scenario.sample_rate_hz);
         let n_loop = LOOP_SIGNALS.len();
         let est_len = self.estimate.map_or(0, |e| e.len);
         let mut lv = vec![0.0; n_loop];
@@ -82,7 +86,13 @@ impl Trace {
             if let Some(src) = self.estimate_rows.get(row * est_len..(row + 1) * est_len) {
                 control[c0..].copy_from_slice(src);
             }
-            sink.sample(row as u64 * self.every, &lv, &control)?;
+            let k = row as u64 * self.every;
+            let faults = if schedule.is_empty() {
+                ActiveFaults::default()
+            } else {
+                schedule.at(k)
+            };
+            sink.sample(k, &lv, &control, &faults)?;
         }
         sink.end()
     }
@@ -163,7 +173,13 @@ impl Sink for TraceSink {
         Ok(())
     }
 
-    fn sample(&mut self, k: u64, loop_values: &[f64], control: &[f64]) -> Result<()> {
+    fn sample(
+        &mut self,
+        k: u64,
+        loop_values: &[f64],
+        control: &[f64],
+        _faults: &ActiveFaults,
+    ) -> Result<()> {
         if k % self.every != 0 {
             return Ok(());
         }
