@@ -11,8 +11,9 @@
 //! | [`DtrcLoop`] = [`Dtrc`] + [`Baseline`] | (53) | nothing (internal model q⁻ᴺ) | O(N), caller's storage |
 //!
 //! Shared pieces: the discontinuous [`projection`] (6)/(40), the [`basis`] functions (33)/(35),
-//! the [`robust`] feedback (12)-(14)/(49). Every controller is built from a parameter struct whose
-//! `Default` is the paper's values, validated once by `new` (a typed [`ParamError`] names the bad
+//! the [`robust`] feedback (12)-(14)/(49), and the gain conditions (50) of the motor law against
+//! the bounds (47) in [`design`] ([`require_gains`]: a start-up check for firmware). Every
+//! controller is built from a parameter struct whose `Default` is the paper's values, validated once by `new` (a typed [`ParamError`] names the bad
 //! parameter), and stepped once per sample with the newest measurement. `step` never allocates or
 //! panics; a non-finite input never reaches an estimate or the memory (the sample is held:
 //! `u = 0`, [`Status::HeldNonFinite`]).
@@ -77,6 +78,7 @@
 
 pub mod basis;
 pub mod controller;
+pub mod design;
 mod error;
 pub mod memory;
 pub mod projection;
@@ -86,6 +88,7 @@ pub mod robust;
 mod serde_vec;
 
 pub use controller::*;
+pub use design::{check_gains, require_gains, Gammas, Margins, MotorGains};
 pub use error::ParamError;
 pub use memory::{memory_len, PeriodMemory, QTaps};
 pub use real::{c, finite, Real, SignFn};
