@@ -35,12 +35,16 @@ use crate::{ArcParams, ArrcParams};
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Gammas<T> {
     /// γ1 ≥ 0, the coefficient of |e1|.
+    #[cfg_attr(feature = "serde", serde(rename = "gamma1"))]
     pub g1: T,
     /// γ2 ≥ 0, the coefficient of e1².
+    #[cfg_attr(feature = "serde", serde(rename = "gamma2"))]
     pub g2: T,
     /// γ3 ≥ 0, the coefficient of |ξ|.
+    #[cfg_attr(feature = "serde", serde(rename = "gamma3"))]
     pub g3: T,
     /// γ4 ≥ 0, the coefficient of |ξ||e1|.
+    #[cfg_attr(feature = "serde", serde(rename = "gamma4"))]
     pub g4: T,
 }
 

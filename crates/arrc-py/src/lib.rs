@@ -13,6 +13,7 @@
 
 mod controllers;
 mod convert;
+mod design;
 mod error;
 mod log;
 mod sim;
@@ -67,5 +68,6 @@ fn _arrc(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(read_mcap, m)?)?;
     m.add_function(wrap_pyfunction!(read_metadata, m)?)?;
     sim::register(m)?;
+    design::register(m)?;
     Ok(())
 }

@@ -22,7 +22,7 @@ fn presets() -> Vec<&'static str> {
 }
 
 /// A preset name, or a path (str or os.PathLike) of a scenario TOML file.
-fn load_scenario(obj: &Bound<'_, PyAny>) -> PyResult<Scenario> {
+pub(crate) fn load_scenario(obj: &Bound<'_, PyAny>) -> PyResult<Scenario> {
     let allowed = Scenario::preset_names().join(", ");
     if let Ok(s) = obj.cast::<PyString>() {
         let name: String = s.extract()?;

@@ -21,6 +21,8 @@
 //! * [`compute_metrics`] / [`MetricsAccumulator`]: transient, final error, convergence time and
 //!   chattering (SPEC §3).
 //! * [`LogWriter`](mcap_log::LogWriter) / [`read_log`](mcap_log::read_log): deterministic MCAP logs that Foxglove opens as they are.
+//! * [`design`]: the bounds (47) of a scenario's stage, the smallest gains of (50), the bound h of
+//!   (49) and the verdict on the scenario's own gains (`arrc-sim design`).
 //! * [`sweep`]: gain grids and Monte Carlo seeds run in parallel, one table row per run.
 //!
 //! Everything is `f64`, deterministic (seeded ChaCha streams, no wall clock) and allocation-free
@@ -40,6 +42,7 @@
 
 mod closed_loop;
 mod controllers;
+pub mod design;
 mod disturbance;
 mod error;
 mod experiments;

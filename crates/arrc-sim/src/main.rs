@@ -91,6 +91,35 @@ enum Command {
         #[command(flatten)]
         log: LogArgs,
     },
+    /// Design from the bounds: the constants of (47) for the scenario's stage, the smallest
+    /// gains of (50), the bound h of (49) and the verdict on the scenario's own gains.
+    Design {
+        /// A preset name (see `arrc-sim scenarios`) or a TOML file.
+        #[arg(long)]
+        scenario: String,
+        /// The controller whose law (49) is checked.
+        #[arg(long, value_enum, default_value_t = ControllerKind::Arc)]
+        controller: ControllerKind,
+        /// The l1 of the minimal gains (default: the scenario's).
+        #[arg(long)]
+        l1: Option<f64>,
+        /// Largest payload in kg: the mass range's upper end (default: the scenario's payload).
+        #[arg(long = "payload-max-kg")]
+        payload_max_kg: Option<f64>,
+        /// Also the verdict at each of these largest payloads, kg (comma-separated).
+        #[arg(long = "payload-sweep", value_delimiter = ',')]
+        payload_sweep: Vec<f64>,
+        /// Override a scenario or controller parameter before the check: KEY=VALUE, repeatable.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Also run the scenario with its own gains and with the minimal gains (rounded up to
+        /// 4 significant digits) and print their metrics.
+        #[arg(long)]
+        run: bool,
+        /// Print the report as JSON instead of text.
+        #[arg(long)]
+        json: bool,
+    },
     /// List the preset scenarios.
     Scenarios,
 }
@@ -154,6 +183,27 @@ fn main() -> ExitCode {
             logs,
             log,
         } => cmd_sweep(&spec, jobs, out.as_deref(), logs, &log),
+        Command::Design {
+            scenario,
+            controller,
+            l1,
+            payload_max_kg,
+            payload_sweep,
+            set,
+            run,
+            json,
+        } => cmd_design(
+            &scenario,
+            &arrc_sim::design::DesignOptions {
+                controller,
+                l1,
+                payload_max_kg,
+            },
+            &payload_sweep,
+            &set,
+            run,
+            json,
+        ),
         Command::Scenarios => cmd_scenarios(),
     };
     match result {
@@ -354,6 +404,87 @@ fn cmd_run(
         Some(Ok(p)) => out!("log: {}", p.display()),
         Some(Err(e)) => return Err(e),
         None => {}
+    }
+    Ok(())
+}
+
+/// `x` rounded up to 4 significant digits (a minimal gain that still satisfies (50)).
+fn round_up(x: f64) -> f64 {
+    if x <= 0.0 || !x.is_finite() {
+        return x;
+    }
+    let scale = 10f64.powi(3 - x.log10().floor() as i32);
+    (x * scale).ceil() / scale
+}
+
+fn cmd_design(
+    name: &str,
+    options: &arrc_sim::design::DesignOptions,
+    payloads: &[f64],
+    set: &[String],
+    run: bool,
+    json: bool,
+) -> Result<(), SimError> {
+    use arrc_sim::design::{design, format_design, format_payload_sweep, payload_sweep};
+    let (mut scenario, _) = load_scenario(name)?;
+    let kind = options.controller;
+    for item in set {
+        let (k, v) = parse_set(item)?;
+        apply_override(&mut scenario, kind, &k, v)?;
+    }
+    let report = design(&scenario, options)?;
+    let sweep = if payloads.is_empty() {
+        None
+    } else {
+        Some(payload_sweep(&scenario, kind, payloads)?)
+    };
+    if json {
+        let value = serde_json::json!({ "design": report, "payload_sweep": sweep });
+        let text = serde_json::to_string_pretty(&value).map_err(|e| SimError::Inconsistent {
+            field: "--json".into(),
+            reason: e.to_string(),
+        })?;
+        out!("{text}");
+    } else {
+        emit(&format_design(&report))?;
+        if let Some(rows) = &sweep {
+            out!("payload sweep (the scenario's gains, l1 = {}):", report.settings.gains.l1);
+            emit(&format_payload_sweep(rows))?;
+        }
+    }
+    if run {
+        let m = &report.minimal;
+        let mut minimal = scenario.clone();
+        for (key, value) in [
+            ("l1", m.l1),
+            ("k", round_up(m.k)),
+            ("k_e", round_up(m.k_e)),
+            ("k_a", round_up(m.k_a).max(1e-3)),
+        ] {
+            apply_override(&mut minimal, kind, key, toml::Value::Float(value))?;
+        }
+        out!(
+            "{:<54} {:>8} {:>13} {:>11} {:>18}",
+            "run",
+            "sampled",
+            "transient um",
+            "final um",
+            "chattering mV"
+        );
+        for (label, s) in [("scenario gains", &scenario), ("minimal gains", &minimal)] {
+            let d = design(s, options)?;
+            let g = &d.settings.gains;
+            let (result, _) = run_logged(s, kind, label, None)?;
+            let mt = &result.metrics;
+            out!(
+                "{:<54} {:>8.3} {:>13.3} {:>11.3} {:>18.4}",
+                format!("{label} (l1 {}, k {}, k_e {}, k_a {})", g.l1, g.k, g.k_e, g.k_a),
+                d.sampled_gain,
+                mt.transient * 1e6,
+                mt.final_error * 1e6,
+                mt.chattering * 1e3
+            );
+        }
     }
     Ok(())
 }

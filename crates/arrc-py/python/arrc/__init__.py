@@ -10,6 +10,9 @@ module ``arrc._arrc``); this package only re-exports them.
 * ``simulate(scenario, controller, *, seed=None, duration=None, profile=None, keep_every=1,
   **overrides)``: one
   run of the simulator (the same samples as ``arrc-sim run``), numpy arrays out.
+* ``design(scenario, controller="arc", *, l1=None, payload_max_kg=None, payload_sweep=None,
+  **overrides)``: the bounds (47) of the scenario's stage, the smallest gains of (50) and the
+  verdict on the scenario's own gains, as a dict (``arrc-sim design``; docs/design.md).
 * ``read_mcap(path)`` / ``read_metadata(path)``: MCAP files (the logs this project writes,
   protobuf or JSON channels of others) as numpy arrays, by arrc-sim's reader.
 * ``sweep(scenario, controller, grid=None, seeds=(0,), executor=None, *, duration=None,
@@ -32,6 +35,7 @@ from ._arrc import (
     FirstOrderARRC,
     SimResult,
     __version__,
+    design,
     presets,
     read_mcap,
     read_metadata,
@@ -56,6 +60,7 @@ __all__ = [
     "FirstOrderARRC",
     "SimResult",
     "__version__",
+    "design",
     "presets",
     "read_mcap",
     "read_metadata",

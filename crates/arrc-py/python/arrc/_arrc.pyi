@@ -318,6 +318,24 @@ def simulate(
     raise ``ValueError`` listing the allowed ones; a trace that does not fit in memory
     ``MemoryError``."""
 
+def design(
+    scenario: _Path,
+    controller: Literal["arc", "arrc", "arrc-q"] = "arc",
+    *,
+    l1: Optional[float] = None,
+    payload_max_kg: Optional[float] = None,
+    payload_sweep: Optional[Sequence[float]] = None,
+    **overrides: Union[None, bool, int, float, str, Sequence[float]],
+) -> dict[str, Any]:
+    """Design from the bounds (``arrc-sim design``): the constants ``gammas`` (``gamma1`` ...
+    ``gamma4``) of (47) for the scenario's stage, the smallest gains ``minimal`` of (50) at
+    ``l1`` (None: the scenario's), the scenario's own ``settings``, the ``margins`` of each
+    inequality of (50), ``holds``, ``payload_limits``, ``decay_rate``, ``h_margin``,
+    ``sampled_gain`` and ``payload_sweep`` (rows at the largest payloads given, kg; else None).
+    ``payload_max_kg`` widens the mass range. ``overrides`` as for ``simulate``. An unknown
+    scenario raises ``arrc.ScenarioError``; a bad setting, or a controller without the law
+    (49), ``arrc.ParameterError``."""
+
 def presets() -> list[str]:
     """The scenario preset names."""
 

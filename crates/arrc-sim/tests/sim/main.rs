@@ -2,6 +2,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 mod cli;
+mod design;
 mod closed_loop;
 mod disturbance;
 mod faults;
