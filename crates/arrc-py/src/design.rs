@@ -1,6 +1,6 @@
 //! `arrc.design`: arrc-sim's design from the bounds (47)-(50) (`arrc_sim::design`) as a dict.
 
-use arrc_sim::design::{design as run_design, payload_sweep, DesignOptions};
+use arrc_sim::design::{design as run_design, payload_sweep as run_payload_sweep, DesignOptions};
 use arrc_sim::{apply_override, ControllerKind, Scenario};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
@@ -18,8 +18,9 @@ use crate::sim::load_scenario;
 /// "arrc-q". `l1`: the l1 of the minimal gains (None: the scenario's). `payload_max_kg`: the
 /// largest payload of the mass range. `payload_sweep`: largest payloads (kg) to check the
 /// scenario's gains at. `**overrides`: controller settings or scenario fields, as for
-/// `simulate`. An unknown scenario raises `arrc.ScenarioError`, a bad setting or a controller
-/// without the law (49) `arrc.ParameterError`.
+/// `simulate` (the controller's own l1, which its gains are checked at, is
+/// `controller__arc__l1=...`). An unknown scenario raises `arrc.ScenarioError`, a bad setting
+/// or a controller without the law (49) `arrc.ParameterError`.
 #[pyfunction]
 #[pyo3(signature = (scenario, controller="arc", *, l1=None, payload_max_kg=None, payload_sweep=None, **overrides))]
 pub fn design<'py>(
@@ -63,7 +64,7 @@ pub fn design<'py>(
     let (report, rows) = py.detach(|| -> Result<_, PySimError> {
         let report = run_design(&sc, &options)?;
         let rows = match &payloads {
-            Some(p) => Some(payload_sweep(&sc, kind, p)?),
+            Some(p) => Some(run_payload_sweep(&sc, kind, p)?),
             None => None,
         };
         Ok((report, rows))

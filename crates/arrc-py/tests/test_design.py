@@ -31,9 +31,13 @@ def test_minimal_gains_pass_and_l1_changes_them() -> None:
     r = arrc.design("tracking", "arrc", l1=50)
     m = r["minimal"]
     assert m["l1"] == 50.0
-    ok = arrc.design("tracking", "arrc", l1=50, k=m["k"] * 1.0001, k_e=m["k_e"] * 1.0001)
+    # `l1` is the minimal gains'; the controller's own l1 is the override controller__arrc__l1.
+    ok = arrc.design("tracking", "arrc", k=m["k"] * 1.0001, k_e=m["k_e"] * 1.0001,
+                     controller__arrc__l1=50)
     assert ok["holds"] is True and ok["decay_rate"] > 0
     assert ok["settings"]["gains"]["l1"] == 50.0
+    not_yet = arrc.design("tracking", "arrc", l1=50, k=m["k"] * 1.0001, k_e=m["k_e"] * 1.0001)
+    assert not_yet["holds"] is False  # checked at the scenario's l1 = 200
 
 
 def test_payload_sweep_and_limits() -> None:

@@ -45,8 +45,11 @@ const SECH_PEAK: f64 = 0.439_229;
 const STRIBECK_PEAK: f64 = 0.857_764;
 
 /// The controllers whose law is (49) and therefore constrained by (50).
-pub const DESIGN_CONTROLLERS: [ControllerKind; 3] =
-    [ControllerKind::Arc, ControllerKind::Arrc, ControllerKind::ArrcQ];
+pub const DESIGN_CONTROLLERS: [ControllerKind; 3] = [
+    ControllerKind::Arc,
+    ControllerKind::Arrc,
+    ControllerKind::ArrcQ,
+];
 
 /// What [`design`] is asked for.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -577,11 +580,7 @@ pub fn format_design(r: &DesignReport) -> String {
         m.k,
         m.k_e,
         m.k_a,
-        if m.k_a == 0.0 {
-            " (any k_a > 0)"
-        } else {
-            ""
-        }
+        if m.k_a == 0.0 { " (any k_a > 0)" } else { "" }
     );
     let sg = &r.settings_gammas;
     let gains = &law.gains;
@@ -592,11 +591,7 @@ pub fn format_design(r: &DesignReport) -> String {
         gains.l1, gains.k, gains.k_e, gains.k_a, sg.g1, sg.g3
     );
     let rows = [
-        (
-            "k >= gamma1/2 + gamma3 + gamma4/4",
-            gains.k,
-            r.margins.k,
-        ),
+        ("k >= gamma1/2 + gamma3 + gamma4/4", gains.k, r.margins.k),
         (
             "k_e l1 >= gamma1/2 + gamma2/4",
             gains.k_e * gains.l1,

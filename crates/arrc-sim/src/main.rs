@@ -448,7 +448,10 @@ fn cmd_design(
     } else {
         emit(&format_design(&report))?;
         if let Some(rows) = &sweep {
-            out!("payload sweep (the scenario's gains, l1 = {}):", report.settings.gains.l1);
+            out!(
+                "payload sweep (the scenario's gains, l1 = {}):",
+                report.settings.gains.l1
+            );
             emit(&format_payload_sweep(rows))?;
         }
     }
@@ -478,7 +481,10 @@ fn cmd_design(
             let mt = &result.metrics;
             out!(
                 "{:<54} {:>8.3} {:>13.3} {:>11.3} {:>18.4}",
-                format!("{label} (l1 {}, k {}, k_e {}, k_a {})", g.l1, g.k, g.k_e, g.k_a),
+                format!(
+                    "{label} (l1 {}, k {}, k_e {}, k_a {})",
+                    g.l1, g.k, g.k_e, g.k_a
+                ),
                 d.sampled_gain,
                 mt.transient * 1e6,
                 mt.final_error * 1e6,

@@ -332,7 +332,8 @@ def design(
     ``l1`` (None: the scenario's), the scenario's own ``settings``, the ``margins`` of each
     inequality of (50), ``holds``, ``payload_limits``, ``decay_rate``, ``h_margin``,
     ``sampled_gain`` and ``payload_sweep`` (rows at the largest payloads given, kg; else None).
-    ``payload_max_kg`` widens the mass range. ``overrides`` as for ``simulate``. An unknown
+    ``payload_max_kg`` widens the mass range. ``overrides`` as for ``simulate`` (the
+    controller's own l1, which its gains are checked at, is ``controller__arc__l1=...``). An unknown
     scenario raises ``arrc.ScenarioError``; a bad setting, or a controller without the law
     (49), ``arrc.ParameterError``."""
 

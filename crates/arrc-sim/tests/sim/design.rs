@@ -8,7 +8,11 @@ use arrc_sim::{run, ControllerKind, Hooks, Reference, RunOptions, Scenario};
 
 /// Largest |Δφ| / bound (47) over the samples of one run, asserting |Δφ| ≤ bound at every
 /// sample (the bounds hold for every state, so every sample is inside the region).
-fn worst_ratio(name: &str, kind: ControllerKind, gammas_of: impl Fn(&StageBounds, f64) -> arrc_core::Gammas<f64>) -> f64 {
+fn worst_ratio(
+    name: &str,
+    kind: ControllerKind,
+    gammas_of: impl Fn(&StageBounds, f64) -> arrc_core::Gammas<f64>,
+) -> f64 {
     let scenario = Scenario::preset(name).unwrap();
     let l1 = scenario_gains(&scenario, kind).unwrap().gains.l1;
     let stage = StageBounds::from_plant(&scenario.plant, 0.0).unwrap();
@@ -46,8 +50,9 @@ fn model_error_stays_within_47_along_tracking_payload_and_step_runs() {
     for name in ["tracking", "tracking-payload", "tracking-step"] {
         for kind in [ControllerKind::Arc, ControllerKind::Arrc] {
             let worst = worst_ratio(name, kind, full);
-            // The bound is not vacuous: somewhere along each run |Δφ| reaches a fifth of it.
-            assert!(worst > 0.2, "{name} {kind}: worst ratio {worst}");
+            eprintln!("{name} {kind}: max |dphi| / bound (47) = {worst:.3}");
+            // The bound is tight: somewhere along each run |Δφ| reaches 90 % of it.
+            assert!(worst > 0.9, "{name} {kind}: worst ratio {worst}");
         }
     }
 }
@@ -57,7 +62,10 @@ fn the_bound_fails_without_the_friction_term() {
     // Without the Stribeck residue's Lipschitz constant the bound is violated along the
     // tracking run (so the test above can fail): the friction term matters.
     let scenario = Scenario::preset("tracking").unwrap();
-    let l1 = scenario_gains(&scenario, ControllerKind::Arc).unwrap().gains.l1;
+    let l1 = scenario_gains(&scenario, ControllerKind::Arc)
+        .unwrap()
+        .gains
+        .l1;
     let stage = StageBounds::from_plant(&scenario.plant, 0.0).unwrap();
     let g = stage.gammas(l1).unwrap();
     let lr = stage.friction_lipschitz();
@@ -67,8 +75,13 @@ fn the_bound_fails_without_the_friction_term() {
         ..g
     };
     let plant = scenario.build_plant().unwrap();
-    let result = run(&scenario, ControllerKind::Arc, &RunOptions::default(), Hooks::default())
-        .unwrap();
+    let result = run(
+        &scenario,
+        ControllerKind::Arc,
+        &RunOptions::default(),
+        Hooks::default(),
+    )
+    .unwrap();
     let tr = &result.trace;
     let (t, x1, x2) = (
         tr.signal("t").unwrap(),
@@ -158,7 +171,11 @@ fn payload_sweep_grows_the_minimal_gains() {
     // Gains designed for 9.1 kg hold up to 9.1 kg and fail beyond.
     let mut m = s.clone();
     let g = &rows[2].minimal;
-    for (key, v) in [("k", g.k * 1.000_001), ("k_e", g.k_e * 1.000_001), ("k_a", 1e-3)] {
+    for (key, v) in [
+        ("k", g.k * 1.000_001),
+        ("k_e", g.k_e * 1.000_001),
+        ("k_a", 1e-3),
+    ] {
         arrc_sim::apply_override(&mut m, ControllerKind::Arc, key, toml::Value::Float(v)).unwrap();
     }
     let rows = payload_sweep(&m, ControllerKind::Arc, &kgs).unwrap();
@@ -171,7 +188,10 @@ fn bad_input_is_refused_with_the_field_named() {
     let s = Scenario::preset("tracking").unwrap();
     let err = |s: &Scenario, o: DesignOptions| design(s, &o).unwrap_err().to_string();
     let e = err(&s, DesignOptions::new(ControllerKind::Dtrc));
-    assert!(e.contains("controller") && e.contains("arc, arrc, arrc-q"), "{e}");
+    assert!(
+        e.contains("controller") && e.contains("arc, arrc, arrc-q"),
+        "{e}"
+    );
     let e = err(
         &Scenario::preset("first-order").unwrap(),
         DesignOptions::new(ControllerKind::Arc),
@@ -197,7 +217,9 @@ fn bad_input_is_refused_with_the_field_named() {
         );
         assert!(e.contains("payload_max_kg"), "{e}");
     }
-    let e = payload_sweep(&s, ControllerKind::Arc, &[]).unwrap_err().to_string();
+    let e = payload_sweep(&s, ControllerKind::Arc, &[])
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("payload_sweep"), "{e}");
     // A constant reference has zero velocity bounds; the design still works.
     let r = design(
@@ -220,9 +242,19 @@ fn design_subcommand_prints_the_verdict_and_refuses_bad_input() {
         .args(["--payload-sweep", "0,9.1"])
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let text = String::from_utf8(out.stdout).unwrap();
-    for want in ["gamma1 =", "minimal gains (50)", "FAILS by", "verdict: (50) fails", "h (49)"] {
+    for want in [
+        "gamma1 =",
+        "minimal gains (50)",
+        "FAILS by",
+        "verdict: (50) fails",
+        "h (49)",
+    ] {
         assert!(text.contains(want), "{want} missing:\n{text}");
     }
     assert!(text.contains("at no payload listed"), "{text}");
@@ -256,5 +288,8 @@ fn payload_limits_match_the_sweep() {
     let kg = r.payload_limits.k_e_l1.unwrap();
     assert!(kg > 9.1 && kg < 20.0, "{kg}");
     let rows = payload_sweep(&s, ControllerKind::Arrc, &[kg * 0.999, kg * 1.001]).unwrap();
-    assert!(rows[0].margins.k_e_l1 > 0.0 && rows[1].margins.k_e_l1 < 0.0, "{rows:?}");
+    assert!(
+        rows[0].margins.k_e_l1 > 0.0 && rows[1].margins.k_e_l1 < 0.0,
+        "{rows:?}"
+    );
 }

@@ -2,8 +2,8 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 mod cli;
-mod design;
 mod closed_loop;
+mod design;
 mod disturbance;
 mod faults;
 mod fuzz_props;
