@@ -198,6 +198,7 @@ pub fn require_gains<T: Real>(
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::panic)]
 mod tests {
     use super::*;
 

@@ -444,7 +444,7 @@ fn payload_limits(stage: &StageBounds, g: &MotorGains<f64>) -> PayloadLimits {
         let low = (stage.mass_min * g.l1 - stage.viscous_max).abs();
         let m_max = (a_max + stage.viscous_min) / g.l1;
         (a_max >= low && m_max >= stage.mass_min)
-            .then(|| (m_max - stage.mass_min) * FORCE_CONSTANT_N_PER_V)
+            .then_some((m_max - stage.mass_min) * FORCE_CONSTANT_N_PER_V)
     };
     PayloadLimits {
         k: limit((g.k - lem / 2.0) / (g.l1 / 2.0 + 1.0) - lr),
