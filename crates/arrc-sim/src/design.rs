@@ -29,12 +29,13 @@ use std::f64::consts::PI;
 use arrc_core::{check_gains, Gammas, Margins, MotorGains};
 use serde::{Deserialize, Serialize};
 
-use crate::controllers::{form, ControllerKind};
+use crate::controllers::ControllerKind;
 use crate::disturbance::Disturbance;
 use crate::error::{Result, SimError};
 use crate::plant::{Plant, PlantParams, FORCE_CONSTANT_N_PER_V};
 use crate::reference::{Reference, ReferencePoint};
-use crate::scenario::{Scenario, System};
+use crate::scenario::Scenario;
+use crate::system::System;
 
 /// `max_r r² sech² r = r*² − 1` with `r* tanh r* = 1` (r* ≈ 1.19968), rounded up: bounds the
 /// part of R′ that comes from the smooth sign.
@@ -255,9 +256,10 @@ pub fn scenario_gains(scenario: &Scenario, kind: ControllerKind) -> Result<LawSe
                 .into(),
         });
     }
-    let empty = toml::Table::new();
-    let table = scenario.controller.get(&kind).unwrap_or(&empty);
-    let json = (form(kind, System::Motor)?.check)(kind.name(), table)?;
+    let json = scenario
+        .controller
+        .settings(kind, System::Motor)?
+        .to_json()?;
     #[derive(Deserialize)]
     struct Read {
         l1: f64,
