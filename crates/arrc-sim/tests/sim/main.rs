@@ -3,6 +3,7 @@
 
 mod cli;
 mod closed_loop;
+mod design;
 mod disturbance;
 mod faults;
 mod fuzz_props;
