@@ -112,3 +112,23 @@ pub extern "C" fn arrc_nostd_step(y: f32, v: f32, steps: u32) -> f32 {
     let s64 = step_all::<f64>(f64::from(y), f64::from(v), steps);
     s32 + s64 as f32
 }
+
+/// The start-up gain check of (50) in f32 and f64 (C ABI, so the symbol is kept): the margin of
+/// `k` for the paper's (51) gains against the given constants, or -1 when they fail (50).
+#[no_mangle]
+pub extern "C" fn arrc_nostd_require_gains(g1: f32, g3: f32) -> f32 {
+    fn margin<T: Real>(g1: T, g3: T) -> T {
+        let gammas = arrc_core::Gammas {
+            g1,
+            g2: T::zero(),
+            g3,
+            g4: T::zero(),
+        };
+        let gains = arrc_core::MotorGains::from(&ArcParams::<T, 4>::default());
+        match arrc_core::require_gains(&gammas, &gains) {
+            Ok(m) => m.k,
+            Err(_) => -T::one(),
+        }
+    }
+    margin::<f32>(g1, g3) + margin::<f64>(f64::from(g1), f64::from(g3)) as f32
+}
