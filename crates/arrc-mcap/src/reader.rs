@@ -1,24 +1,27 @@
 //! The MCAP reader: one bounded pass over the record stream, messages decoded into columns.
 //!
-//! The file is read front to back once through a buffered reader (never loaded whole). Every
-//! record's declared length is checked against the bytes left in the file before anything is
-//! read or allocated; records that are not needed (attachments, indexes, statistics, the
-//! summary section) are streamed past in 64 KiB pieces, never loaded, but still go through the
-//! CRC of their section. See the module docs of [`super`] for the rules.
+//! The log (a file, a byte slice or any `Read + Seek` stream) is read front to back once
+//! through a buffered reader (never loaded whole). Every record's declared length is checked
+//! against the bytes left in the log before anything is read or allocated; records that are
+//! not needed (attachments, indexes, statistics, the summary section) are streamed past in
+//! 64 KiB pieces, never loaded, but still go through the CRC of their section. The caller's
+//! cancellation hook is polled every [`POLL_BYTES`] of input and every [`POLL_RECORDS`]
+//! records of a chunk. See the crate docs for the rules.
 
 use std::collections::{BTreeMap, HashMap};
 use std::fs::File;
-use std::io::{self, BufReader, Read, Seek, SeekFrom};
+use std::io::{self, BufReader, Cursor, Read, Seek, SeekFrom};
 use std::path::{Path, PathBuf};
 
+use prost_types::field_descriptor_proto::Type;
 use serde::{Deserialize, Serialize};
 
-use super::limits::{ReadLimits, RATIO_FREE_BYTES};
-use super::schema::{self, DescribedField};
-use super::wire::{self, Value};
-use crate::error::{Result, SimError};
+use crate::error::{Error, Result};
+use crate::limits::{ReadLimits, RATIO_FREE_BYTES};
+use crate::schema::{self, DescribedField};
+use crate::wire::{self, Value};
 
-use super::records::{
+use crate::records::{
     MAGIC, OP_CHANNEL, OP_CHUNK, OP_DATA_END, OP_FOOTER, OP_HEADER, OP_MESSAGE, OP_METADATA,
     OP_SCHEMA,
 };
@@ -26,6 +29,14 @@ use super::records::{
 const TAIL: u64 = 1 + 8 + 20 + 8;
 /// Magic, an empty Header, a DataEnd, the Footer and the closing magic.
 const MIN_FILE: u64 = 8 + (9 + 8) + (9 + 4) + TAIL;
+/// The cancellation hook is polled each time this many more bytes of the log have been read
+/// (256 KiB: well under a millisecond of reading).
+pub const POLL_BYTES: u64 = 256 << 10;
+/// ... and every this many records inside a decompressed chunk (about 800 KiB of this
+/// project's messages).
+pub const POLL_RECORDS: usize = 4096;
+/// The name of a log read from a byte slice, in errors.
+pub const BYTES_NAME: &str = "<bytes>";
 
 /// One field's values, row-major: `values.len() == rows × width`.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
@@ -96,7 +107,7 @@ pub struct ReadOptions {
     /// Work and memory bounds.
     pub limits: ReadLimits,
     /// Leave out channels whose encoding is neither `protobuf` nor `json` (default); when
-    /// false such a channel is [`SimError::UnsupportedEncoding`].
+    /// false such a channel is [`Error::UnsupportedEncoding`].
     pub skip_unsupported: bool,
     /// Only these topics (all when `None`).
     pub topics: Option<Vec<String>>,
@@ -112,6 +123,11 @@ impl Default for ReadOptions {
     }
 }
 
+/// A cancellation hook of the reader: called every [`POLL_BYTES`] of input and every
+/// [`POLL_RECORDS`] records of a chunk; returning `true` stops the read with
+/// [`Error::Cancelled`]. (An `AtomicBool` set by another thread: `&mut || flag.load(Relaxed)`.)
+pub type Cancel<'a> = &'a mut dyn FnMut() -> bool;
+
 /// Reads every message of the MCAP log at `path` into columns, with `limits` and the default
 /// [`ReadOptions`] otherwise (unsupported encodings skipped, all topics).
 pub fn read_log(path: &Path, limits: &ReadLimits) -> Result<LogData> {
@@ -124,26 +140,88 @@ pub fn read_log(path: &Path, limits: &ReadLimits) -> Result<LogData> {
     )
 }
 
-/// Reads the MCAP log at `path` into columns (see the module docs for the rules).
+/// Reads the MCAP log at `path` into columns (see the crate docs for the rules).
 pub fn read_log_with(path: &Path, options: &ReadOptions) -> Result<LogData> {
-    let mut state = State::new(path, options);
-    scan(&mut state, true)?;
+    let file = open(path)?;
+    read_log_from(file, &path.display().to_string(), options, &mut || false)
+}
+
+/// Reads the MCAP log held in `bytes` into columns (errors name it [`BYTES_NAME`]).
+pub fn read_log_bytes(bytes: &[u8], options: &ReadOptions) -> Result<LogData> {
+    read_log_from(Cursor::new(bytes), BYTES_NAME, options, &mut || false)
+}
+
+/// Reads the MCAP log of `source` into columns: from its current position to its end (byte
+/// offsets in errors count from that position). `log` names it in errors; `cancel` is polled
+/// (see [`Cancel`]).
+pub fn read_log_from<S: Read + Seek>(
+    source: S,
+    log: &str,
+    options: &ReadOptions,
+    cancel: Cancel<'_>,
+) -> Result<LogData> {
+    let mut state = State::new(log, options);
+    scan(&mut state, source, true, cancel)?;
     state.into_data()
 }
 
+/// Metadata records by name: key → value.
+pub type Metadata = BTreeMap<String, BTreeMap<String, String>>;
+
 /// Reads only the metadata records of the MCAP log at `path` (chunks are not decompressed, but
 /// every CRC of the file is checked).
-pub fn read_metadata(
-    path: &Path,
+pub fn read_metadata(path: &Path, limits: &ReadLimits) -> Result<Metadata> {
+    let file = open(path)?;
+    read_metadata_from(file, &path.display().to_string(), limits, &mut || false)
+}
+
+/// [`read_metadata`] of a log held in `bytes`.
+pub fn read_metadata_bytes(bytes: &[u8], limits: &ReadLimits) -> Result<Metadata> {
+    read_metadata_from(Cursor::new(bytes), BYTES_NAME, limits, &mut || false)
+}
+
+/// [`read_metadata`] of the log of `source` (as in [`read_log_from`]).
+pub fn read_metadata_from<S: Read + Seek>(
+    source: S,
+    log: &str,
     limits: &ReadLimits,
-) -> Result<BTreeMap<String, BTreeMap<String, String>>> {
+    cancel: Cancel<'_>,
+) -> Result<Metadata> {
     let options = ReadOptions {
         limits: *limits,
         ..ReadOptions::default()
     };
-    let mut state = State::new(path, &options);
-    scan(&mut state, false)?;
+    let mut state = State::new(log, &options);
+    scan(&mut state, source, false, cancel)?;
     Ok(state.metadata)
+}
+
+/// `path` opened for reading: a regular file (a directory is an `IsADirectory` I/O error, a
+/// FIFO or device is refused as not a log).
+fn open(path: &Path) -> Result<File> {
+    let io_err = |action, source| Error::Io {
+        action,
+        path: path.to_path_buf(),
+        source,
+    };
+    let file = File::open(path).map_err(|e| io_err("cannot open the log", e))?;
+    let meta = file
+        .metadata()
+        .map_err(|e| io_err("cannot inspect the log", e))?;
+    if meta.is_dir() {
+        return Err(io_err(
+            "cannot read the log",
+            io::Error::from(io::ErrorKind::IsADirectory),
+        ));
+    }
+    if !meta.is_file() {
+        return Err(Error::Corrupt {
+            log: path.display().to_string(),
+            offset: 0,
+            reason: "not a regular file".into(),
+        });
+    }
+    Ok(file)
 }
 
 /// An error found while decoding, before the file offset is attached.
@@ -163,20 +241,21 @@ impl From<String> for E {
 
 type R<T> = std::result::Result<T, E>;
 
-fn at(path: &Path, offset: u64, e: E) -> SimError {
+fn at(log: &str, offset: u64, e: E) -> Error {
+    let log = log.to_string();
     match e {
-        E::Corrupt(reason) => SimError::CorruptLog {
-            path: path.to_path_buf(),
+        E::Corrupt(reason) => Error::Corrupt {
+            log,
             offset,
             reason,
         },
-        E::Limit(reason) => SimError::LogLimit {
-            path: path.to_path_buf(),
+        E::Limit(reason) => Error::Limit {
+            log,
             offset,
             reason,
         },
-        E::Unsupported(topic, encoding, schema_encoding) => SimError::UnsupportedEncoding {
-            path: path.to_path_buf(),
+        E::Unsupported(topic, encoding, schema_encoding) => Error::UnsupportedEncoding {
+            log,
             topic,
             encoding,
             schema_encoding,
@@ -435,19 +514,19 @@ enum Kind {
 }
 
 impl Kind {
-    fn of(ty: u32) -> Option<Kind> {
+    fn of(ty: Type) -> Option<Kind> {
         Some(match ty {
-            schema::TYPE_DOUBLE => Kind::Double,
-            schema::TYPE_FLOAT => Kind::Float,
-            3 | 5 | 14 => Kind::Int, // int64, int32, enum
-            4 | 13 => Kind::UInt,    // uint64, uint32
-            8 => Kind::Bool,
-            17 | 18 => Kind::SInt,
-            6 => Kind::Fixed64,
-            16 => Kind::SFixed64,
-            7 => Kind::Fixed32,
-            15 => Kind::SFixed32,
-            _ => return None, // string, group, message, bytes
+            Type::Double => Kind::Double,
+            Type::Float => Kind::Float,
+            Type::Int64 | Type::Int32 | Type::Enum => Kind::Int,
+            Type::Uint64 | Type::Uint32 => Kind::UInt,
+            Type::Bool => Kind::Bool,
+            Type::Sint32 | Type::Sint64 => Kind::SInt,
+            Type::Fixed64 => Kind::Fixed64,
+            Type::Sfixed64 => Kind::SFixed64,
+            Type::Fixed32 => Kind::Fixed32,
+            Type::Sfixed32 => Kind::SFixed32,
+            Type::String | Type::Group | Type::Message | Type::Bytes => return None,
         })
     }
 
@@ -740,10 +819,34 @@ struct SchemaRec {
     name: String,
     encoding: String,
     data: Vec<u8>,
+    /// The message's fields, decoded from `data` when a channel first needs them.
+    fields: Option<Vec<DescribedField>>,
+}
+
+impl SchemaRec {
+    /// The fields of this protobuf schema's message (decoded once, within `limits`).
+    fn fields(&mut self, limits: &ReadLimits, topic: &str) -> R<Vec<DescribedField>> {
+        if let Some(f) = &self.fields {
+            return Ok(f.clone());
+        }
+        if self.data.len() as u64 > limits.max_schema_bytes {
+            return Err(E::Limit(format!(
+                "the protobuf schema `{}` of topic `{topic}` has {} bytes, above \
+                 ReadLimits::max_schema_bytes = {}",
+                self.name,
+                self.data.len(),
+                limits.max_schema_bytes
+            )));
+        }
+        let f = schema::find_message(&self.data, &self.name).map_err(|e| {
+            E::Corrupt(format!("schema `{}` of topic `{topic}`: {e}", self.name))
+        })?;
+        Ok(self.fields.insert(f).clone())
+    }
 }
 
 struct State<'o> {
-    path: PathBuf,
+    log: String,
     options: &'o ReadOptions,
     schemas: HashMap<u16, SchemaRec>,
     /// By channel id.
@@ -816,9 +919,9 @@ impl<'a> Body<'a> {
 }
 
 impl<'o> State<'o> {
-    fn new(path: &Path, options: &'o ReadOptions) -> Self {
+    fn new(log: &str, options: &'o ReadOptions) -> Self {
         State {
-            path: path.to_path_buf(),
+            log: log.to_string(),
             options,
             schemas: HashMap::new(),
             channels: Vec::new(),
@@ -848,7 +951,7 @@ impl<'o> State<'o> {
     /// A Schema, Channel, Message or Metadata record at file offset `offset`.
     fn record(&mut self, op: u8, body: &[u8], offset: u64) -> Result<()> {
         self.record_inner(op, body)
-            .map_err(|e| at(&self.path, offset, e))
+            .map_err(|e| at(&self.log, offset, e))
     }
 
     fn record_inner(&mut self, op: u8, body: &[u8]) -> R<()> {
@@ -880,6 +983,7 @@ impl<'o> State<'o> {
                         name: name.to_string(),
                         encoding: encoding.to_string(),
                         data: copy,
+                        fields: None,
                     },
                 );
             }
@@ -904,7 +1008,8 @@ impl<'o> State<'o> {
                     .topics
                     .as_ref()
                     .is_none_or(|ts| ts.iter().any(|t| t == topic));
-                let schema = self.schemas.get(&schema_id);
+                let limits = self.options.limits;
+                let mut schema = self.schemas.get_mut(&schema_id);
                 if schema_id != 0 && schema.is_none() {
                     return Err(E::Corrupt(format!(
                         "channel {id} (`{topic}`) uses schema {schema_id}, not declared before it"
@@ -912,15 +1017,11 @@ impl<'o> State<'o> {
                 }
                 let decoder = if !wanted {
                     Decoder::Skip
-                } else if encoding == "protobuf" && schema.is_some_and(|s| s.encoding == "protobuf")
+                } else if let Some(s) = schema
+                    .as_deref_mut()
+                    .filter(|s| encoding == "protobuf" && s.encoding == "protobuf")
                 {
-                    let (name, data) = match schema {
-                        Some(s) => (s.name.clone(), s.data.clone()),
-                        None => (String::new(), Vec::new()),
-                    };
-                    let fields = schema::find_message(&data, &name).map_err(|e| {
-                        E::Corrupt(format!("schema `{name}` of topic `{topic}`: {e}"))
-                    })?;
+                    let fields = s.fields(&limits, topic)?;
                     let ti = self.topic(topic);
                     let acc = match self.topics.get_mut(ti) {
                         Some((_, acc)) => acc,
@@ -995,25 +1096,36 @@ impl<'o> State<'o> {
     }
 
     /// A Chunk record at `offset`: limits, decompression, CRC, then its records.
-    fn chunk(&mut self, body: &[u8], offset: u64, dec: &mut Vec<u8>) -> Result<()> {
+    fn chunk(
+        &mut self,
+        body: &[u8],
+        offset: u64,
+        dec: &mut Vec<u8>,
+        hook: &mut Hook<'_>,
+    ) -> Result<()> {
         let records = self
             .decompress(body, dec)
-            .map_err(|e| at(&self.path, offset, e))?;
+            .map_err(|e| at(&self.log, offset, e))?;
         let records: &[u8] = match records {
             Some(r) => r,
             None => dec.as_slice(),
         };
         let mut b = Body::new(records);
+        let mut count = 0usize;
         while b.pos < b.data.len() {
+            count += 1;
+            if count % POLL_RECORDS == 0 {
+                hook.poll(&self.log, offset)?;
+            }
             let op = b
                 .array::<1>("a record inside a chunk")
-                .map_err(|e| at(&self.path, offset, e))?[0];
+                .map_err(|e| at(&self.log, offset, e))?[0];
             let len = b
                 .u64("a record inside a chunk")
-                .map_err(|e| at(&self.path, offset, e))?;
+                .map_err(|e| at(&self.log, offset, e))?;
             let rec = b
                 .take(len, "a record inside a chunk")
-                .map_err(|e| at(&self.path, offset, e))?;
+                .map_err(|e| at(&self.log, offset, e))?;
             if matches!(op, OP_SCHEMA | OP_CHANNEL | OP_MESSAGE) {
                 self.record(op, rec, offset)?;
             }
@@ -1137,7 +1249,7 @@ impl<'o> State<'o> {
     fn into_data(self) -> Result<LogData> {
         let mut topics = BTreeMap::new();
         for (name, acc) in self.topics {
-            let t = acc.into_data().map_err(|e| at(&self.path, 0, e))?;
+            let t = acc.into_data().map_err(|e| at(&self.log, 0, e))?;
             topics.insert(name, t);
         }
         Ok(LogData {
@@ -1147,19 +1259,40 @@ impl<'o> State<'o> {
     }
 }
 
-/// The file, read front to back, with the CRC of what has been read.
-struct Src {
-    r: BufReader<File>,
+/// The caller's cancellation hook.
+struct Hook<'c> {
+    cancel: Cancel<'c>,
+}
+
+impl Hook<'_> {
+    /// [`Error::Cancelled`] if the hook says stop.
+    fn poll(&mut self, log: &str, offset: u64) -> Result<()> {
+        if (self.cancel)() {
+            return Err(Error::Cancelled {
+                log: log.to_string(),
+                offset,
+            });
+        }
+        Ok(())
+    }
+}
+
+/// The log, read front to back, with the CRC of what has been read.
+struct Src<'c, S> {
+    r: BufReader<S>,
     pos: u64,
     len: u64,
     crc: crc32fast::Hasher,
-    path: PathBuf,
+    log: String,
+    hook: Hook<'c>,
+    /// The hook is polled when `pos` reaches this.
+    next_poll: u64,
 }
 
-impl Src {
-    fn corrupt(&self, offset: u64, reason: String) -> SimError {
-        SimError::CorruptLog {
-            path: self.path.clone(),
+impl<S: Read> Src<'_, S> {
+    fn corrupt(&self, offset: u64, reason: String) -> Error {
+        Error::Corrupt {
+            log: self.log.clone(),
             offset,
             reason,
         }
@@ -1168,17 +1301,26 @@ impl Src {
     fn fill(&mut self, buf: &mut [u8]) -> Result<()> {
         self.r.read_exact(buf).map_err(|source| {
             if source.kind() == io::ErrorKind::UnexpectedEof {
-                self.corrupt(self.pos, "the file ends inside a record".into())
+                self.corrupt(self.pos, "the log ends inside a record".into())
             } else {
-                SimError::Io {
+                Error::Io {
                     action: "cannot read the log",
-                    path: self.path.clone(),
+                    path: PathBuf::from(&self.log),
                     source,
                 }
             }
         })?;
         self.crc.update(buf);
         self.pos += buf.len() as u64;
+        Ok(())
+    }
+
+    /// Polls the hook if [`POLL_BYTES`] more have been read since the last time.
+    fn poll(&mut self) -> Result<()> {
+        if self.pos >= self.next_poll {
+            self.next_poll = self.pos.saturating_add(POLL_BYTES);
+            self.hook.poll(&self.log, self.pos)?;
+        }
         Ok(())
     }
 
@@ -1194,28 +1336,30 @@ impl Src {
         Ok(u64::from_le_bytes(a))
     }
 
-    /// Loads `n` bytes (a record body starting at `offset`) into `out`.
+    /// Loads `n` bytes (a record body starting at `offset`) into `out`, in pieces of
+    /// [`POLL_BYTES`] with the hook polled between them.
     fn load(&mut self, n: u64, out: &mut Vec<u8>, limits: &ReadLimits, offset: u64) -> Result<()> {
+        let limit = |reason| Error::Limit {
+            log: self.log.clone(),
+            offset,
+            reason,
+        };
         if n > limits.max_record_bytes {
-            return Err(SimError::LogLimit {
-                path: self.path.clone(),
-                offset,
-                reason: format!(
-                    "a record of {n} bytes is above ReadLimits::max_record_bytes = {}",
-                    limits.max_record_bytes
-                ),
-            });
+            return Err(limit(format!(
+                "a record of {n} bytes is above ReadLimits::max_record_bytes = {}",
+                limits.max_record_bytes
+            )));
         }
         let n = usize::try_from(n).unwrap_or(usize::MAX);
         out.truncate(n);
         out.try_reserve_exact(n - out.len())
-            .map_err(|_| SimError::LogLimit {
-                path: self.path.clone(),
-                offset,
-                reason: format!("cannot allocate {n} bytes for a record"),
-            })?;
+            .map_err(|_| limit(format!("cannot allocate {n} bytes for a record")))?;
         out.resize(n, 0);
-        self.fill(out)
+        for piece in out.chunks_mut(POLL_BYTES as usize) {
+            self.fill(piece)?;
+            self.poll()?;
+        }
+        Ok(())
     }
 
     /// Streams past `n` bytes (hashing them).
@@ -1225,41 +1369,39 @@ impl Src {
             let k = n.min(buf.len() as u64) as usize;
             let piece = buf.get_mut(..k).unwrap_or_default();
             self.fill(piece)?;
+            self.poll()?;
             n -= k as u64;
         }
         Ok(())
     }
 }
 
-/// One pass over the file: records of the data section are handled (all of them when
-/// `messages`, else only metadata), the data section CRC, the summary CRC, the footer and both
-/// magics are checked.
-fn scan(state: &mut State<'_>, messages: bool) -> Result<()> {
-    let path = state.path.clone();
-    let io_err = |action, source| SimError::Io {
+/// One pass over the log of `source` (from its current position): records of the data section
+/// are handled (all of them when `messages`, else only metadata), the data section CRC, the
+/// summary CRC, the footer and both magics are checked.
+fn scan<S: Read + Seek>(
+    state: &mut State<'_>,
+    mut source: S,
+    messages: bool,
+    cancel: Cancel<'_>,
+) -> Result<()> {
+    let log = state.log.clone();
+    let io_err = |action, source| Error::Io {
         action,
-        path: path.clone(),
+        path: PathBuf::from(&log),
         source,
     };
-    let corrupt = |offset, reason: String| SimError::CorruptLog {
-        path: path.clone(),
+    let corrupt = |offset, reason: String| Error::Corrupt {
+        log: log.clone(),
         offset,
         reason,
     };
-    let mut file = File::open(&path).map_err(|e| io_err("cannot open the log", e))?;
-    let meta = file
-        .metadata()
-        .map_err(|e| io_err("cannot inspect the log", e))?;
-    if meta.is_dir() {
-        return Err(io_err(
-            "cannot read the log",
-            std::io::Error::from(std::io::ErrorKind::IsADirectory),
-        ));
-    }
-    if !meta.is_file() {
-        return Err(corrupt(0, "not a regular file".into()));
-    }
-    let len = meta.len();
+    let read_err = |e| io_err("cannot read the log", e);
+    let start = source.stream_position().map_err(read_err)?;
+    let len = source
+        .seek(SeekFrom::End(0))
+        .map_err(read_err)?
+        .saturating_sub(start);
     if len < MIN_FILE {
         return Err(corrupt(
             0,
@@ -1268,39 +1410,40 @@ fn scan(state: &mut State<'_>, messages: bool) -> Result<()> {
     }
     let footer_at = len - TAIL;
     let mut tail = [0u8; TAIL as usize];
-    file.seek(SeekFrom::Start(footer_at))
-        .and_then(|_| file.read_exact(&mut tail))
-        .map_err(|e| io_err("cannot read the log", e))?;
+    source
+        .seek(SeekFrom::Start(start + footer_at))
+        .and_then(|_| source.read_exact(&mut tail))
+        .map_err(read_err)?;
     let mut t = Body::new(&tail);
     let (op, rlen) = (
-        t.array::<1>("footer")
-            .map_err(|e| at(&path, footer_at, e))?[0],
-        t.u64("footer").map_err(|e| at(&path, footer_at, e))?,
+        t.array::<1>("footer").map_err(|e| at(&log, footer_at, e))?[0],
+        t.u64("footer").map_err(|e| at(&log, footer_at, e))?,
     );
-    let summary_start = t.u64("footer").map_err(|e| at(&path, footer_at, e))?;
-    let summary_offset_start = t.u64("footer").map_err(|e| at(&path, footer_at, e))?;
-    let summary_crc = t.u32("footer").map_err(|e| at(&path, footer_at, e))?;
+    let summary_start = t.u64("footer").map_err(|e| at(&log, footer_at, e))?;
+    let summary_offset_start = t.u64("footer").map_err(|e| at(&log, footer_at, e))?;
+    let summary_crc = t.u32("footer").map_err(|e| at(&log, footer_at, e))?;
     if op != OP_FOOTER || rlen != 20 || t.rest() != MAGIC {
         return Err(corrupt(
             footer_at,
-            "no Footer record and closing magic at the end: the file is truncated or not MCAP"
+            "no Footer record and closing magic at the end: the log is truncated or not MCAP"
                 .into(),
         ));
     }
     if summary_start != 0 && !(8..=footer_at).contains(&summary_start) {
         return Err(corrupt(
             footer_at,
-            format!("the footer's summary start {summary_start} is outside the file"),
+            format!("the footer's summary start {summary_start} is outside the log"),
         ));
     }
-    file.seek(SeekFrom::Start(0))
-        .map_err(|e| io_err("cannot read the log", e))?;
+    source.seek(SeekFrom::Start(start)).map_err(read_err)?;
     let mut src = Src {
-        r: BufReader::with_capacity(1 << 18, file),
+        r: BufReader::with_capacity(1 << 18, source),
         pos: 0,
         len,
         crc: crc32fast::Hasher::new(),
-        path: path.clone(),
+        log: log.clone(),
+        hook: Hook { cancel },
+        next_poll: 0,
     };
     let mut magic = [0u8; 8];
     src.fill(&mut magic)?;
@@ -1313,6 +1456,7 @@ fn scan(state: &mut State<'_>, messages: bool) -> Result<()> {
     let mut in_data = true;
     let mut first = true;
     loop {
+        src.poll()?;
         let offset = src.pos;
         let crc_before = src.crc.clone();
         let op = src.u8()?;
@@ -1365,7 +1509,7 @@ fn scan(state: &mut State<'_>, messages: bool) -> Result<()> {
                 src.load(rlen, &mut body, &limits, offset)?;
                 let stored = Body::new(&body)
                     .u32("data end CRC")
-                    .map_err(|e| at(&path, offset, e))?;
+                    .map_err(|e| at(&log, offset, e))?;
                 let got = crc_before.finalize();
                 if stored != 0 && stored != got {
                     return Err(corrupt(
@@ -1387,7 +1531,7 @@ fn scan(state: &mut State<'_>, messages: bool) -> Result<()> {
             _ if !in_data => src.skip(rlen)?,
             OP_CHUNK if messages => {
                 src.load(rlen, &mut body, &limits, offset)?;
-                state.chunk(&body, offset, &mut dec)?;
+                state.chunk(&body, offset, &mut dec, &mut src.hook)?;
             }
             OP_SCHEMA | OP_CHANNEL | OP_MESSAGE if messages => {
                 src.load(rlen, &mut body, &limits, offset)?;

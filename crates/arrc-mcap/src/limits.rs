@@ -2,12 +2,12 @@
 
 use serde::{Deserialize, Serialize};
 
-/// Bounds on the work and memory of [`super::read_log`] and [`super::read_metadata`].
+/// Bounds on the work and memory of [`crate::read_log`] and [`crate::read_metadata`].
 ///
 /// Independently of these, no length is used before it is checked against the bytes left in
 /// its file, record or message, so nothing is allocated that the file could not hold; and every
 /// allocation that depends on the file is fallible (an error, never an abort). A limit
-/// exceeded is [`crate::SimError::LogLimit`], naming the limit.
+/// exceeded is [`crate::Error::Limit`], naming the limit.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ReadLimits {
@@ -24,6 +24,11 @@ pub struct ReadLimits {
     pub max_total_bytes: u64,
     /// Largest total of the returned columns and times, bytes (8 per value). Default 16 GiB.
     pub max_output_bytes: u64,
+    /// Largest protobuf schema (a `FileDescriptorSet`) decoded, bytes. prost's structs take
+    /// more memory than their wire bytes (up to 128× for a set of empty field descriptors),
+    /// so this bounds what decoding a schema can allocate. Default 1 MiB (this project's are
+    /// under 2 KiB).
+    pub max_schema_bytes: u64,
 }
 
 /// Chunks up to this uncompressed size are not subject to [`ReadLimits::max_chunk_ratio`].
@@ -37,6 +42,7 @@ impl Default for ReadLimits {
             max_chunk_ratio: 1000,
             max_total_bytes: 16 << 30,
             max_output_bytes: 16 << 30,
+            max_schema_bytes: 1 << 20,
         }
     }
 }

@@ -1,4 +1,6 @@
-//! Protobuf wire format: the few encoders the writer needs and a bounded decoder for the reader.
+//! Protobuf wire format of the messages: the few encoders the writer needs (straight into the
+//! chunk) and a bounded decoder for the reader (into columns). Schemas are prost's (see
+//! [`crate::schema`]).
 //!
 //! The decoder never reads past its slice and never allocates: every length is checked against
 //! the bytes that are left before it is used.
@@ -24,19 +26,6 @@ pub(crate) fn put_varint(buf: &mut Vec<u8>, mut v: u64) {
 /// Appends the key of field `number` with wire type `wire`.
 pub(crate) fn put_tag(buf: &mut Vec<u8>, number: u32, wire: u8) {
     put_varint(buf, (u64::from(number) << 3) | u64::from(wire));
-}
-
-/// Appends a length-delimited field.
-pub(crate) fn put_bytes(buf: &mut Vec<u8>, number: u32, bytes: &[u8]) {
-    put_tag(buf, number, LEN);
-    put_varint(buf, bytes.len() as u64);
-    buf.extend_from_slice(bytes);
-}
-
-/// Appends a varint field.
-pub(crate) fn put_varint_field(buf: &mut Vec<u8>, number: u32, v: u64) {
-    put_tag(buf, number, VARINT);
-    put_varint(buf, v);
 }
 
 /// One field value as found on the wire.

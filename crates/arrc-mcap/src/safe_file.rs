@@ -19,10 +19,10 @@ use std::path::{Path, PathBuf};
 
 use tempfile::NamedTempFile;
 
-use crate::error::{Result, SimError};
+use crate::error::{Error, Result};
 
-fn refuse(path: &Path, reason: impl Into<String>) -> SimError {
-    SimError::UnsafeLogTarget {
+fn refuse(path: &Path, reason: impl Into<String>) -> Error {
+    Error::UnsafeTarget {
         path: path.to_path_buf(),
         reason: reason.into(),
     }
@@ -69,7 +69,7 @@ pub(crate) fn check_target(path: &Path, protect: &[PathBuf]) -> Result<()> {
         Ok(m) => m,
         Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(()),
         Err(source) => {
-            return Err(SimError::Io {
+            return Err(Error::Io {
                 action: "cannot inspect the log path",
                 path: path.to_path_buf(),
                 source,
@@ -137,7 +137,7 @@ pub(crate) fn create_temp(path: &Path, protect: &[PathBuf]) -> Result<NamedTempF
     }
     builder
         .tempfile_in(parent_dir(path))
-        .map_err(|source| SimError::Io {
+        .map_err(|source| Error::Io {
             action: storage_action(&source, "cannot create a temporary log file beside"),
             path: path.to_path_buf(),
             source,
@@ -155,13 +155,13 @@ pub(crate) fn storage_action(e: &io::Error, otherwise: &'static str) -> &'static
 
 /// Syncs `tmp`, checks `path` again and renames `tmp` over it; then syncs the directory.
 pub(crate) fn persist(tmp: NamedTempFile, path: &Path, protect: &[PathBuf]) -> Result<()> {
-    tmp.as_file().sync_all().map_err(|source| SimError::Io {
+    tmp.as_file().sync_all().map_err(|source| Error::Io {
         action: storage_action(&source, "cannot sync the log file"),
         path: path.to_path_buf(),
         source,
     })?;
     check_target(path, protect)?;
-    tmp.persist(path).map_err(|e| SimError::Io {
+    tmp.persist(path).map_err(|e| Error::Io {
         action: "cannot move the finished log to",
         path: path.to_path_buf(),
         source: e.error,

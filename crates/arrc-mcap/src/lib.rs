@@ -15,7 +15,7 @@
 //! ```no_run
 //! use std::collections::BTreeMap;
 //! use std::path::Path;
-//! use arrc_sim::mcap_log::*;
+//! use arrc_mcap::*;
 //!
 //! let topics = [TopicSpec {
 //!     topic: "/loop".into(),
@@ -30,7 +30,7 @@
 //! w.finish()?;
 //! let log = read_log(Path::new("run.mcap"), &ReadLimits::default())?;
 //! assert_eq!(log.field("/loop", "theta_hat").map(|c| c.width), Some(4));
-//! # Ok::<(), arrc_sim::SimError>(())
+//! # Ok::<(), arrc_mcap::Error>(())
 //! ```
 //!
 //! # Format written
@@ -151,6 +151,7 @@
 //! * Other encodings are left out ([`ReadOptions::skip_unsupported`], the default) or an error
 //!   naming the topic. Topics can be restricted with [`ReadOptions::topics`].
 
+mod error;
 mod limits;
 mod reader;
 mod records;
@@ -159,8 +160,13 @@ mod schema;
 mod wire;
 mod writer;
 
+pub use error::{Error, Result};
 pub use limits::{ReadLimits, RATIO_FREE_BYTES};
-pub use reader::{read_log, read_log_with, read_metadata, Column, LogData, ReadOptions, TopicData};
+pub use reader::{
+    read_log, read_log_bytes, read_log_from, read_log_with, read_metadata, read_metadata_bytes,
+    read_metadata_from, Cancel, Column, LogData, Metadata, ReadOptions, TopicData, BYTES_NAME,
+    POLL_BYTES, POLL_RECORDS,
+};
 pub use schema::{FieldShape, FieldSpec, TopicSpec};
 pub use writer::{
     Compression, LogWriter, Precision, WriteOptions, DEFAULT_CHUNK_SIZE, ZSTD_LEVEL,

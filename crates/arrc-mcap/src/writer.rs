@@ -1,5 +1,5 @@
 //! [`LogWriter`]: protobuf messages in a chunked MCAP file, written safely (see
-//! [`super::safe_file`]).
+//! [`crate::safe_file`]).
 
 use std::collections::BTreeMap;
 use std::fmt;
@@ -13,20 +13,20 @@ use std::thread;
 use serde::{Deserialize, Serialize};
 use tempfile::NamedTempFile;
 
-use super::records::{
+use crate::records::{
     MAGIC, OP_CHANNEL, OP_CHUNK, OP_CHUNK_INDEX, OP_DATA_END, OP_FOOTER, OP_HEADER, OP_MESSAGE,
     OP_MESSAGE_INDEX, OP_METADATA, OP_METADATA_INDEX, OP_SCHEMA, OP_STATISTICS, OP_SUMMARY_OFFSET,
 };
-use super::safe_file;
-use super::schema::{self, FieldShape, TopicSpec};
-use super::wire;
-use super::METADATA_NAME;
-use crate::error::{Result, SimError};
+use crate::safe_file;
+use crate::schema::{self, FieldShape, TopicSpec};
+use crate::wire;
+use crate::METADATA_NAME;
+use crate::error::{Error, Result};
 
 /// Chunk compression of a log.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum), value(rename_all = "lowercase"))]
 #[serde(rename_all = "lowercase")]
-#[value(rename_all = "lowercase")]
 pub enum Compression {
     /// zstd at [`ZSTD_LEVEL`] (-2) with [`ZSTD_MIN_MATCH`], single-threaded (one call per
     /// chunk): the default, chosen by measurement (module docs).
@@ -56,13 +56,13 @@ impl fmt::Display for Compression {
 }
 
 impl FromStr for Compression {
-    type Err = SimError;
+    type Err = Error;
     fn from_str(s: &str) -> Result<Self> {
         match s {
             "zstd" => Ok(Compression::Zstd),
             "lz4" => Ok(Compression::Lz4),
             "none" => Ok(Compression::None),
-            _ => Err(SimError::Inconsistent {
+            _ => Err(Error::Invalid {
                 field: "compression".into(),
                 reason: format!("allowed `zstd`, `lz4`, `none`; got `{s}`"),
             }),
@@ -71,9 +71,9 @@ impl FromStr for Compression {
 }
 
 /// Precision of the logged numbers.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum), value(rename_all = "lowercase"))]
 #[serde(rename_all = "lowercase")]
-#[value(rename_all = "lowercase")]
 pub enum Precision {
     /// protobuf `double`: values read back bit-exact.
     #[default]
@@ -99,12 +99,12 @@ impl fmt::Display for Precision {
 }
 
 impl FromStr for Precision {
-    type Err = SimError;
+    type Err = Error;
     fn from_str(s: &str) -> Result<Self> {
         match s {
             "f64" => Ok(Precision::F64),
             "f32" => Ok(Precision::F32),
-            _ => Err(SimError::Inconsistent {
+            _ => Err(Error::Invalid {
                 field: "precision".into(),
                 reason: format!("allowed `f64`, `f32`; got `{s}`"),
             }),
@@ -133,6 +133,9 @@ pub struct WriteOptions {
     /// zstd level for [`Compression::Zstd`]: -7 (fastest, largest) ..= 19; default
     /// [`ZSTD_LEVEL`].
     pub zstd_level: i32,
+    /// The Header record's `library` (what wrote the log); `None`: `arrc-mcap/<version>`.
+    /// arrc-sim's runs give `arrc-sim/<version>`.
+    pub library: Option<String>,
 }
 
 /// Default [`WriteOptions::chunk_size`]: 128 KiB, so that the background thread starts
@@ -163,6 +166,7 @@ impl Default for WriteOptions {
             protect: Vec::new(),
             background: true,
             zstd_level: ZSTD_LEVEL,
+            library: None,
         }
     }
 }
@@ -542,8 +546,8 @@ impl fmt::Debug for LogWriter {
     }
 }
 
-fn io_error(path: &Path, source: io::Error) -> SimError {
-    SimError::Io {
+fn io_error(path: &Path, source: io::Error) -> Error {
+    Error::Io {
         action: safe_file::storage_action(&source, "cannot write the log"),
         path: path.to_path_buf(),
         source,
@@ -556,8 +560,8 @@ impl LogWriter {
     /// metadata record `"arrc"` holding `metadata`.
     ///
     /// Refused: a target that is a symlink, directory, FIFO, device or socket, or one of
-    /// `options.protect` ([`SimError::UnsafeLogTarget`]); invalid topic or field names, or
-    /// duplicates ([`SimError::Inconsistent`]); a `chunk_size` out of range.
+    /// `options.protect` ([`Error::UnsafeTarget`]); invalid topic or field names, or
+    /// duplicates ([`Error::Invalid`]); a `chunk_size` out of range.
     pub fn create(
         path: &Path,
         topics: &[TopicSpec],
@@ -566,7 +570,7 @@ impl LogWriter {
     ) -> Result<LogWriter> {
         schema::validate(topics)?;
         if !(1024..=(256 << 20)).contains(&options.chunk_size) {
-            return Err(SimError::Inconsistent {
+            return Err(Error::Invalid {
                 field: "chunk_size".into(),
                 reason: format!(
                     "allowed 1024 ..= 268435456 bytes, got {}",
@@ -575,16 +579,22 @@ impl LogWriter {
             });
         }
         if !(-7..=19).contains(&options.zstd_level) {
-            return Err(SimError::Inconsistent {
+            return Err(Error::Invalid {
                 field: "zstd_level".into(),
                 reason: format!("allowed -7 ..= 19, got {}", options.zstd_level),
+            });
+        }
+        if let Some(l) = options.library.as_ref().filter(|l| l.len() > (1 << 30)) {
+            return Err(Error::Invalid {
+                field: "library".into(),
+                reason: format!("at most 1 GiB, got {} bytes", l.len()),
             });
         }
         if let Some((k, v)) = metadata
             .iter()
             .find(|(k, v)| k.len() > (1 << 30) || v.len() > (1 << 30))
         {
-            return Err(SimError::Inconsistent {
+            return Err(Error::Invalid {
                 field: format!("metadata.{}", k.chars().take(40).collect::<String>()),
                 reason: format!(
                     "keys and values of at most 1 GiB, got {} + {} bytes",
@@ -608,7 +618,13 @@ impl LogWriter {
         out.put(&MAGIC).map_err(io)?;
         let mut body = Vec::new();
         put_str(&mut body, "");
-        put_str(&mut body, concat!("arrc-sim/", env!("CARGO_PKG_VERSION")));
+        put_str(
+            &mut body,
+            options
+                .library
+                .as_deref()
+                .unwrap_or(concat!("arrc-mcap/", env!("CARGO_PKG_VERSION"))),
+        );
         out.record(OP_HEADER, &body).map_err(io)?;
         for (i, t) in topics.iter().enumerate() {
             let set = schema::file_descriptor_set(t, f32);
@@ -666,7 +682,7 @@ impl LogWriter {
         Ok(LogWriter {
             path: path.to_path_buf(),
             protect: options.protect.clone(),
-            backend: Some(Backend::start(sink, options).map_err(|e| SimError::Io {
+            backend: Some(Backend::start(sink, options).map_err(|e| Error::Io {
                 action: "cannot start the log writer thread for",
                 path: path.to_path_buf(),
                 source: e,
@@ -706,14 +722,14 @@ impl LogWriter {
     /// message from several slices without copying them together first.
     pub fn write_parts(&mut self, topic: usize, log_time_ns: u64, parts: &[&[f64]]) -> Result<()> {
         let Some(ch) = self.channels.get_mut(topic) else {
-            return Err(SimError::Inconsistent {
+            return Err(Error::Invalid {
                 field: "topic".into(),
                 reason: format!("topic index must be < {}, got {topic}", self.channels.len()),
             });
         };
         let given: usize = parts.iter().map(|p| p.len()).sum();
         if given != ch.width {
-            return Err(SimError::Inconsistent {
+            return Err(Error::Invalid {
                 field: "values".into(),
                 reason: format!(
                     "topic `{}` takes {} values, got {given}",
@@ -900,7 +916,7 @@ impl LogWriter {
         let summary_crc = out.crc.clone().finalize();
         out.put(&summary_crc.to_le_bytes()).map_err(io)?;
         out.put(&MAGIC).map_err(io)?;
-        let tmp = out.file.into_inner().map_err(|e| SimError::Io {
+        let tmp = out.file.into_inner().map_err(|e| Error::Io {
             action: safe_file::storage_action(e.error(), "cannot write the log"),
             path: path.clone(),
             source: e.into_error(),
