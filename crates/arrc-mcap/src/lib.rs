@@ -163,7 +163,7 @@ mod writer;
 pub use error::{Error, Result};
 pub use limits::{ReadLimits, RATIO_FREE_BYTES};
 pub use reader::{
-    read_log, read_log_bytes, read_log_from, read_log_with, read_metadata, read_metadata_bytes,
+    open_log, read_log, read_log_bytes, read_log_from, read_log_with, read_metadata, read_metadata_bytes,
     read_metadata_from, Cancel, Column, LogData, Metadata, ReadOptions, TopicData, BYTES_NAME,
     POLL_BYTES, POLL_RECORDS,
 };

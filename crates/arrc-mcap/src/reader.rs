@@ -142,7 +142,7 @@ pub fn read_log(path: &Path, limits: &ReadLimits) -> Result<LogData> {
 
 /// Reads the MCAP log at `path` into columns (see the crate docs for the rules).
 pub fn read_log_with(path: &Path, options: &ReadOptions) -> Result<LogData> {
-    let file = open(path)?;
+    let file = open_log(path)?;
     read_log_from(file, &path.display().to_string(), options, &mut || false)
 }
 
@@ -171,7 +171,7 @@ pub type Metadata = BTreeMap<String, BTreeMap<String, String>>;
 /// Reads only the metadata records of the MCAP log at `path` (chunks are not decompressed, but
 /// every CRC of the file is checked).
 pub fn read_metadata(path: &Path, limits: &ReadLimits) -> Result<Metadata> {
-    let file = open(path)?;
+    let file = open_log(path)?;
     read_metadata_from(file, &path.display().to_string(), limits, &mut || false)
 }
 
@@ -196,9 +196,9 @@ pub fn read_metadata_from<S: Read + Seek>(
     Ok(state.metadata)
 }
 
-/// `path` opened for reading: a regular file (a directory is an `IsADirectory` I/O error, a
-/// FIFO or device is refused as not a log).
-fn open(path: &Path) -> Result<File> {
+/// `path` opened for reading as a log: a regular file (a directory is an `IsADirectory` I/O
+/// error, a FIFO or device is refused as not a log).
+pub fn open_log(path: &Path) -> Result<File> {
     let io_err = |action, source| Error::Io {
         action,
         path: path.to_path_buf(),

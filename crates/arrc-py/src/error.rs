@@ -25,8 +25,10 @@ pyo3::import_exception!(arrc.errors, CorruptLogError);
 /// * `SimError::OutOfMemory` → `MemoryError`;
 /// * `SimError::Interrupted` → `KeyboardInterrupt` (when the Python error that stopped the run
 ///   is not at hand; callers raise that one);
-/// * a refused log target → `arrc.LogError`; a corrupt, over-limit or undecodable log →
-///   `arrc.CorruptLogError` (both `OSError`s and `ValueError`s);
+/// * `SimError::Log` (the MCAP crate's `arrc_mcap::Error`): a refused log target →
+///   `arrc.LogError`; a corrupt, over-limit or undecodable log → `arrc.CorruptLogError` (both
+///   `OSError`s and `ValueError`s); its I/O errors as `SimError::Io`; a cancelled read →
+///   `KeyboardInterrupt`; a refused writer option (`compression`) → `arrc.ArrcError`;
 /// * a refused controller parameter (a field under `controller.`) → `arrc.ParameterError`;
 /// * a refused scenario, scenario field or sweep spec → `arrc.ScenarioError`;
 /// * anything else → `arrc.ArrcError` (a `ValueError`).
@@ -53,12 +55,7 @@ impl From<PySimError> for PyErr {
             SimError::Interrupted { .. } | SimError::SweepCancelled { .. } => {
                 PyKeyboardInterrupt::new_err(msg)
             }
-            SimError::UnsafeLogTarget { .. } => LogError::new_err(msg),
-            SimError::CorruptLog { .. }
-            | SimError::LogLimit { .. }
-            | SimError::UnsupportedEncoding { .. }
-            | SimError::MissingMetadata { .. }
-            | SimError::Json { .. } => CorruptLogError::new_err(msg),
+            SimError::Log(e) => log_error(e, msg),
             SimError::InvalidParameter { field, .. }
             | SimError::OutOfRange { field, .. }
             | SimError::Inconsistent { field, .. } => {
@@ -74,6 +71,20 @@ impl From<PySimError> for PyErr {
             | SimError::SweepSpec { .. } => ScenarioError::new_err(msg),
             _ => ArrcError::new_err(msg),
         }
+    }
+}
+
+/// The Python exception of an error of the MCAP writer or reader.
+fn log_error(e: &arrc_mcap::Error, msg: String) -> PyErr {
+    use arrc_mcap::Error as L;
+    match e {
+        L::Io { source, .. } => io_error(source.kind(), msg),
+        L::UnsafeTarget { .. } => LogError::new_err(msg),
+        L::Corrupt { .. } | L::Limit { .. } | L::UnsupportedEncoding { .. } => {
+            CorruptLogError::new_err(msg)
+        }
+        L::Cancelled { .. } => PyKeyboardInterrupt::new_err(msg),
+        _ => ArrcError::new_err(msg),
     }
 }
 

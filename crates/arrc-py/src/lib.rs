@@ -2,7 +2,7 @@
 //!
 //! The extension module `arrc._arrc` behind the Python package `arrc` (see `python/arrc`):
 //! the controllers of arrc-sim's [`FORMS`](arrc_sim::FORMS) as classes (`controllers.rs`), the
-//! simulator (`simulate`, `sim.rs`) and thin wrappers of arrc-sim's MCAP module (`log.rs`).
+//! simulator (`simulate`, `sim.rs`) and thin wrappers of the MCAP crate arrc-mcap (`log.rs`).
 //!
 //! The logic is plain Rust in the other crates; the functions here only convert arguments,
 //! arrays and errors (rust-numpy style). Long work (a simulation, a `step_array`, reading a
@@ -20,13 +20,15 @@ mod sim;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-/// Reads an MCAP file into numpy arrays: `{topic: {field: array, "log_time": int64 ns}}`, by
-/// arrc-sim's one reader (`arrc_sim::mcap_log`): columnar, in log-time order, every CRC
-/// checked, every allocation bounded by the file. Scalar fields are 1-D float64 arrays, vector
-/// fields (protobuf repeated fields, JSON arrays) 2-D (samples × length). `topics` keeps only
-/// those topics; a channel of an encoding other than protobuf or JSON raises ValueError naming
-/// its topic unless `skip_unsupported=True`. A corrupt or truncated file raises ValueError, a
-/// missing one FileNotFoundError; Ctrl-C raises KeyboardInterrupt.
+/// Reads an MCAP log into numpy arrays: `{topic: {field: array, "log_time": int64 ns}}`, by
+/// the project's one reader (the crate `arrc-mcap`): columnar, in log-time order, every CRC
+/// checked, every allocation bounded by the file. `path` is a path, `bytes` / `bytearray` /
+/// `memoryview`, or a binary file object (read from its current position). Scalar fields are
+/// 1-D float64 arrays, vector fields (protobuf repeated fields, JSON arrays) 2-D (samples ×
+/// length). `topics` keeps only those topics; a channel of an encoding other than protobuf or
+/// JSON raises `arrc.CorruptLogError` naming its topic unless `skip_unsupported=True`. A
+/// corrupt or truncated log raises `arrc.CorruptLogError`, a missing file FileNotFoundError;
+/// Ctrl-C raises KeyboardInterrupt and stops the reader.
 #[pyfunction]
 #[pyo3(signature = (path, *, topics=None, skip_unsupported=None))]
 fn read_mcap<'py>(
@@ -35,7 +37,7 @@ fn read_mcap<'py>(
     topics: Option<&Bound<'py, PyAny>>,
     skip_unsupported: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let path = convert::path_arg(path, "path")?;
+    let source = log::source_arg(path, "path")?;
     let topics: Option<Vec<String>> = match topics {
         Some(t) if !t.is_none() => Some(convert::arg(t, "topics", "a sequence of str")?),
         _ => None,
@@ -44,15 +46,16 @@ fn read_mcap<'py>(
         Some(s) if !s.is_none() => convert::arg(s, "skip_unsupported", "a bool")?,
         _ => false,
     };
-    log::read_mcap(py, path, topics, skip_unsupported)
+    log::read_mcap(py, source, topics, skip_unsupported)
 }
 
-/// The metadata records of an MCAP file: `{name: {key: value}}` (this project's logs have
-/// "arrc": scenario, controller, controller_params, seed, sample_rate_hz, version).
+/// The metadata records of an MCAP log (a path, bytes or a binary file object, as for
+/// `read_mcap`): `{name: {key: value}}` (this project's logs have "arrc": scenario,
+/// controller, controller_params, seed, sample_rate_hz, version).
 #[pyfunction]
 fn read_metadata<'py>(py: Python<'py>, path: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
-    let path = convert::path_arg(path, "path")?;
-    log::read_metadata(py, path)
+    let source = log::source_arg(path, "path")?;
+    log::read_metadata(py, source)
 }
 
 /// The extension module `arrc._arrc`.

@@ -105,65 +105,10 @@ pub enum SimError {
         /// What could not be allocated.
         what: String,
     },
-    /// A JSON message of a log could not be encoded or decoded.
-    #[error("JSON message on topic `{topic}`: {source}")]
-    Json {
-        /// The topic of the message.
-        topic: String,
-        /// serde_json's error.
-        #[source]
-        source: serde_json::Error,
-    },
-    /// A log has no metadata record of the expected name.
-    #[error("MCAP log `{}` has no metadata record named `{name}`", path.display())]
-    MissingMetadata {
-        /// The log file concerned.
-        path: PathBuf,
-        /// The metadata record's name that was looked for.
-        name: String,
-    },
-    /// A log may not be written at this path (not a regular file, or a protected file).
-    #[error("refusing to write the log to `{}`: {reason}", path.display())]
-    UnsafeLogTarget {
-        /// The path that was refused.
-        path: PathBuf,
-        /// Why (`it is a FIFO; only a regular file or a new path is replaced`).
-        reason: String,
-    },
-    /// An MCAP log is not well formed (truncated, a CRC mismatch, a length beyond its record).
-    #[error("MCAP log `{}` is corrupt or truncated (at byte {offset}): {reason}", path.display())]
-    CorruptLog {
-        /// The log file concerned.
-        path: PathBuf,
-        /// Byte offset in the file of the record concerned.
-        offset: u64,
-        /// What is wrong.
-        reason: String,
-    },
-    /// Reading an MCAP log would exceed one of the reader's limits
-    /// ([`crate::mcap_log::ReadLimits`]).
-    #[error("MCAP log `{}` (at byte {offset}): {reason}", path.display())]
-    LogLimit {
-        /// The log file concerned.
-        path: PathBuf,
-        /// Byte offset in the file of the record concerned.
-        offset: u64,
-        /// The limit and the size asked for.
-        reason: String,
-    },
-    /// A topic of an MCAP log has a message encoding the reader does not decode (and
-    /// `skip_unsupported` is off).
-    #[error("MCAP log `{}`: topic `{topic}` has message encoding `{encoding}` (schema encoding `{schema_encoding}`); only `protobuf` and `json` are decoded (skip_unsupported leaves such topics out)", path.display())]
-    UnsupportedEncoding {
-        /// The log file concerned.
-        path: PathBuf,
-        /// The topic.
-        topic: String,
-        /// Its message encoding.
-        encoding: String,
-        /// Its schema encoding.
-        schema_encoding: String,
-    },
+    /// An MCAP log could not be written or read ([`arrc_mcap::Error`]: a refused target, a
+    /// corrupt or over-limit log, an I/O error, a cancelled read).
+    #[error(transparent)]
+    Log(#[from] arrc_mcap::Error),
     /// A sweep spec is refused (before any run): `field` is its path in the spec
     /// (`grid.k[2]`, `seeds[1]`, `scenario`).
     #[error(

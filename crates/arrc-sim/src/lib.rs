@@ -47,7 +47,8 @@ mod faults;
 mod first_order;
 mod gaussian;
 mod log_sink;
-pub mod mcap_log;
+/// The MCAP writer and reader: the crate [`arrc_mcap`], under its former name here.
+pub use arrc_mcap as mcap_log;
 mod metrics;
 mod overrides;
 mod plant;

@@ -21,14 +21,18 @@ use std::path::{Path, PathBuf};
 
 use crate::error::{Result, SimError};
 use crate::faults::{ActiveFaults, FaultSchedule};
-use crate::mcap_log::{FieldShape, FieldSpec, LogWriter, TopicSpec, WriteOptions};
+use arrc_mcap::{FieldShape, FieldSpec, LogWriter, TopicSpec, WriteOptions};
 use crate::signals::{
     Signal, FAULT_MESSAGE, FAULT_SIGNALS, FAULT_TOPIC, LOOP_MESSAGE, LOOP_SIGNALS, LOOP_TOPIC,
 };
 use crate::sink::{Layout, Sink};
 
-/// Name of the metadata record of a run's log.
-pub const METADATA_NAME: &str = "arrc";
+/// Name of the metadata record of a run's log (the one [`LogWriter`] writes).
+pub use arrc_mcap::METADATA_NAME;
+
+/// The Header's `library` of a run's log unless the caller gives one
+/// ([`WriteOptions::library`]).
+pub const LIBRARY: &str = concat!("arrc-sim/", env!("CARGO_PKG_VERSION"));
 
 /// How a run is logged.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -112,6 +116,10 @@ impl LogSink {
     pub fn new(path: impl AsRef<Path>, mut options: LogOptions) -> Self {
         // 0 and 1 both mean every sample.
         options.every = options.every.max(1);
+        options
+            .write
+            .library
+            .get_or_insert_with(|| LIBRARY.to_string());
         Self {
             path: path.as_ref().to_path_buf(),
             options,
@@ -136,7 +144,7 @@ impl LogSink {
             return Err(e);
         }
         match self.writer.take() {
-            Some(w) => w.finish(),
+            Some(w) => Ok(w.finish()?),
             None => Err(SimError::Inconsistent {
                 field: "log".into(),
                 reason: format!(
@@ -166,7 +174,7 @@ impl LogSink {
         }
         let r = r.and_then(|()| w.write(1, sample_time_ns(k, self.rate), &now.values()));
         if let Err(e) = r {
-            self.fail(e);
+            self.fail(e.into());
         }
     }
 
@@ -223,7 +231,7 @@ impl Sink for LogSink {
         let control = control.get(..self.control_width).unwrap_or(control);
         let r = w.write_parts(0, time, &[loop_values.get(1..).unwrap_or(&[]), control]);
         if let Err(e) = r {
-            self.fail(e);
+            self.fail(e.into());
         }
         Ok(())
     }
