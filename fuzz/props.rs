@@ -15,7 +15,7 @@ use arrc_sim::{apply_override, ControllerKind, Scenario, SimError};
 pub const MAX_MESSAGE: usize = 1200;
 
 /// An error's message is one line of bounded length.
-pub fn one_bounded_line(e: &SimError) {
+pub fn one_bounded_line(e: &(impl std::fmt::Display + std::fmt::Debug)) {
     let m = e.to_string();
     assert!(!m.is_empty(), "empty message for {e:?}");
     assert!(
@@ -87,21 +87,19 @@ pub fn scenario_set(preset: usize, controller: usize, lines: &str) {
     }
 }
 
-/// **MCAP reader.** For any bytes written to a file: `read_log` (default limits) does not panic
-/// and either decodes or returns a typed one-line error.
+/// **MCAP reader.** For any bytes: `arrc_mcap::read_log_bytes` (default limits, read in
+/// place, no file) does not panic and either decodes or returns a typed one-line error; its
+/// metadata-only pass agrees on whether the log is valid when the columns are.
 pub fn mcap_read(bytes: &[u8]) {
-    let Ok(dir) = tempfile::tempdir() else {
-        return;
-    };
-    let path = dir.path().join("fuzz.mcap");
-    if std::fs::write(&path, bytes).is_err() {
-        return;
-    }
-    let limits = arrc_sim::mcap_log::ReadLimits::default();
-    match arrc_sim::mcap_log::read_log(&path, &limits) {
+    let options = arrc_mcap::ReadOptions::default();
+    match arrc_mcap::read_log_bytes(bytes, &options) {
         Ok(log) => {
             for t in log.topics.values() {
                 let _ = t.len();
+            }
+            match arrc_mcap::read_metadata_bytes(bytes, &options.limits) {
+                Ok(meta) => assert_eq!(meta, log.metadata, "metadata passes disagree"),
+                Err(e) => panic!("read_log accepted, read_metadata refused: {e}"),
             }
         }
         Err(e) => one_bounded_line(&e),

@@ -25,9 +25,12 @@ pub struct ReadLimits {
     /// Largest total of the returned columns and times, bytes (8 per value). Default 16 GiB.
     pub max_output_bytes: u64,
     /// Largest protobuf schema (a `FileDescriptorSet`) decoded, bytes. prost's structs take
-    /// more memory than their wire bytes (up to 128× for a set of empty field descriptors),
-    /// so this bounds what decoding a schema can allocate. Default 1 MiB (this project's are
-    /// under 2 KiB).
+    /// more memory than their wire bytes: an empty `FileDescriptorProto` is 2 bytes on the
+    /// wire and 552 in memory (prost-types 0.14, `cargo test -p arrc-mcap --test sources
+    /// decoded -- --nocapture`), so decoding a schema of `n` bytes may allocate about 276 `n`
+    /// (twice that while its vectors grow); this bounds it. Default 1 MiB (this project's
+    /// schemas are under 2 KiB). Each schema is decoded once, and only for a wanted protobuf
+    /// channel.
     pub max_schema_bytes: u64,
 }
 

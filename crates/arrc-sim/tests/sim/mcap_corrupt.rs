@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use arrc_sim::mcap_log::{read_log, read_metadata, Compression, LogData, ReadLimits, WriteOptions};
-use arrc_sim::SimError;
+use arrc_sim::mcap_log::Error;
 
 use crate::mcap_roundtrip::write_log;
 use crate::temp_dir;
@@ -46,7 +46,7 @@ fn records(bytes: &[u8]) -> Vec<(usize, u8, usize, usize)> {
     out
 }
 
-fn read_both(path: &Path, limits: &ReadLimits) -> (Result<LogData, SimError>, bool) {
+fn read_both(path: &Path, limits: &ReadLimits) -> (Result<LogData, Error>, bool) {
     let data = read_log(path, limits);
     let meta_ok = read_metadata(path, limits).is_ok();
     (data, meta_ok)
@@ -238,7 +238,7 @@ fn declared_sizes_of_2_pow_62_are_refused_quickly() {
                 dt.as_secs_f64() * 1e3
             );
             assert!(
-                matches!(e, SimError::CorruptLog { .. } | SimError::LogLimit { .. }),
+                matches!(e, Error::Corrupt { .. } | Error::Limit { .. }),
                 "{e:?}"
             );
         }
@@ -324,7 +324,7 @@ fn decompression_bombs_are_refused() {
             t.elapsed().as_secs_f64() * 1e3
         );
         assert!(
-            matches!(e, SimError::CorruptLog { .. } | SimError::LogLimit { .. }),
+            matches!(e, Error::Corrupt { .. } | Error::Limit { .. }),
             "{e:?}"
         );
     }
@@ -408,17 +408,17 @@ fn not_mcap_files_are_refused() {
         put(&p, bytes);
         assert!(matches!(
             read_log(&p, &ReadLimits::default()),
-            Err(SimError::CorruptLog { .. })
+            Err(Error::Corrupt { .. })
         ));
     }
     let e = read_log(&dir, &ReadLimits::default()).unwrap_err();
     assert!(
-        matches!(e, SimError::CorruptLog { .. } | SimError::Io { .. }),
+        matches!(e, Error::Corrupt { .. } | Error::Io { .. }),
         "{e:?}"
     );
     let e = read_log(&dir.join("missing.mcap"), &ReadLimits::default()).unwrap_err();
     assert!(
-        matches!(&e, SimError::Io { source, .. } if source.kind() == std::io::ErrorKind::NotFound),
+        matches!(&e, Error::Io { source, .. } if source.kind() == std::io::ErrorKind::NotFound),
         "{e:?}"
     );
 }

@@ -8,7 +8,7 @@ use arrc_sim::mcap_log::{
     read_log, read_log_with, read_metadata, Compression, FieldShape, FieldSpec, LogWriter,
     Precision, ReadLimits, ReadOptions, TopicSpec, WriteOptions,
 };
-use arrc_sim::SimError;
+use arrc_sim::mcap_log::Error;
 
 use crate::temp_dir;
 
@@ -285,7 +285,7 @@ fn foreign_json_log_is_flattened_and_sorted() {
         ..ReadOptions::default()
     };
     let e = read_log_with(&path, &strict).unwrap_err();
-    assert!(matches!(e, SimError::UnsupportedEncoding { ref topic, .. } if topic == "/other"));
+    assert!(matches!(e, Error::UnsupportedEncoding { ref topic, .. } if topic == "/other"));
     let only = ReadOptions {
         topics: Some(vec!["/other".into()]),
         ..strict

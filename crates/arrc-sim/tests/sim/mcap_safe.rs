@@ -5,7 +5,7 @@ use std::path::Path;
 use std::process::Command;
 
 use arrc_sim::mcap_log::{read_log, LogWriter, ReadLimits, WriteOptions};
-use arrc_sim::SimError;
+use arrc_sim::mcap_log::Error;
 
 use crate::mcap_roundtrip::{metadata, row, specs, write_log};
 use crate::temp_dir;
@@ -21,7 +21,7 @@ fn leftovers(dir: &Path, keep: &[&str]) -> Vec<String> {
 
 fn refused(path: &Path, options: &WriteOptions) -> String {
     let e = LogWriter::create(path, &specs(), &BTreeMap::new(), options).unwrap_err();
-    assert!(matches!(e, SimError::UnsafeLogTarget { .. }), "{e:?}");
+    assert!(matches!(e, Error::UnsafeTarget { .. }), "{e:?}");
     let msg = e.to_string();
     assert!(!msg.contains('\n'), "one line: {msg}");
     msg
@@ -203,7 +203,7 @@ fn disk_full_is_an_io_error_naming_the_path_and_leaves_nothing() {
         return;
     }
     let path = dir.join("full.mcap");
-    let result = (|| -> arrc_sim::Result<()> {
+    let result = (|| -> arrc_sim::mcap_log::Result<()> {
         let options = WriteOptions {
             chunk_size: 4096,
             ..WriteOptions::default()
@@ -223,10 +223,10 @@ fn disk_full_is_an_io_error_naming_the_path_and_leaves_nothing() {
     assert!(msg.contains("no space left on device"), "{msg}");
     assert!(msg.contains("full.mcap"), "{msg}");
     match &e {
-        SimError::Io { source, .. } => {
+        Error::Io { source, .. } => {
             assert_eq!(source.kind(), std::io::ErrorKind::StorageFull)
         }
-        other => panic!("not SimError::Io: {other:?}"),
+        other => panic!("not Error::Io: {other:?}"),
     }
     assert!(left.is_empty(), "temporary left behind: {left:?}");
 }
