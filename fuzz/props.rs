@@ -8,7 +8,7 @@ use arrc_core::{
     Arc, ArcParams, Arrc, ArrcParams, BaselineParams, DtrcLoop, DtrcParams, FirstOrderArrc,
     FirstOrderArrcParams, FirstOrderInput, MotorInput, Status,
 };
-use arrc_sim::{apply_override, ControllerKind, Scenario, SimError};
+use arrc_sim::{apply_override, ControllerKind, Scenario};
 
 /// Longest error message accepted (one_line keeps 500 characters plus its elision note, the
 /// parse error adds a location and a key).
