@@ -3,6 +3,7 @@ PanicException (e.g. numpy's C API imported inside a GIL-released call)."""
 
 from __future__ import annotations
 
+import os
 import signal
 import subprocess
 import sys
@@ -63,3 +64,56 @@ def test_no_panic_when_interrupted_at_import() -> None:
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert "PanicException" not in proc.stderr and "panicked" not in proc.stderr, proc.stderr
     assert proc.stdout.strip() == "(100,)", (proc.stdout, proc.stderr)
+
+
+READER = r"""
+import os, sys, tempfile, time
+import arrc
+what = sys.argv[1]
+path = os.path.join(tempfile.mkdtemp(), "long.mcap")
+arrc.simulate("tracking", "arc", duration=60.0).to_mcap(path)  # 600 000 messages, ~47 MB
+data = open(path, "rb").read()
+def threads():
+    return len(os.listdir("/proc/self/task"))
+def read():
+    if what == "bytes":
+        arrc.read_mcap(data)
+    elif what == "file":
+        with open(path, "rb") as f:
+            arrc.read_mcap(f)
+    else:
+        arrc.read_mcap(path)
+t0 = time.monotonic()
+read()
+one = time.monotonic() - t0
+before = threads()
+print("start", flush=True)
+try:
+    while True:
+        read()
+except KeyboardInterrupt:
+    t = time.monotonic()
+    print("interrupted", t, one, before, threads(), flush=True)
+"""
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc/self/task"), reason="counts threads in /proc")
+@pytest.mark.parametrize("what", ["path", "bytes", "file"])
+def test_ctrl_c_stops_read_mcap_and_leaves_no_thread(what) -> None:
+    """read_mcap in a loop (a path, bytes, a file object): SIGINT raises KeyboardInterrupt
+    within 0.15 s, less than one read takes, and the process has as many threads right after
+    as before the reads (the reader runs on the caller's thread: nothing is left running)."""
+    proc = subprocess.Popen([sys.executable, "-c", READER, what], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    assert proc.stdout is not None
+    assert proc.stdout.readline().strip() == "start"
+    time.sleep(1.0)
+    sent = time.monotonic()
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=60)
+    assert "PanicException" not in err and "panicked" not in err, err
+    words = out.split()
+    assert words[:1] == ["interrupted"], (out, err)
+    at, one, before, after = float(words[1]), float(words[2]), int(words[3]), int(words[4])
+    assert at - sent < min(0.15, one), (at - sent, one)
+    assert after == before, (before, after)

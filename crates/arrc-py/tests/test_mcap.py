@@ -272,3 +272,77 @@ def test_a_zstd_bomb_is_refused_quickly(tmp_path) -> None:
     with pytest.raises(ValueError, match="bomb.mcap"):
         arrc.read_mcap(path)
     assert time.perf_counter() - start < 1.0
+
+
+def assert_same_logs(a: Dict[str, Dict[str, Any]], b: Dict[str, Dict[str, Any]]) -> None:
+    assert a.keys() == b.keys()
+    for topic in a:
+        assert a[topic].keys() == b[topic].keys(), topic
+        for name in a[topic]:
+            assert a[topic][name].dtype == b[topic][name].dtype, (topic, name)
+            np.testing.assert_array_equal(a[topic][name], b[topic][name], err_msg=name)
+
+
+def test_bytes_and_file_objects_read_as_the_path(sim_log) -> None:
+    import io
+
+    by_path = arrc.read_mcap(sim_log)
+    with open(sim_log, "rb") as f:
+        data = f.read()
+    assert_same_logs(arrc.read_mcap(open(sim_log, "rb").read()), by_path)
+    assert_same_logs(arrc.read_mcap(bytearray(data)), by_path)
+    assert_same_logs(arrc.read_mcap(memoryview(data)), by_path)
+    with open(sim_log, "rb") as f:
+        assert_same_logs(arrc.read_mcap(f), by_path)
+    assert_same_logs(arrc.read_mcap(io.BytesIO(data), topics=["/loop"]), by_path)
+    # A file object is read from its current position.
+    framed = io.BytesIO(b"x" * 100 + data)
+    framed.seek(100)
+    assert_same_logs(arrc.read_mcap(framed), by_path)
+    meta = arrc.read_metadata(sim_log)
+    assert arrc.read_metadata(data) == meta
+    with open(sim_log, "rb") as f:
+        assert arrc.read_metadata(f) == meta
+
+
+def test_bytes_and_file_objects_errors(tmp_path, sim_log) -> None:
+    import io
+
+    data = sim_log.read_bytes()
+    with pytest.raises(arrc.CorruptLogError, match="<bytes>"):
+        arrc.read_mcap(data[: len(data) // 2])
+    with pytest.raises(arrc.CorruptLogError, match="<bytes>"):
+        arrc.read_metadata(b"not an mcap file at all, long enough to have a footer......")
+    with pytest.raises(arrc.CorruptLogError, match="<file object>"):
+        arrc.read_mcap(io.BytesIO(data[:-1]))
+    flipped = bytearray(data)
+    flipped[len(data) // 2] ^= 0x5A
+    with pytest.raises(arrc.CorruptLogError):
+        arrc.read_mcap(flipped)
+    assert issubclass(arrc.CorruptLogError, ValueError)
+    with open(sim_log, "r", encoding="latin-1") as text:
+        with pytest.raises(TypeError, match='"rb"'):
+            arrc.read_mcap(text)
+
+    class Failing(io.RawIOBase):
+        """Seeks like the log's file, fails to read (the error reaches the caller as is)."""
+
+        pos = 0
+
+        def readable(self) -> bool:
+            return True
+
+        def seekable(self) -> bool:
+            return True
+
+        def seek(self, offset: int, whence: int = 0) -> int:
+            self.pos = {0: offset, 1: self.pos + offset, 2: len(data) + offset}[whence]
+            return self.pos
+
+        def read(self, n: int = -1) -> bytes:
+            raise RuntimeError("the device went away")
+
+    with pytest.raises(RuntimeError, match="the device went away"):
+        arrc.read_mcap(Failing())
+    with pytest.raises(TypeError, match="bytes, bytearray, memoryview or a binary file"):
+        arrc.read_mcap(3.5)
