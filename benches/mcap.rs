@@ -213,10 +213,12 @@ fn mcap_read(c: &mut Criterion) {
     let mut g = c.benchmark_group("mcap_read");
     g.throughput(Throughput::Elements(MESSAGES));
     g.bench_function("read_log_bytes (columns)", |b| {
-        b.iter(|| match read_log_bytes(black_box(&bytes), &ReadOptions::default()) {
-            Ok(log) => black_box(log),
-            Err(e) => panic!("{e}"),
-        })
+        b.iter(
+            || match read_log_bytes(black_box(&bytes), &ReadOptions::default()) {
+                Ok(log) => black_box(log),
+                Err(e) => panic!("{e}"),
+            },
+        )
     });
     g.bench_function("mcap::MessageStream (messages, not decoded)", |b| {
         b.iter(|| {

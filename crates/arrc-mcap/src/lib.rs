@@ -1,16 +1,20 @@
 //! MCAP logs of protobuf messages, written safely and read back into columns with bounded
 //! memory.
 //!
-//! This is the one MCAP writer and reader of the project (for Rust and, through arrc-py, for
-//! Python). The caller describes its topics ([`TopicSpec`]: topic, message name, fields with
-//! unit, description and shape) and writes flat `f64` rows; the reader returns columns.
+//! This is the one MCAP writer and reader of the project (for Rust, arrc-sim's runs and,
+//! through arrc-py, Python). The caller describes its topics ([`TopicSpec`]: topic, message
+//! name, fields with unit, description and shape) and writes flat `f64` rows; the reader
+//! returns columns.
 //!
 //! The interface: [`TopicSpec`] / [`FieldSpec`] / [`FieldShape`] describe the topics;
 //! [`LogWriter::create`] (path, topics, metadata, [`WriteOptions`]), [`LogWriter::write`]
 //! (topic index, log time in ns, the values flattened in field order),
-//! [`LogWriter::finish`]; [`read_log`] / [`read_log_with`] ([`ReadOptions`]: limits,
-//! `skip_unsupported`, topic filter) give [`LogData`] (per topic [`TopicData`]: log times and
-//! [`Column`]s, row-major with a width); [`read_metadata`] the metadata records only.
+//! [`LogWriter::finish`]; [`read_log`] / [`read_log_with`] (a path), [`read_log_bytes`] (a
+//! byte slice) and [`read_log_from`] (any `Read + Seek` stream, with a cancellation hook
+//! [`Cancel`]), all with [`ReadOptions`] (limits, `skip_unsupported`, topic filter), give
+//! [`LogData`] (per topic [`TopicData`]: log times and [`Column`]s, row-major with a width);
+//! [`read_metadata`] / [`read_metadata_bytes`] / [`read_metadata_from`] the metadata records
+//! only. Every error is an [`Error`].
 //!
 //! ```no_run
 //! use std::collections::BTreeMap;
@@ -51,10 +55,12 @@
 //!   [`Compression`] with one call per chunk; chunk, data-section and summary CRCs; a message
 //!   index per channel after each chunk; a summary section with the schemas, channels,
 //!   statistics, metadata index and chunk indexes, and summary offsets. The record stream is
-//!   encoded here rather than by the `mcap` crate's writer: each message goes straight into
-//!   the chunk buffer (no per-message writes through compressor and CRC layers), which made
-//!   writing 2-3× cheaper. The files are checked by the official Python reader
-//!   (`mcap` 1.6 + `mcap-protobuf-support` 0.6, `validate_crcs=True`, indexed and linear).
+//!   encoded here rather than by the `mcap` crate's writer (see "Why not the mcap crate's
+//!   writer and readers" below). The files are checked by the official readers: Python
+//!   (`mcap` 1.6 + `mcap-protobuf-support` 0.6, `validate_crcs=True`, indexed and linear, in
+//!   arrc-py's tests) and Rust (`mcap` 0.26's `Summary::read`, `sans_io::IndexedReader`,
+//!   `MessageStream` and `io::MessageReader` with chunk CRC prevalidation, in
+//!   `tests/mcap_crate.rs`).
 //!
 //! # Size and speed (measured, default chosen from this)
 //!
@@ -105,34 +111,66 @@
 //! See [`LogWriter::create`] / [`LogWriter::finish`]: the log is written to a temporary file
 //! created exclusively (never a followed symlink) in the target's directory and renamed over
 //! the target only when complete. Only a missing path or a regular file is replaced; a
-//! symlink, directory, FIFO, socket or device is refused with
-//! [`SimError::UnsafeLogTarget`](crate::SimError::UnsafeLogTarget), and so is any path in
-//! [`WriteOptions::protect`] (compared by device and inode). Two writers of one path leave one
-//! complete log of one of them. An I/O error (disk full: the message starts with `no space
-//! left on device`) is [`SimError::Io`](crate::SimError::Io) with the target path and the
+//! symlink, directory, FIFO, socket or device is refused with [`Error::UnsafeTarget`], and
+//! so is any path in [`WriteOptions::protect`] (compared by device and inode). Two writers of
+//! one path leave one complete log of one of them. An I/O error (disk full: the message
+//! starts with `no space left on device`) is [`Error::Io`] with the target path and the
 //! `io::Error` as its source, and the temporary is removed.
 //!
 //! # Reading
 //!
-//! [`read_log`] / [`read_log_with`] / [`read_metadata`] parse the MCAP record stream
-//! themselves, in one buffered pass, rather than with the `mcap` crate's readers: those trust
-//! declared sizes (mcap 0.26's linear reader reserves a chunk's declared uncompressed size
-//! before decompressing, and aborts the process on a size of 2^62), do not check chunk CRCs
-//! before parsing records, and load attachments. Here:
+//! [`read_log_from`] (and the path and byte-slice forms over it) parses the MCAP record
+//! stream itself, in one buffered pass from the stream's position to its end:
 //!
-//! * The file must end with a Footer record and the magic (else it is truncated), start with
+//! * The log must end with a Footer record and the magic (else it is truncated), start with
 //!   the magic and a Header; every record's length is checked against the bytes left in the
-//!   file before it is read; records that are not needed (attachments, indexes, statistics,
+//!   log before it is read; records that are not needed (attachments, indexes, statistics,
 //!   the summary section) are streamed past, never loaded.
 //! * A chunk's declared uncompressed size is checked against [`ReadLimits`] (per chunk, ratio
 //!   to its compressed size, total) before anything is allocated; zstd and lz4 decompress into
 //!   a buffer of exactly that size, so a bomb that lies about its size stops there; the chunk
 //!   CRC is checked before its records are parsed. The data-section CRC (in DataEnd) and the
-//!   summary CRC (in the Footer) are checked too, so a byte flipped anywhere in a file written
+//!   summary CRC (in the Footer) are checked too, so a byte flipped anywhere in a log written
 //!   with CRCs is an error, never a silently wrong value.
-//! * Errors: [`SimError::CorruptLog`](crate::SimError::CorruptLog) (with the byte offset),
-//!   [`SimError::LogLimit`](crate::SimError::LogLimit), `SimError::Io`; never a panic or an
-//!   abort (allocations that depend on the file are fallible).
+//! * Protobuf schemas are decoded by prost as a typed `FileDescriptorSet` (prost-types), once
+//!   per schema, within [`ReadLimits::max_schema_bytes`].
+//! * The cancellation hook is called every [`POLL_BYTES`] (256 KiB) of input and every
+//!   [`POLL_RECORDS`] records of a chunk; when it returns `true` the read stops with
+//!   [`Error::Cancelled`] (arrc-py runs Python's signal handlers in it, so Ctrl-C stops a
+//!   read on the caller's thread). Not interruptible: one chunk's decompression (at most
+//!   [`ReadLimits::max_chunk_bytes`]).
+//! * Errors: [`Error::Corrupt`] (with the byte offset), [`Error::Limit`],
+//!   [`Error::UnsupportedEncoding`], [`Error::Io`], [`Error::Cancelled`]; never a panic or an
+//!   abort (allocations that depend on the log are fallible).
+//!
+//! # Why not the mcap crate's writer and readers
+//!
+//! The `mcap` crate (0.26, the version in Cargo.lock) reads these logs (tested), and its
+//! linear readers can be made strict: `sans_io::LinearReaderOptions` (behind `io::MessageReader`
+//! and `sans_io::MessageReader`) has `with_prevalidate_chunk_crcs`, which decompresses a chunk
+//! and checks its CRC before any of its records is parsed, and `with_record_length_limit`,
+//! which bounds every record and, with prevalidation, a chunk's compressed and declared
+//! uncompressed size (`read::LinearReader::new` sets it to the buffer's length). What it does
+//! not have, and this reader needs for files from anywhere:
+//!
+//! * a limit on a chunk's ratio of declared uncompressed to compressed size (with one length
+//!   limit, a 1 KiB chunk may declare and allocate up to that limit);
+//! * output budgets (decompressed bytes in total, bytes of the returned columns);
+//! * fallible allocation: its decompressor makes room with `Vec::resize` and
+//!   `reserve_exact`, which abort the process when the memory is not there (and without a
+//!   record length limit, its default, a declared size of 2^62 does);
+//! * attachment skipping: an attachment is a record, loaded whole (up to the length limit).
+//!
+//! Two hot paths are this crate's own because measurement justified them (criterion,
+//! `cargo bench --bench mcap`, group `mcap_write`, see `benches/README.md`):
+//!
+//! * Writing: each message is encoded straight into the open chunk buffer, with its index
+//!   entry, and the chunk is compressed and CRC'd in one call when full; `mcap::Writer` takes
+//!   each payload through its chunk's CRC and compressor layers in one write per message.
+//!   MCAP_WRITE_NUMBERS
+//! * Reading: messages are decoded straight into columns (a fast path for `double` fields in
+//!   field order, [`Column`] vectors grown in place), with no per-message `Message` value or
+//!   schema lookup. MCAP_READ_NUMBERS
 //!
 //! Decoding rules (the same for every caller):
 //!
@@ -163,9 +201,9 @@ mod writer;
 pub use error::{Error, Result};
 pub use limits::{ReadLimits, RATIO_FREE_BYTES};
 pub use reader::{
-    open_log, read_log, read_log_bytes, read_log_from, read_log_with, read_metadata, read_metadata_bytes,
-    read_metadata_from, Cancel, Column, LogData, Metadata, ReadOptions, TopicData, BYTES_NAME,
-    POLL_BYTES, POLL_RECORDS,
+    open_log, read_log, read_log_bytes, read_log_from, read_log_with, read_metadata,
+    read_metadata_bytes, read_metadata_from, Cancel, Column, LogData, Metadata, ReadOptions,
+    TopicData, BYTES_NAME, POLL_BYTES, POLL_RECORDS,
 };
 pub use schema::{FieldShape, FieldSpec, TopicSpec};
 pub use writer::{

@@ -838,9 +838,8 @@ impl SchemaRec {
                 limits.max_schema_bytes
             )));
         }
-        let f = schema::find_message(&self.data, &self.name).map_err(|e| {
-            E::Corrupt(format!("schema `{}` of topic `{topic}`: {e}", self.name))
-        })?;
+        let f = schema::find_message(&self.data, &self.name)
+            .map_err(|e| E::Corrupt(format!("schema `{}` of topic `{topic}`: {e}", self.name)))?;
         Ok(self.fields.insert(f).clone())
     }
 }

@@ -8,13 +8,13 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::error::{Error, Result};
 use prost::Message as _;
 use prost_types::field_descriptor_proto::{Label, Type};
 use prost_types::source_code_info::Location;
 use prost_types::{
     DescriptorProto, FieldDescriptorProto, FileDescriptorProto, FileDescriptorSet, SourceCodeInfo,
 };
-use crate::error::{Error, Result};
 
 /// The shape of one field of a topic.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

@@ -13,6 +13,7 @@ use std::thread;
 use serde::{Deserialize, Serialize};
 use tempfile::NamedTempFile;
 
+use crate::error::{Error, Result};
 use crate::records::{
     MAGIC, OP_CHANNEL, OP_CHUNK, OP_CHUNK_INDEX, OP_DATA_END, OP_FOOTER, OP_HEADER, OP_MESSAGE,
     OP_MESSAGE_INDEX, OP_METADATA, OP_METADATA_INDEX, OP_SCHEMA, OP_STATISTICS, OP_SUMMARY_OFFSET,
@@ -21,11 +22,14 @@ use crate::safe_file;
 use crate::schema::{self, FieldShape, TopicSpec};
 use crate::wire;
 use crate::METADATA_NAME;
-use crate::error::{Error, Result};
 
 /// Chunk compression of a log.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[cfg_attr(feature = "clap", derive(clap::ValueEnum), value(rename_all = "lowercase"))]
+#[cfg_attr(
+    feature = "clap",
+    derive(clap::ValueEnum),
+    value(rename_all = "lowercase")
+)]
 #[serde(rename_all = "lowercase")]
 pub enum Compression {
     /// zstd at [`ZSTD_LEVEL`] (-2) with [`ZSTD_MIN_MATCH`], single-threaded (one call per
@@ -72,7 +76,11 @@ impl FromStr for Compression {
 
 /// Precision of the logged numbers.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[cfg_attr(feature = "clap", derive(clap::ValueEnum), value(rename_all = "lowercase"))]
+#[cfg_attr(
+    feature = "clap",
+    derive(clap::ValueEnum),
+    value(rename_all = "lowercase")
+)]
 #[serde(rename_all = "lowercase")]
 pub enum Precision {
     /// protobuf `double`: values read back bit-exact.

@@ -47,7 +47,13 @@ fn topics() -> Vec<TopicSpec> {
 /// `/loop` message `k`: y, u, theta_hat[3] (y = 0 at k = 0: left out on the wire, read as 0).
 fn row(k: u64) -> [f64; 5] {
     let x = k as f64;
-    [x * 1e-3, -0.5 * x, 1.0 + x, f64::MIN_POSITIVE * x, 1e300 / (1.0 + x)]
+    [
+        x * 1e-3,
+        -0.5 * x,
+        1.0 + x,
+        f64::MIN_POSITIVE * x,
+        1e300 / (1.0 + x),
+    ]
 }
 
 /// A log written by [`LogWriter`] into a temporary directory, as bytes.
@@ -230,7 +236,10 @@ fn the_schema_is_a_typed_file_descriptor_set() {
         .iter()
         .map(|l| l.leading_comments())
         .collect();
-    assert_eq!(comments, [" field y [m]\n", " field u [m]\n", " field theta_hat [m]\n"]);
+    assert_eq!(
+        comments,
+        [" field y [m]\n", " field u [m]\n", " field theta_hat [m]\n"]
+    );
 }
 
 #[test]
@@ -260,8 +269,16 @@ fn indexed_message_stream_and_prevalidating_readers_agree_with_ours() {
             for (number, name) in [(1u32, "y"), (2, "u")] {
                 let got = scalars.get(&number).copied().unwrap_or(0.0);
                 let col = &ours.topics["/loop"].fields[name];
-                assert_eq!(got.to_bits(), want[number as usize - 1].to_bits(), "{name} {k}");
-                assert_eq!(col.values[k as usize].to_bits(), got.to_bits(), "{name} {k}");
+                assert_eq!(
+                    got.to_bits(),
+                    want[number as usize - 1].to_bits(),
+                    "{name} {k}"
+                );
+                assert_eq!(
+                    col.values[k as usize].to_bits(),
+                    got.to_bits(),
+                    "{name} {k}"
+                );
             }
             let theta = ours.topics["/loop"].fields["theta_hat"].row(k as usize);
             assert_eq!(packed.as_slice(), &want[2..]);

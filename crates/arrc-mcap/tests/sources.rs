@@ -34,11 +34,18 @@ fn write(spec: &TopicSpec, n: u64) -> (tempfile::TempDir, std::path::PathBuf, Ve
     let dir = tempfile::tempdir().expect("temp dir");
     let path = dir.path().join("log.mcap");
     let meta = BTreeMap::from([("k".to_string(), "v".to_string())]);
-    let mut w = LogWriter::create(&path, std::slice::from_ref(spec), &meta, &WriteOptions::default())
-        .expect("create");
+    let mut w = LogWriter::create(
+        &path,
+        std::slice::from_ref(spec),
+        &meta,
+        &WriteOptions::default(),
+    )
+    .expect("create");
     let width = spec.width();
     for k in 0..n {
-        let row: Vec<f64> = (0..width).map(|j| (k * 31 + j as u64) as f64 * 0.25).collect();
+        let row: Vec<f64> = (0..width)
+            .map(|j| (k * 31 + j as u64) as f64 * 0.25)
+            .collect();
         w.write(0, k * 1000, &row).expect("write");
     }
     w.finish().expect("finish");
@@ -59,7 +66,8 @@ fn path_bytes_and_a_stream_after_a_prefix_read_the_same() {
     framed.extend_from_slice(&bytes);
     let mut stream = Cursor::new(framed);
     stream.seek(SeekFrom::Start(100)).expect("seek");
-    let from_stream = read_log_from(&mut stream, "framed", &options, &mut || false).expect("stream");
+    let from_stream =
+        read_log_from(&mut stream, "framed", &options, &mut || false).expect("stream");
     assert_eq!(from_stream, from_bytes);
     let mut stream = Cursor::new(stream.into_inner());
     stream.seek(SeekFrom::Start(100)).expect("seek");
@@ -69,10 +77,16 @@ fn path_bytes_and_a_stream_after_a_prefix_read_the_same() {
     );
     // Corrupt bytes are named `<bytes>`, a stream by the name given.
     let e = read_log_bytes(&bytes[..bytes.len() - 1], &options).expect_err("truncated");
-    assert!(matches!(e, Error::Corrupt { ref log, .. } if log == "<bytes>"), "{e}");
+    assert!(
+        matches!(e, Error::Corrupt { ref log, .. } if log == "<bytes>"),
+        "{e}"
+    );
     let mut cut = Cursor::new(&bytes[..bytes.len() / 2]);
     let e = read_log_from(&mut cut, "half", &options, &mut || false).expect_err("half");
-    assert!(e.to_string().starts_with("MCAP log `half` is corrupt"), "{e}");
+    assert!(
+        e.to_string().starts_with("MCAP log `half` is corrupt"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -133,7 +147,10 @@ fn a_schema_above_max_schema_bytes_is_refused_before_it_is_decoded() {
     };
     let log = read_log_bytes(&bytes, &roomy).expect("within a larger limit");
     assert_eq!(log.topics["/loop"].fields.len(), 20_000);
-    assert_eq!(log.topics["/loop"].fields["f19999"].values, [20000.0 * 0.25, 20031.0 * 0.25, 20062.0 * 0.25]);
+    assert_eq!(
+        log.topics["/loop"].fields["f19999"].values,
+        [20000.0 * 0.25, 20031.0 * 0.25, 20062.0 * 0.25]
+    );
 }
 
 /// What decoding a descriptor set can allocate per wire byte: an element of a repeated
@@ -144,16 +161,44 @@ fn a_schema_above_max_schema_bytes_is_refused_before_it_is_decoded() {
 fn decoded_descriptor_amplification_is_bounded() {
     use prost_types::*;
     let sizes = [
-        ("FileDescriptorProto", std::mem::size_of::<FileDescriptorProto>()),
+        (
+            "FileDescriptorProto",
+            std::mem::size_of::<FileDescriptorProto>(),
+        ),
         ("DescriptorProto", std::mem::size_of::<DescriptorProto>()),
-        ("FieldDescriptorProto", std::mem::size_of::<FieldDescriptorProto>()),
-        ("EnumDescriptorProto", std::mem::size_of::<EnumDescriptorProto>()),
-        ("ServiceDescriptorProto", std::mem::size_of::<ServiceDescriptorProto>()),
-        ("MethodDescriptorProto", std::mem::size_of::<MethodDescriptorProto>()),
-        ("UninterpretedOption", std::mem::size_of::<UninterpretedOption>()),
-        ("source_code_info::Location", std::mem::size_of::<source_code_info::Location>()),
+        (
+            "FieldDescriptorProto",
+            std::mem::size_of::<FieldDescriptorProto>(),
+        ),
+        (
+            "EnumDescriptorProto",
+            std::mem::size_of::<EnumDescriptorProto>(),
+        ),
+        (
+            "ServiceDescriptorProto",
+            std::mem::size_of::<ServiceDescriptorProto>(),
+        ),
+        (
+            "MethodDescriptorProto",
+            std::mem::size_of::<MethodDescriptorProto>(),
+        ),
+        (
+            "UninterpretedOption",
+            std::mem::size_of::<UninterpretedOption>(),
+        ),
+        (
+            "source_code_info::Location",
+            std::mem::size_of::<source_code_info::Location>(),
+        ),
     ];
-    let (name, largest) = sizes.iter().max_by_key(|(_, n)| *n).copied().unwrap_or_default();
-    println!("largest element: {name}, {largest} bytes, {}x its 2 wire bytes", largest / 2);
+    let (name, largest) = sizes
+        .iter()
+        .max_by_key(|(_, n)| *n)
+        .copied()
+        .unwrap_or_default();
+    println!(
+        "largest element: {name}, {largest} bytes, {}x its 2 wire bytes",
+        largest / 2
+    );
     assert!(largest / 2 <= 512, "{sizes:?}");
 }

@@ -149,18 +149,24 @@ where
                         "cannot read `{name}`: it is a directory"
                     )));
                 }
-                let mut file =
-                    arrc_mcap::open_log(path).map_err(|e| PySimError(e.into()))?;
+                let mut file = arrc_mcap::open_log(path).map_err(|e| PySimError(e.into()))?;
                 let r = py.detach(|| read(&mut file, &name, &mut hook));
                 (r, None)
             }
             Source::Bytes(b) => {
                 let bytes = b.as_bytes(py);
-                let r = py.detach(|| read(&mut Cursor::new(bytes), arrc_mcap::BYTES_NAME, &mut hook));
+                let r =
+                    py.detach(|| read(&mut Cursor::new(bytes), arrc_mcap::BYTES_NAME, &mut hook));
                 (r, None)
             }
             Source::Copied(v) => {
-                let r = py.detach(|| read(&mut Cursor::new(v.as_slice()), arrc_mcap::BYTES_NAME, &mut hook));
+                let r = py.detach(|| {
+                    read(
+                        &mut Cursor::new(v.as_slice()),
+                        arrc_mcap::BYTES_NAME,
+                        &mut hook,
+                    )
+                });
                 (r, None)
             }
             Source::File(obj) => {
@@ -254,10 +260,14 @@ pub fn write_mcap(
 ) -> PyResult<()> {
     let mut options = WriteOptions::default();
     if let Some(c) = compression {
-        options.compression = c.parse().map_err(|e: arrc_mcap::Error| PySimError(e.into()))?;
+        options.compression = c
+            .parse()
+            .map_err(|e: arrc_mcap::Error| PySimError(e.into()))?;
     }
     if let Some(p) = precision {
-        options.precision = p.parse().map_err(|e: arrc_mcap::Error| PySimError(e.into()))?;
+        options.precision = p
+            .parse()
+            .map_err(|e: arrc_mcap::Error| PySimError(e.into()))?;
     }
     // Encoding and compressing is pure Rust: release the GIL meanwhile.
     py.detach(|| result.write_mcap(&path, &options))

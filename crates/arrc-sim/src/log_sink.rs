@@ -21,11 +21,11 @@ use std::path::{Path, PathBuf};
 
 use crate::error::{Result, SimError};
 use crate::faults::{ActiveFaults, FaultSchedule};
-use arrc_mcap::{FieldShape, FieldSpec, LogWriter, TopicSpec, WriteOptions};
 use crate::signals::{
     Signal, FAULT_MESSAGE, FAULT_SIGNALS, FAULT_TOPIC, LOOP_MESSAGE, LOOP_SIGNALS, LOOP_TOPIC,
 };
 use crate::sink::{Layout, Sink};
+use arrc_mcap::{FieldShape, FieldSpec, LogWriter, TopicSpec, WriteOptions};
 
 /// Name of the metadata record of a run's log (the one [`LogWriter`] writes).
 pub use arrc_mcap::METADATA_NAME;

@@ -10,8 +10,9 @@ module ``arrc._arrc``); this package only re-exports them.
 * ``simulate(scenario, controller, *, seed=None, duration=None, profile=None, keep_every=1,
   **overrides)``: one
   run of the simulator (the same samples as ``arrc-sim run``), numpy arrays out.
-* ``read_mcap(path)`` / ``read_metadata(path)``: MCAP files (the logs this project writes,
-  protobuf or JSON channels of others) as numpy arrays, by arrc-sim's reader.
+* ``read_mcap(path)`` / ``read_metadata(path)``: MCAP logs (a path, bytes or a binary file
+  object; the logs this project writes, protobuf or JSON channels of others) as numpy
+  arrays, by the project's reader (the crate arrc-mcap).
 * ``sweep(scenario, controller, grid=None, seeds=(0,), executor=None, *, duration=None,
   profile=None, progress=False, **fixed)``: one run per grid point and seed on any
   ``concurrent.futures`` executor (threads by default, processes, Dask) or pool, a

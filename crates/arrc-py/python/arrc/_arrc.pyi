@@ -8,7 +8,7 @@ takes from the scenario. ``None`` for a settings keyword means its default. A te
 """
 
 import os
-from typing import Any, Literal, Optional, Sequence, Union
+from typing import Any, BinaryIO, Literal, Optional, Sequence, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -21,6 +21,8 @@ CONTROLLERS: tuple[str, ...]
 _F64 = npt.NDArray[np.float64]
 _Arr = Union[npt.ArrayLike, Sequence[float]]
 _Path = Union[str, "os.PathLike[str]"]
+# What read_mcap/read_metadata read: a path, the log's bytes, or a binary file object.
+_Log = Union[_Path, bytes, bytearray, memoryview, BinaryIO]
 _Sign = Literal["smooth", "exact"]
 _SignVelocity = Literal["desired", "measured"]
 
@@ -322,14 +324,18 @@ def presets() -> list[str]:
     """The scenario preset names."""
 
 def read_mcap(
-    path: _Path, *, topics: Optional[Sequence[str]] = None, skip_unsupported: bool = False
+    path: _Log, *, topics: Optional[Sequence[str]] = None, skip_unsupported: bool = False
 ) -> dict[str, dict[str, Any]]:
-    """Reads an MCAP file by arrc-sim's reader: ``{topic: {field: array, "log_time": int64
-    ns}}``; scalar fields 1-D float64, vector fields 2-D (samples × length). Every CRC is
-    checked: a corrupt or truncated file raises ``ValueError``, a missing one
-    ``FileNotFoundError``; a channel that is neither protobuf nor JSON raises ``ValueError``
-    unless ``skip_unsupported=True``."""
+    """Reads an MCAP log by the project's reader (the crate arrc-mcap): ``{topic: {field:
+    array, "log_time": int64 ns}}``; scalar fields 1-D float64, vector fields 2-D (samples ×
+    length). ``path``: a path, ``bytes`` / ``bytearray`` / ``memoryview`` (the log itself), or
+    a binary file object (read from its current position). Every CRC is checked: a corrupt or
+    truncated log raises ``arrc.CorruptLogError`` (a ``ValueError``), a missing file
+    ``FileNotFoundError``; a channel that is neither protobuf nor JSON raises
+    ``arrc.CorruptLogError`` unless ``skip_unsupported=True``. Ctrl-C raises
+    ``KeyboardInterrupt`` and stops the reader (it runs on the calling thread)."""
 
-def read_metadata(path: _Path) -> dict[str, dict[str, str]]:
-    """The metadata records of an MCAP file by name (this project's logs have ``"arrc"``:
-    scenario, controller, controller_params, seed, sample_rate_hz, version)."""
+def read_metadata(path: _Log) -> dict[str, dict[str, str]]:
+    """The metadata records of an MCAP log (a path, bytes or a binary file object, as for
+    ``read_mcap``) by name (this project's logs have ``"arrc"``: scenario, controller,
+    controller_params, seed, sample_rate_hz, version)."""

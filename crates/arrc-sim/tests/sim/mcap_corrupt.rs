@@ -8,8 +8,8 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use arrc_sim::mcap_log::{read_log, read_metadata, Compression, LogData, ReadLimits, WriteOptions};
 use arrc_sim::mcap_log::Error;
+use arrc_sim::mcap_log::{read_log, read_metadata, Compression, LogData, ReadLimits, WriteOptions};
 
 use crate::mcap_roundtrip::write_log;
 use crate::temp_dir;

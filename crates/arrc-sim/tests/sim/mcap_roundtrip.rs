@@ -4,11 +4,11 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+use arrc_sim::mcap_log::Error;
 use arrc_sim::mcap_log::{
     read_log, read_log_with, read_metadata, Compression, FieldShape, FieldSpec, LogWriter,
     Precision, ReadLimits, ReadOptions, TopicSpec, WriteOptions,
 };
-use arrc_sim::mcap_log::Error;
 
 use crate::temp_dir;
 

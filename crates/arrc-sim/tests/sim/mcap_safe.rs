@@ -4,8 +4,8 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use std::process::Command;
 
-use arrc_sim::mcap_log::{read_log, LogWriter, ReadLimits, WriteOptions};
 use arrc_sim::mcap_log::Error;
+use arrc_sim::mcap_log::{read_log, LogWriter, ReadLimits, WriteOptions};
 
 use crate::mcap_roundtrip::{metadata, row, specs, write_log};
 use crate::temp_dir;
