@@ -3,6 +3,7 @@
 //! (`sans_io::IndexedReader`, log-time order from the chunk and message indexes) and its
 //! linear readers (`MessageStream`, `io::MessageReader` with chunk CRCs checked before any
 //! record of a chunk is parsed); the schema decoded by prost as a typed `FileDescriptorSet`.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::collections::BTreeMap;
 use std::io::Cursor;

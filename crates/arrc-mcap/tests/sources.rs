@@ -1,5 +1,6 @@
 //! The reader's sources (a path, a byte slice, a `Read + Seek` stream from its current
 //! position), its cancellation hook and its schema limit.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::collections::BTreeMap;
 use std::io::{Cursor, Seek, SeekFrom};

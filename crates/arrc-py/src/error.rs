@@ -99,11 +99,6 @@ pub fn parameter_error(msg: String) -> PyErr {
     ParameterError::new_err(msg)
 }
 
-/// A corrupt or undecodable log, as `arrc.CorruptLogError`.
-pub fn corrupt_log_error(msg: String) -> PyErr {
-    CorruptLogError::new_err(msg)
-}
-
 /// The Python exception for an I/O failure of kind `kind`.
 pub fn io_error(kind: io::ErrorKind, msg: String) -> PyErr {
     match kind {
