@@ -11,7 +11,8 @@
 //!   into the open chunk buffer;
 //! * `mcap::Writer/<c>`: the payload encoded into a reused buffer, then
 //!   `Writer::write_to_known_channel` (one write through the chunk's CRC and compressor
-//!   layers per message);
+//!   layers per message), the file synced at the end as `LogWriter::finish` does (which also
+//!   renames its temporary);
 //!
 //! for `<c>` = `none` (the record path alone) and `zstd1` (zstd level 1 in both: mcap's level
 //! is a `u32`, so arrc's default −2 cannot be given to it).
@@ -150,6 +151,15 @@ fn with_mcap_writer(path: &PathBuf, compression: Option<mcap::Compression>, sche
     }
     if let Err(e) = w.finish() {
         panic!("{e}");
+    }
+    // As `LogWriter::finish` does (it also renames a temporary): the bytes on the disk.
+    match w.into_inner().into_inner() {
+        Ok(f) => {
+            if let Err(e) = f.sync_all() {
+                panic!("{e}");
+            }
+        }
+        Err(e) => panic!("{e}"),
     }
 }
 
