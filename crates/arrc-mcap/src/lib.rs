@@ -163,25 +163,25 @@
 //!
 //! The writer and the reader are this crate's own; what measurement says of each
 //! (criterion, `cargo bench --bench mcap`, 10 000 `/loop` messages of 19 doubles per
-//! iteration, one thread, 128 KiB chunks; medians of one run at load average 5.7-6.8 on the
-//! 2-core machine of `benches/README.md`, 14:39):
+//! iteration, one thread, 128 KiB chunks, both files synced at the end; medians, 2-core
+//! machine of `benches/README.md` shared with other builds):
 //!
-//! * Writing (`mcap_write`): each message is encoded straight into the open chunk buffer, with
-//!   its index entry, and the chunk is compressed and CRC'd in one call when full;
-//!   `mcap::Writer` takes each payload through its chunk's CRC and compressor layers, one
-//!   write per message. Uncompressed, the two take the same time (`LogWriter/none` 36.6 ms,
-//!   `mcap::Writer/none` 34.5 ms, where `LogWriter` also fsyncs and renames); at zstd level 1
-//!   the mcap crate was faster in a second run (63.1 ms against 41.6 ms; the first run's
-//!   224 ms for it was noise). So the direct encoding is not what keeps this writer: the
-//!   default compression is, zstd level −2 with a minimum match of 4 (the size/speed table
-//!   above, 155.7 B a sample), which `mcap::WriteOptions` cannot express (its level is a
-//!   `u32`, no match parameter), and byte-identical output on any machine (each chunk
-//!   compressed alone, single-threaded, on a background thread helped by the caller's).
-//! * Reading (`mcap_read`, one zstd log from memory): `read_log_bytes`, which checks every CRC
-//!   and decodes the messages into columns (a fast path for `double` fields in field order,
-//!   [`Column`] vectors grown in place), took 14.9 ms; `mcap::MessageStream`, which only
-//!   yields the messages undecoded, 11.3 ms. The columns cost 1.3× an undecoded pass, with the
-//!   limits above, which the mcap crate's readers do not have.
+//! * Writing (`mcap_write`, 14:43, load average 4.5-4.7): each message is encoded straight
+//!   into the open chunk buffer, with its index entry, and the chunk is compressed and CRC'd
+//!   in one call when full; `mcap::Writer` takes each payload through its chunk's CRC and
+//!   compressor layers, one write per message. Uncompressed `LogWriter` took 24.7 ms and
+//!   `mcap::Writer` 29.2 ms (0.85×); at zstd level 1 34.5 ms and 41.1 ms (0.84×). Besides
+//!   those 15 %, the writer is kept for its compression: zstd level −2 with a minimum match of
+//!   4 (the size/speed table above, 155.7 B a sample), which `mcap::WriteOptions` cannot
+//!   express (its level is a `u32`, no match parameter), and byte-identical output on any
+//!   machine (each chunk compressed alone, single-threaded, on a background thread helped by
+//!   the caller's).
+//! * Reading (`mcap_read`, one zstd log from memory, 14:39, load average 5.7-6.8):
+//!   `read_log_bytes`, which checks every CRC and decodes the messages into columns (a fast
+//!   path for `double` fields in field order, [`Column`] vectors grown in place), took
+//!   14.9 ms; `mcap::MessageStream`, which only yields the messages undecoded, 11.3 ms. The
+//!   columns cost 1.3× an undecoded pass, with the limits above, which the mcap crate's
+//!   readers do not have.
 //!
 //! Decoding rules (the same for every caller):
 //!
