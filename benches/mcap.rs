@@ -23,7 +23,7 @@
 
 use std::hint::black_box;
 use std::io::BufWriter;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use arrc_mcap::{
@@ -90,7 +90,7 @@ fn dir() -> PathBuf {
     d
 }
 
-fn with_log_writer(path: &PathBuf, compression: Compression) {
+fn with_log_writer(path: &Path, compression: Compression) {
     let options = WriteOptions {
         compression,
         zstd_level: 1,
@@ -113,7 +113,7 @@ fn with_log_writer(path: &PathBuf, compression: Compression) {
     }
 }
 
-fn with_mcap_writer(path: &PathBuf, compression: Option<mcap::Compression>, schema: &[u8]) {
+fn with_mcap_writer(path: &Path, compression: Option<mcap::Compression>, schema: &[u8]) {
     let file = match std::fs::File::create(path) {
         Ok(f) => BufWriter::with_capacity(1 << 16, f),
         Err(e) => panic!("{e}"),
