@@ -47,7 +47,8 @@ mod controllers;
 pub mod design;
 mod error;
 mod experiments;
-pub mod mcap_log;
+/// The MCAP writer and reader: the crate [`arrc_mcap`], under its former name here.
+pub use arrc_mcap as mcap_log;
 mod run;
 mod scenario;
 mod signals;

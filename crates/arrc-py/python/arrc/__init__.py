@@ -13,8 +13,9 @@ module ``arrc._arrc``); this package only re-exports them.
 * ``design(scenario, controller="arc", *, l1=None, payload_max_kg=None, payload_sweep=None,
   **overrides)``: the bounds (47) of the scenario's stage, the smallest gains of (50) and the
   verdict on the scenario's own gains, as a dict (``arrc-sim design``; docs/design.md).
-* ``read_mcap(path)`` / ``read_metadata(path)``: MCAP files (the logs this project writes,
-  protobuf or JSON channels of others) as numpy arrays, by arrc-sim's reader.
+* ``read_mcap(path)`` / ``read_metadata(path)``: MCAP logs (a path, bytes or a binary file
+  object; the logs this project writes, protobuf or JSON channels of others) as numpy
+  arrays, by the project's reader (the crate arrc-mcap).
 * ``sweep(scenario, controller, grid=None, seeds=(0,), executor=None, *, duration=None,
   profile=None, progress=False, **fixed)``: one run per grid point and seed on any
   ``concurrent.futures`` executor (threads by default, processes, Dask) or pool, a
