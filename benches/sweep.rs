@@ -9,6 +9,11 @@
 //! seeds): `sweep` is `Sweep::run` with `jobs = 1` (pool start, the per-run overrides, the
 //! rows), `alone` the same 1 000 runs as separate `run_with` calls on scenarios built before
 //! the timing (the simulation alone). The ratio is the driver's overhead.
+//!
+//! Group `plan`: one iteration plans (parses and checks, no run) a spec whose grid has 10⁴
+//! values of one key: `k_10000` a controller parameter (ARC's k), `mass_10000` a scenario field
+//! (`plant.mass`, which re-reads the whole scenario per value). Every point is applied and the
+//! values are checked to be distinct (a hash): linear in the values.
 
 use std::hint::black_box;
 use std::time::Duration;
@@ -110,5 +115,31 @@ fn sweep1000(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, sweep32, sweep1000);
+/// A spec of `ARC` on `tracking` whose grid is `key = [values]`, 10⁴ values.
+fn plan_spec(key: &str, value: impl Fn(usize) -> f64) -> String {
+    let values: Vec<String> = (0..10_000).map(|i| format!("{:?}", value(i))).collect();
+    format!(
+        "scenario = \"tracking\"\ncontroller = \"arc\"\n[grid]\n\"{key}\" = [{}]\n",
+        values.join(", ")
+    )
+}
+
+fn plan(c: &mut Criterion) {
+    let mut g = c.benchmark_group("plan");
+    g.sample_size(10)
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(5))
+        .throughput(Throughput::Elements(10_000));
+    let cases = [
+        ("k_10000", plan_spec("k", |i| 10.0 + i as f64 * 1e-3)),
+        ("mass_10000", plan_spec("plant.mass", |i| 0.02 + i as f64 * 1e-6)),
+    ];
+    for (name, text) in &cases {
+        assert_eq!(sweep(text).len(), 10_000);
+        g.bench_function(*name, |b| b.iter(|| black_box(sweep(text)).len()));
+    }
+    g.finish();
+}
+
+criterion_group!(benches, sweep32, sweep1000, plan);
 criterion_main!(benches);

@@ -295,3 +295,119 @@ struct Candidate {
     /// Time of the next sample, once it has come.
     t_after: Option<f64>,
 }
+
+/// One cell of a table of runs (a sweep's CSV row, a column of Python's `SweepResult`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Cell {
+    /// A real number (the CSV writes the shortest decimal that reads back to the same `f64`).
+    Real(f64),
+    /// `true` or `false`.
+    Flag(bool),
+    /// A count of samples.
+    Count(u64),
+}
+
+impl From<f64> for Cell {
+    fn from(x: f64) -> Self {
+        Cell::Real(x)
+    }
+}
+
+impl From<bool> for Cell {
+    fn from(b: bool) -> Self {
+        Cell::Flag(b)
+    }
+}
+
+impl From<u64> for Cell {
+    fn from(n: u64) -> Self {
+        Cell::Count(n)
+    }
+}
+
+impl std::fmt::Display for Cell {
+    /// `1.5e-6` (shortest round trip), `true`, `42`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Cell::Real(x) => write!(f, "{x:?}"),
+            Cell::Flag(b) => write!(f, "{b}"),
+            Cell::Count(n) => write!(f, "{n}"),
+        }
+    }
+}
+
+/// A column of the table of runs: its name, unit and meaning.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Column {
+    /// The column's name (a CSV header, a key of `SweepResult.columns`).
+    pub name: &'static str,
+    /// Its unit (`""` for a flag).
+    pub unit: &'static str,
+    /// What it holds.
+    pub description: &'static str,
+}
+
+/// Declares [`RunScalars`] and its column table [`RunScalars::COLUMNS`] from one list, so that
+/// the fields, the CSV header and the Python columns cannot drift apart.
+macro_rules! run_scalars {
+    ($( $(#[doc = $doc:literal])+ $name:ident: $ty:ty, $unit:literal; )+) => {
+        /// The scalars of one run, one per column of a sweep's table
+        /// ([`RunScalars::COLUMNS`], in this order): every metric of [`Metrics`] that is a
+        /// number (all but `per_period`) and the controller's sample counts.
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub struct RunScalars {
+            $( $(#[doc = $doc])+ pub $name: $ty, )+
+        }
+
+        impl RunScalars {
+            /// The columns, in the order of the fields (the one list the CLI's CSV header and
+            /// Python's `SweepResult` columns are derived from).
+            pub const COLUMNS: &'static [Column] = &[
+                $( Column { name: stringify!($name), unit: $unit, description: concat!($($doc),+) }, )+
+            ];
+
+            /// The cells, in the order of [`RunScalars::COLUMNS`].
+            pub fn cells(&self) -> Vec<Cell> {
+                vec![ $( Cell::from(self.$name), )+ ]
+            }
+        }
+    };
+}
+
+run_scalars! {
+    /// max |e1| over the first period, m.
+    transient: f64, "m";
+    /// max |e1| over the last complete period, m.
+    final_error: f64, "m";
+    /// First time from which on |e1| ≤ 2 · final_error, s.
+    convergence_time: f64, "s";
+    /// RMS of all control increments, V.
+    chattering: f64, "V";
+    /// `final_error ≤ 1.5 · transient` (see the module docs).
+    converged: bool, "";
+    /// The period the metrics split the run by, s.
+    period_s: f64, "s";
+    /// Samples the controller held because of a non-finite input.
+    held: u64, "samples";
+    /// Samples whose output the controller clamped to its `u_max`.
+    saturated: u64, "samples";
+    /// Samples whose reading the controller rejected as implausible (DTRC's `v_max`).
+    rejected: u64, "samples";
+}
+
+impl RunScalars {
+    /// The scalars of a run's `metrics` and its controller's counts.
+    pub fn new(metrics: &Metrics, held: u64, saturated: u64, rejected: u64) -> RunScalars {
+        RunScalars {
+            transient: metrics.transient,
+            final_error: metrics.final_error,
+            convergence_time: metrics.convergence_time,
+            chattering: metrics.chattering,
+            converged: metrics.converged,
+            period_s: metrics.period_s,
+            held,
+            saturated,
+            rejected,
+        }
+    }
+}

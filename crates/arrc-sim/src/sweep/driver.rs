@@ -156,7 +156,7 @@ impl Sweep {
                     field: "run".into(),
                     reason: format!("the sweep has {} runs", self.len()),
                 })?;
-        let mut s = self.base().clone();
+        let mut s = Scenario::clone(self.base());
         for (k, v) in overrides {
             apply_override(&mut s, self.controller(), &k, v)?;
         }
@@ -194,6 +194,7 @@ impl Sweep {
             Some(seed),
             self.duration_s(),
             log,
+            None,
         )
         .map_err(fail)?;
         Ok(SweepRow {

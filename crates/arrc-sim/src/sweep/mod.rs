@@ -8,8 +8,8 @@
 //! controller = "arc"
 //! profile = "ideal"         # optional: "ideal" (default) or "paper"
 //! duration_s = 1.0          # optional: replaces the scenario's duration
-//! seeds = 4                 # optional: a count (0, 1, 2, 3) or a list [0, 7, 9]; default:
-//!                           # the scenario's seed alone
+//! seeds = 4                 # optional: a count (0, 1, 2, 3) or a list of distinct seeds
+//!                           # [0, 7, 9] in [0, 2^63 - 1]; default: the scenario's seed alone
 //!
 //! [set]                     # optional: overrides of every run, any key `--set` accepts
 //! k_e = 30.0
@@ -21,8 +21,8 @@
 //! ```
 //!
 //! Overrides go through [`apply_override`](crate::apply_override), the path of `--set` and of
-//! Python's `**overrides`: the profile first, then `[set]` in file order, then the run's grid
-//! values, then its seed and the spec's `duration_s`.
+//! Python's `**overrides`: the profile first, then the spec's `duration_s`, then `[set]` in
+//! file order, then the run's grid values, then its seed.
 //!
 //! # Order of the runs
 //!
@@ -38,8 +38,15 @@
 //! of the spec, a scenario that does not load (`scenario`), a bad `duration_s`, a `[set]` or
 //! grid key that is not a scenario field or a parameter of the controller (`grid.kk`), a grid
 //! value out of range or of the wrong type (`grid.k[2]`), a grid that is not a list or is empty,
-//! values that clash only together (every grid point is tried as a whole: `grid`), and seeds
-//! that are negative, not integers, or repeated (`seeds[1]`).
+//! a value repeated in one key's list (`grid.k[3]`), values that clash only together (every grid
+//! point is applied as a whole: `grid`), a field edited twice (by `[set]` and the grid, or under
+//! two spellings such as `plant__mass` and `"plant.mass"`), `seed` in the grid, `duration_s` in
+//! `[set]` or the grid when the spec gives it, and seeds that are negative, not integers, or
+//! repeated (`seeds[1]`). Every check is linear in the number of values and points (a hash for
+//! the repeated values): `benches/sweep.rs`, group `plan`, has a grid of 10⁴ values.
+//!
+//! The spec's `duration_s` is set on the base scenario before `[set]`, so every check sees the
+//! duration the runs have.
 //!
 //! # Running
 //!
@@ -48,8 +55,16 @@
 //! run per job plus one row per run. Every run is seeded and reads no clock, so the rows are
 //! bit-identical whatever `jobs` is and come back in grid order. [`write_csv`] writes them.
 //!
-//! One point alone is [`run_point`] (what a Python worker calls for its share of a sweep):
-//! equal points give bit-identical rows in any process.
+//! One run alone is [`Sweep::task`], a self-contained [`Point`] run by [`run_point`]: what
+//! Python's `arrc.sweep` (planned by this module through `arrc._arrc.SweepPlan`) hands its
+//! executor, sent to another process as [`Point::to_toml_string`]. Equal points give
+//! bit-identical rows in any process, equal to the rows of [`Sweep::run`].
+//!
+//! # The table
+//!
+//! One row per run: `run`, the grid values, `seed`, then the columns of
+//! [`RunScalars::COLUMNS`](crate::RunScalars::COLUMNS) (the metrics and the controller's counts),
+//! the one list the CSV of [`write_csv`] and Python's `SweepResult` are both derived from.
 
 mod driver;
 mod plan;

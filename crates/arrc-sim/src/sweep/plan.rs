@@ -3,12 +3,16 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::closed_loop::{prepare, RunOptions};
+use std::collections::HashMap;
+use std::sync::Arc;
+
 use crate::controllers::ControllerKind;
 use crate::error::{one_line, Result, SimError};
 use crate::overrides::apply_override;
+use crate::profile::Profile;
 use crate::scenario::Scenario;
 
+use super::point::Point;
 use super::spec::{ScenarioSource, SweepSpec};
 
 /// Most runs one sweep may have (grid points × seeds).
@@ -19,7 +23,8 @@ pub const MAX_RUNS: usize = 10_000_000;
 /// fastest, and the seeds fastest of all (run `r` has seed `seeds[r % seeds.len()]`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sweep {
-    base: Scenario,
+    /// Profile, duration and `[set]` applied; shared by the [`Point`]s of [`Sweep::task`].
+    base: Arc<Scenario>,
     controller: ControllerKind,
     duration_s: Option<f64>,
     keys: Vec<String>,
@@ -49,41 +54,77 @@ fn is_bad_key(reason: &str) -> bool {
     reason.starts_with("not a scenario field") || reason.starts_with("unknown field")
 }
 
-impl Sweep {
-    /// Checks a sweep given piece by piece (the Python API's path): `base` is the scenario with
-    /// its profile already applied; `fixed` overrides go on every run; `grid` is
-    /// `(key, values)` in the order the runs vary (first slowest); `seeds` are distinct (empty:
-    /// the base scenario's seed alone). Every key and every value is applied to the base
-    /// scenario ([`apply_override`]), and every grid point as a whole, before this returns; an
-    /// error names the field (`grid.k[2]`, `set.plant.mass`, `seeds`).
-    pub fn new(
-        base: Scenario,
-        controller: ControllerKind,
-        fixed: &[(String, toml::Value)],
-        grid: Vec<(String, Vec<toml::Value>)>,
-        seeds: Vec<u64>,
-        duration_s: Option<f64>,
-    ) -> Result<Sweep> {
-        Self::checked(base, controller, fixed, grid, seeds, duration_s, None)
-    }
+/// The field a key edits, whichever separator it is written with (`plant__mass`, `plant.mass`).
+fn canonical(key: &str) -> String {
+    key.split("__")
+        .flat_map(|p| p.split('.'))
+        .collect::<Vec<_>>()
+        .join(".")
+}
 
-    /// Checks a parsed spec; relative scenario paths are taken from `path`'s folder, and
-    /// errors name `path`.
+impl Sweep {
+    /// Checks a spec as a whole before any run (see the [module docs](super)); relative
+    /// scenario paths are taken from `path`'s folder, and errors name `path` and the field
+    /// (`grid.k[2]`, `set.plant.mass`, `seeds[1]`, `grid` for a point whose values clash).
     pub fn from_spec(spec: &SweepSpec, path: Option<&Path>) -> Result<Sweep> {
+        let err = |field: &str, reason: String| spec_err(path, field, reason);
         let dir = path.and_then(Path::parent);
         let source = ScenarioSource::from_name(&spec.scenario, dir);
-        let base = source
-            .load()
-            .map_err(|e| spec_err(path, "scenario", one_line(&e.to_string())))?;
-        let base = spec.profile.apply(base);
-        let mut grid = Vec::new();
-        for (key, value) in spec.grid_in_order() {
-            match value {
-                toml::Value::Array(values) => grid.push((key, values)),
+        let scenario = |e: SimError| err("scenario", one_line(&e.to_string()));
+        let mut base = spec.profile.apply(source.load().map_err(scenario)?);
+        base.validate().map_err(scenario)?;
+        if let Some(d) = spec.duration_s {
+            base.duration_s = d;
+            base.validate()
+                .map_err(|e| err("duration_s", one_line(&e.to_string())))?;
+        }
+        let controller = spec.controller;
+        // Each field edited once: by `[set]` or by the grid, under one spelling.
+        let mut edited: HashMap<String, String> = HashMap::new();
+        let mut claim = |key: &str, field: &str| -> Result<()> {
+            let c = canonical(key);
+            if c == "seed" && field.starts_with("grid.") {
+                return Err(err(field, "the seed is swept by `seeds`".into()));
+            }
+            if c == "duration_s" && spec.duration_s.is_some() {
+                return Err(err(
+                    field,
+                    "the spec's `duration_s` replaces it in every run; drop one of them".into(),
+                ));
+            }
+            match edited.insert(c, field.to_string()) {
+                Some(other) => Err(err(
+                    field,
+                    format!("`{other}` edits the same field; drop one of them"),
+                )),
+                None => Ok(()),
+            }
+        };
+        for (key, value) in &spec.set {
+            let field = format!("set.{key}");
+            claim(key, &field)?;
+            apply_override(&mut base, controller, key, value.clone())
+                .map_err(|e| err(&field, reason_of(&e, key)))?;
+        }
+        let seeds = match &spec.seeds {
+            None => vec![base.seed],
+            Some(v) => parse_seeds(v)
+                .and_then(|s| check_distinct(&s).map(|()| s))
+                .map_err(|(field, reason)| err(&field, reason))?,
+        };
+        let mut keys = Vec::with_capacity(spec.grid.len());
+        let mut values = Vec::with_capacity(spec.grid.len());
+        for (key, value) in &spec.grid {
+            let field = format!("grid.{key}");
+            claim(key, &field)?;
+            let list = match value {
+                toml::Value::Array(list) if list.is_empty() => {
+                    return Err(err(&field, "an empty list gives no runs".into()))
+                }
+                toml::Value::Array(list) => list,
                 other => {
-                    return Err(spec_err(
-                        path,
-                        format!("grid.{key}"),
+                    return Err(err(
+                        &field,
                         format!(
                             "a list of values is needed, got the {} `{}`",
                             other.type_str(),
@@ -91,23 +132,39 @@ impl Sweep {
                         ),
                     ))
                 }
-            }
+            };
+            check_distinct_values(&field, list).map_err(|(f, reason)| err(&f, reason))?;
+            keys.push(key.clone());
+            values.push(list.clone());
         }
-        let seeds = match &spec.seeds {
-            None => Vec::new(),
-            Some(v) => parse_seeds(v).map_err(|(field, reason)| spec_err(path, field, reason))?,
-        };
-        let mut sweep = Self::checked(
-            base,
-            spec.controller,
-            &spec.set_in_order(),
-            grid,
+        let points = values
+            .iter()
+            .try_fold(1_usize, |n, v| n.checked_mul(v.len()))
+            .unwrap_or(usize::MAX);
+        let runs = points.saturating_mul(seeds.len());
+        if runs > MAX_RUNS {
+            return Err(err(
+                "grid",
+                format!("{runs} runs (grid points × seeds); at most {MAX_RUNS}"),
+            ));
+        }
+        let sweep = Sweep {
+            base: Arc::new(base),
+            controller,
+            duration_s: spec.duration_s,
+            keys,
+            values,
             seeds,
-            spec.duration_s,
-            path,
-        )?;
-        sweep.protect = source.file().into_iter().map(Path::to_path_buf).collect();
-        sweep.protect.extend(path.map(Path::to_path_buf));
+            protect: source
+                .file()
+                .into_iter()
+                .chain(path)
+                .map(Path::to_path_buf)
+                .collect(),
+        };
+        if !sweep.keys.is_empty() {
+            sweep.check_points(points).map_err(|(f, r)| err(&f, r))?;
+        }
         Ok(sweep)
     }
 
@@ -117,117 +174,56 @@ impl Sweep {
         Self::from_spec(&SweepSpec::from_file(path)?, Some(path))
     }
 
-    fn checked(
-        mut base: Scenario,
-        controller: ControllerKind,
-        fixed: &[(String, toml::Value)],
-        grid: Vec<(String, Vec<toml::Value>)>,
-        seeds: Vec<u64>,
-        duration_s: Option<f64>,
-        path: Option<&Path>,
-    ) -> Result<Sweep> {
-        base.validate()
-            .map_err(|e| spec_err(path, "scenario", one_line(&e.to_string())))?;
-        if let Some(d) = duration_s {
-            let options = RunOptions {
-                seed: None,
-                duration_s: Some(d),
+    /// Applies every grid point as a whole to the base (values fine one by one can clash:
+    /// θ̂(0) above θmax). The first point refused is then tried value by value, so that the
+    /// error names the value (`grid.k[2]`) or key (`grid.kk`) that is wrong alone, and else
+    /// the point (`grid`). One pass over the points: linear in their number.
+    fn check_points(&self, points: usize) -> std::result::Result<(), (String, String)> {
+        for g in 0..points {
+            let overrides = self.overrides_of_point(g);
+            let mut s = Scenario::clone(&self.base);
+            let Err(e) = overrides
+                .iter()
+                .try_for_each(|(k, v)| apply_override(&mut s, self.controller, k, v.clone()))
+            else {
+                continue;
             };
-            prepare(&base, &options)
-                .map_err(|e| spec_err(path, "duration_s", one_line(&e.to_string())))?;
-        }
-        for (key, value) in fixed {
-            apply_override(&mut base, controller, key, value.clone())
-                .map_err(|e| spec_err(path, format!("set.{key}"), reason_of(&e, key)))?;
-        }
-        let seeds = if seeds.is_empty() {
-            vec![base.seed]
-        } else {
-            check_distinct(&seeds).map_err(|(field, reason)| spec_err(path, field, reason))?;
-            seeds
-        };
-        let mut keys = Vec::with_capacity(grid.len());
-        let mut values = Vec::with_capacity(grid.len());
-        for (key, list) in grid {
-            let field = format!("grid.{key}");
-            if key == "seed" {
-                return Err(spec_err(path, field, "the seed is swept by `seeds`"));
-            }
-            if key == "duration_s" && duration_s.is_some() {
-                return Err(spec_err(
-                    path,
-                    field,
-                    "the spec's `duration_s` replaces it in every run; drop one of them",
-                ));
-            }
-            if list.is_empty() {
-                return Err(spec_err(path, field, "an empty list gives no runs"));
-            }
-            for (i, v) in list.iter().enumerate() {
-                let mut s = base.clone();
-                if let Err(e) = apply_override(&mut s, controller, &key, v.clone()) {
-                    let reason = reason_of(&e, &key);
-                    let f = if is_bad_key(&reason) {
-                        field
+            for ((key, v), i) in overrides.iter().zip(self.digits(g)) {
+                let mut alone = Scenario::clone(&self.base);
+                if let Err(e) = apply_override(&mut alone, self.controller, key, v.clone()) {
+                    let reason = reason_of(&e, key);
+                    let field = if is_bad_key(&reason) {
+                        format!("grid.{key}")
                     } else {
-                        format!("{field}[{i}]")
+                        format!("grid.{key}[{i}]")
                     };
-                    return Err(spec_err(path, f, reason));
+                    return Err((field, reason));
                 }
             }
-            keys.push(key);
-            values.push(list);
-        }
-        let points = values
-            .iter()
-            .try_fold(1_usize, |n, v| n.checked_mul(v.len()))
-            .unwrap_or(usize::MAX);
-        let runs = points.saturating_mul(seeds.len());
-        if runs > MAX_RUNS {
-            return Err(spec_err(
-                path,
-                "grid",
-                format!("{runs} runs (grid points × seeds); at most {MAX_RUNS}"),
+            return Err((
+                "grid".into(),
+                format!(
+                    "the point {} is refused: {}",
+                    label(&overrides),
+                    one_line(&e.to_string())
+                ),
             ));
         }
-        let sweep = Sweep {
-            base,
-            controller,
-            duration_s,
-            keys,
-            values,
-            seeds,
-            protect: Vec::new(),
-        };
-        // Values fine one by one can still clash (θmin above θ̂(0)...): try every grid point.
-        if !sweep.keys.is_empty() {
-            for g in 0..points {
-                let overrides = sweep.overrides_of_point(g);
-                let mut s = sweep.base.clone();
-                let r = overrides
-                    .iter()
-                    .try_for_each(|(k, v)| apply_override(&mut s, controller, k, v.clone()))
-                    .and_then(|()| {
-                        let options = RunOptions {
-                            seed: None,
-                            duration_s,
-                        };
-                        prepare(&s, &options).map(|_| ())
-                    });
-                if let Err(e) = r {
-                    return Err(spec_err(
-                        path,
-                        "grid",
-                        format!(
-                            "the point {} is refused: {}",
-                            label(&overrides),
-                            one_line(&e.to_string())
-                        ),
-                    ));
-                }
-            }
-        }
-        Ok(sweep)
+        Ok(())
+    }
+
+    /// Run `run` as a self-contained [`Point`] (the base scenario shared, not copied): what a
+    /// Python worker runs, giving the row [`Sweep::run`] gives; `None` past the end.
+    pub fn task(&self, run: usize) -> Option<Point> {
+        let (overrides, seed) = self.point(run)?;
+        Some(Point {
+            scenario: ScenarioSource::Scenario(Arc::clone(&self.base)),
+            controller: self.controller,
+            profile: Profile::Ideal,
+            overrides,
+            seed: Some(seed),
+            duration_s: self.duration_s,
+        })
     }
 
     /// Number of runs.
@@ -260,9 +256,14 @@ impl Sweep {
         self.controller
     }
 
-    /// The base scenario: profile and fixed overrides applied, no grid value.
+    /// The base scenario: profile, `duration_s` and fixed overrides applied, no grid value.
     pub fn base(&self) -> &Scenario {
         &self.base
+    }
+
+    /// Each grid key's values, in the order of [`Sweep::keys`].
+    pub fn values(&self) -> &[Vec<toml::Value>] {
+        &self.values
     }
 
     /// The duration replacing the scenario's, if any.
@@ -275,22 +276,32 @@ impl Sweep {
         &self.protect
     }
 
-    /// The grid values of point `g` (mixed radix, the last key's digit the fastest).
-    fn overrides_of_point(&self, mut g: usize) -> Vec<(String, toml::Value)> {
-        let mut picked: Vec<(String, toml::Value)> = self
-            .keys
+    /// The value index of each grid key at point `g` (mixed radix, the last key's digit the
+    /// fastest).
+    fn digits(&self, mut g: usize) -> Vec<usize> {
+        let mut d: Vec<usize> = self
+            .values
             .iter()
-            .zip(&self.values)
             .rev()
-            .filter_map(|(key, list)| {
+            .map(|list| {
                 let n = list.len().max(1);
-                let v = list.get(g % n)?.clone();
+                let i = g % n;
                 g /= n;
-                Some((key.clone(), v))
+                i
             })
             .collect();
-        picked.reverse();
-        picked
+        d.reverse();
+        d
+    }
+
+    /// The grid values of point `g`, `(key, value)` in grid order.
+    fn overrides_of_point(&self, g: usize) -> Vec<(String, toml::Value)> {
+        self.keys
+            .iter()
+            .zip(&self.values)
+            .zip(self.digits(g))
+            .filter_map(|((key, list), i)| Some((key.clone(), list.get(i)?.clone())))
+            .collect()
     }
 
     /// Run `run`'s grid overrides (`(key, value)` in grid order) and seed; `None` past the end.
@@ -370,6 +381,27 @@ fn check_distinct(seeds: &[u64]) -> std::result::Result<(), (String, String)> {
             return Err((
                 format!("seeds[{i}]"),
                 format!("seed {s} is already seeds[{j}]: a repeated seed repeats its run"),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// A grid key's values are distinct (a repeated value repeats its runs): one hash of each
+/// value's TOML text, linear in their number.
+fn check_distinct_values(
+    field: &str,
+    values: &[toml::Value],
+) -> std::result::Result<(), (String, String)> {
+    let mut seen = HashMap::with_capacity(values.len());
+    for (i, v) in values.iter().enumerate() {
+        if let Some(j) = seen.insert(v.to_string(), i) {
+            return Err((
+                format!("{field}[{i}]"),
+                format!(
+                    "`{}` is already {field}[{j}]: a repeated value repeats its runs",
+                    crate::error::elide(&one_line(&v.to_string()), 100)
+                ),
             ));
         }
     }

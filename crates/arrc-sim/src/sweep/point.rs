@@ -1,68 +1,33 @@
 //! One point of a sweep: a scenario with overrides and a seed, run with no trace, reduced to a
-//! row of scalars.
+//! row of scalars; and its TOML form, what a Python worker is sent.
 
-use crate::closed_loop::{run_with, Recording, RunOptions, RunResult};
+use std::sync::Arc;
+
+use serde::{Deserialize, Serialize};
+
+use crate::closed_loop::{run_with, Recording, RunOptions};
 use crate::controllers::ControllerKind;
-use crate::error::Result;
-use crate::experiments::diverges;
+use crate::error::{one_line, Result, SimError};
 use crate::log_sink::LogSink;
+use crate::metrics::RunScalars;
 use crate::overrides::apply_override;
 use crate::profile::Profile;
 use crate::scenario::Scenario;
 
 use super::spec::ScenarioSource;
 
-/// The scalars of one run: the SPEC §3 metrics of [`Metrics`](crate::Metrics) and the
-/// controller's counts. One row of a sweep's table (with the run's grid values).
+/// One row of a sweep's table without its grid values: the seed the run used and its
+/// [`RunScalars`] (the columns of [`RunScalars::COLUMNS`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PointRow {
     /// The seed the run used.
     pub seed: u64,
-    /// max |e1| over the first period, m.
-    pub transient: f64,
-    /// max |e1| over the last complete period, m.
-    pub final_error: f64,
-    /// First time from which on |e1| ≤ 2 · final_error, s.
-    pub convergence_time: f64,
-    /// RMS of all control increments, V.
-    pub chattering: f64,
-    /// `!diverges(run)`: the last period's error is at most 1.5× the first's.
-    pub converged: bool,
-    /// Samples the controller held because of a non-finite input.
-    pub held: u64,
-    /// Samples whose output the controller clamped to its `u_max`.
-    pub saturated: u64,
+    /// The run's metrics and counts.
+    pub scalars: RunScalars,
 }
 
-impl PointRow {
-    /// The scalar column names, in the order of the table.
-    pub const COLUMNS: [&'static str; 7] = [
-        "transient",
-        "final_error",
-        "convergence_time",
-        "chattering",
-        "converged",
-        "held",
-        "saturated",
-    ];
-
-    /// The row of a finished run.
-    pub fn from_result(r: &RunResult) -> PointRow {
-        let m = &r.metrics;
-        PointRow {
-            seed: r.scenario.seed,
-            transient: m.transient,
-            final_error: m.final_error,
-            convergence_time: m.convergence_time,
-            chattering: m.chattering,
-            converged: !diverges(r),
-            held: r.held,
-            saturated: r.saturated,
-        }
-    }
-}
-
-/// Everything one run of a sweep needs, owned (what a Python worker is handed).
+/// Everything one run of a sweep needs, owned: what [`Sweep::task`](super::Sweep::task) hands
+/// a worker, and what [`Point::to_toml_string`] sends to another process.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Point {
     /// The base scenario.
@@ -79,18 +44,122 @@ pub struct Point {
     pub duration_s: Option<f64>,
 }
 
+/// The TOML form of a [`Point`]: the values first, the scenario (a name or a table) last.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PointToml {
+    controller: ControllerKind,
+    #[serde(default)]
+    profile: Profile,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    seed: Option<u64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    duration_s: Option<f64>,
+    /// `[[key, value], ...]`, in order.
+    #[serde(default)]
+    overrides: Vec<(String, toml::Value)>,
+    /// A preset name or file path (string), or the scenario itself (table).
+    scenario: toml::Value,
+}
+
+fn point_err(reason: impl std::fmt::Display) -> SimError {
+    SimError::SweepSpec {
+        path: None,
+        field: "point".into(),
+        reason: one_line(&reason.to_string()),
+    }
+}
+
+impl Point {
+    /// The point as TOML text, read back by [`Point::from_toml_str`] to an equal point (floats
+    /// are written as their shortest round-trip decimal, so the run is bit-identical).
+    pub fn to_toml_string(&self) -> Result<String> {
+        let scenario = match &self.scenario {
+            ScenarioSource::Preset(name) => toml::Value::String(name.clone()),
+            ScenarioSource::File(path) => toml::Value::String(
+                path.to_str()
+                    .ok_or_else(|| point_err("the scenario's path is not UTF-8"))?
+                    .to_string(),
+            ),
+            ScenarioSource::Scenario(s) => toml::Value::try_from(&**s)?,
+        };
+        let t = PointToml {
+            controller: self.controller,
+            profile: self.profile,
+            seed: self.seed,
+            duration_s: self.duration_s,
+            overrides: self.overrides.clone(),
+            scenario,
+        };
+        toml::to_string(&t).map_err(point_err)
+    }
+
+    /// Parses the text of [`Point::to_toml_string`]; a scenario table is validated.
+    pub fn from_toml_str(text: &str) -> Result<Point> {
+        let t: PointToml = toml::from_str(text).map_err(point_err)?;
+        let scenario = match t.scenario {
+            toml::Value::String(name) => ScenarioSource::from_name(&name, None),
+            toml::Value::Table(table) => {
+                let s: Scenario = toml::Value::Table(table).try_into().map_err(point_err)?;
+                s.validate()?;
+                ScenarioSource::Scenario(Arc::new(s))
+            }
+            other => {
+                return Err(point_err(format!(
+                    "`scenario` is a name or a table, got the {}",
+                    other.type_str()
+                )))
+            }
+        };
+        Ok(Point {
+            scenario,
+            controller: t.controller,
+            profile: t.profile,
+            overrides: t.overrides,
+            seed: t.seed,
+            duration_s: t.duration_s,
+        })
+    }
+
+    /// `k = 10.0, seed = 3`: the point in words (errors).
+    pub fn label(&self) -> String {
+        let mut parts: Vec<String> = self
+            .overrides
+            .iter()
+            .map(|(k, v)| format!("{k} = {v}"))
+            .collect();
+        if let Some(seed) = self.seed {
+            parts.push(format!("seed = {seed}"));
+        }
+        parts.join(", ")
+    }
+}
+
 /// Runs one point: loads its scenario, applies its profile and overrides
 /// ([`apply_override`], the path of `--set`), and runs it with no trace. Equal points give
-/// bit-identical rows, in any process.
-pub fn run_point(point: &Point) -> Result<PointRow> {
-    let base = point.profile.apply(point.scenario.load()?);
+/// bit-identical rows, in any process. `progress` is called every 1 000 samples; returning
+/// `false` stops the run ([`SimError::Interrupted`]).
+pub fn run_point(
+    point: &Point,
+    progress: Option<&mut dyn FnMut(u64, u64) -> bool>,
+) -> Result<PointRow> {
+    let loaded;
+    let base = match (&point.scenario, point.profile) {
+        // A scenario in memory is shared, not copied, when no profile changes it.
+        (ScenarioSource::Scenario(s), Profile::Ideal) => &**s,
+        (source, profile) => {
+            loaded = profile.apply(source.load()?);
+            &loaded
+        }
+    };
     run_point_on(
-        &base,
+        base,
         point.controller,
         &point.overrides,
         point.seed,
         point.duration_s,
         None,
+        progress,
     )
 }
 
@@ -104,6 +173,7 @@ pub fn run_point_on(
     seed: Option<u64>,
     duration_s: Option<f64>,
     log: Option<LogSink>,
+    progress: Option<&mut dyn FnMut(u64, u64) -> bool>,
 ) -> Result<PointRow> {
     let options = RunOptions { seed, duration_s };
     let changed;
@@ -118,13 +188,23 @@ pub fn run_point_on(
         &changed
     };
     let mut log = log;
-    let mut recording = Recording::default();
+    let mut progress = progress;
+    let mut recording = Recording {
+        // A reborrow for this run only (the log is borrowed as long).
+        progress: progress
+            .as_mut()
+            .map(|p| &mut **p as &mut dyn FnMut(u64, u64) -> bool),
+        ..Recording::default()
+    };
     if let Some(l) = log.as_mut() {
         recording.sinks.push(l);
     }
-    let result = run_with(scenario, controller, &options, recording)?;
+    let r = run_with(scenario, controller, &options, recording)?;
     if let Some(l) = log {
         l.finish()?;
     }
-    Ok(PointRow::from_result(&result))
+    Ok(PointRow {
+        seed: r.scenario.seed,
+        scalars: RunScalars::new(&r.metrics, r.held, r.saturated, r.rejected),
+    })
 }

@@ -2,6 +2,7 @@
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use serde::Deserialize;
 use toml::Spanned;
@@ -10,10 +11,10 @@ use crate::controllers::ControllerKind;
 use crate::error::{one_line, Result, SimError};
 use crate::profile::Profile;
 
-/// A sweep spec as written (parsed, not yet validated: [`Sweep::from_spec`](super::Sweep::from_spec)
-/// checks it as a whole).
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
+/// A sweep spec (parsed, not yet validated: [`Sweep::from_spec`](super::Sweep::from_spec)
+/// checks it as a whole). The file's form is [`SweepSpec::from_toml_str`]; Python's
+/// `arrc.sweep` builds one from its arguments.
+#[derive(Debug, Clone, PartialEq)]
 pub struct SweepSpec {
     /// The base scenario: a preset name (`arrc-sim scenarios`) or a scenario TOML file, relative
     /// to the spec file's folder.
@@ -21,29 +22,49 @@ pub struct SweepSpec {
     /// The controller of every run.
     pub controller: ControllerKind,
     /// Unmodelled parts applied to the base scenario before any override (default `ideal`).
-    #[serde(default)]
     pub profile: Profile,
     /// Duration of every run, s (default: the scenario's).
-    #[serde(default)]
     pub duration_s: Option<f64>,
-    /// Seeds: a count `n` (seeds 0 … n−1) or a list of distinct seeds (default: the scenario's
+    /// Seeds: a count `n` (seeds 0 … n−1) or a list of distinct seeds (`None`: the scenario's
     /// seed alone).
-    #[serde(default)]
     pub seeds: Option<toml::Value>,
-    /// Overrides of every run (`key = value`, any key `--set` accepts), applied in file order
+    /// Overrides of every run (`key = value`, any key `--set` accepts), applied in this order
     /// before the grid's.
+    pub set: Vec<(String, toml::Value)>,
+    /// The grid: `key = [values...]`, any key `--set` accepts, in the order of the runs (the
+    /// first key varies slowest); the values are checked to be lists by `Sweep::from_spec`.
+    pub grid: Vec<(String, toml::Value)>,
+}
+
+/// The spec file as written (keys with their place in the file, for the order).
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SpecFile {
+    scenario: String,
+    controller: ControllerKind,
     #[serde(default)]
-    pub set: BTreeMap<Spanned<String>, toml::Value>,
-    /// The grid: `key = [values...]`, any key `--set` accepts; the runs are the Cartesian
-    /// product, in file order of the keys (the first key varies slowest).
+    profile: Profile,
     #[serde(default)]
-    pub grid: BTreeMap<Spanned<String>, toml::Value>,
+    duration_s: Option<f64>,
+    #[serde(default)]
+    seeds: Option<toml::Value>,
+    #[serde(default)]
+    set: BTreeMap<Spanned<String>, toml::Value>,
+    #[serde(default)]
+    grid: BTreeMap<Spanned<String>, toml::Value>,
+}
+
+/// A table's entries in file order.
+fn in_file_order(table: BTreeMap<Spanned<String>, toml::Value>) -> Vec<(String, toml::Value)> {
+    let mut v: Vec<_> = table.into_iter().collect();
+    v.sort_by_key(|(k, _)| k.span().start);
+    v.into_iter().map(|(k, x)| (k.into_inner(), x)).collect()
 }
 
 impl SweepSpec {
     /// Parses a spec from TOML text (`path`, if given, only names the file in errors).
     pub fn from_toml_str(text: &str, path: Option<&Path>) -> Result<SweepSpec> {
-        toml::from_str(text).map_err(|e| SimError::SweepSpec {
+        let f: SpecFile = toml::from_str(text).map_err(|e| SimError::SweepSpec {
             path: path.map(Path::to_path_buf),
             field: e
                 .message()
@@ -53,6 +74,15 @@ impl SweepSpec {
                 .unwrap_or("(file)")
                 .to_string(),
             reason: one_line(&e.to_string()),
+        })?;
+        Ok(SweepSpec {
+            scenario: f.scenario,
+            controller: f.controller,
+            profile: f.profile,
+            duration_s: f.duration_s,
+            seeds: f.seeds,
+            set: in_file_order(f.set),
+            grid: in_file_order(f.grid),
         })
     }
 
@@ -66,24 +96,6 @@ impl SweepSpec {
         })?;
         Self::from_toml_str(&text, Some(path))
     }
-
-    /// The fixed overrides, in file order.
-    pub fn set_in_order(&self) -> Vec<(String, toml::Value)> {
-        let mut v: Vec<_> = self.set.iter().collect();
-        v.sort_by_key(|(k, _)| k.span().start);
-        v.into_iter()
-            .map(|(k, x)| (k.get_ref().clone(), x.clone()))
-            .collect()
-    }
-
-    /// The grid's keys and their (unchecked) values, in file order.
-    pub fn grid_in_order(&self) -> Vec<(String, toml::Value)> {
-        let mut v: Vec<_> = self.grid.iter().collect();
-        v.sort_by_key(|(k, _)| k.span().start);
-        v.into_iter()
-            .map(|(k, x)| (k.get_ref().clone(), x.clone()))
-            .collect()
-    }
 }
 
 /// Where the base scenario of a sweep (or of one [`Point`](super::Point)) comes from.
@@ -93,8 +105,8 @@ pub enum ScenarioSource {
     Preset(String),
     /// A scenario TOML file.
     File(PathBuf),
-    /// A scenario given as it is.
-    Scenario(Box<crate::scenario::Scenario>),
+    /// A scenario given as it is (shared by the points of a sweep).
+    Scenario(Arc<crate::scenario::Scenario>),
 }
 
 impl ScenarioSource {

@@ -4,15 +4,17 @@ use std::io::Write;
 
 use crate::error::{Result, SimError};
 
-use super::driver::SweepRow;
-use super::point::PointRow;
+use crate::metrics::RunScalars;
 
-/// The column names: `run`, the grid keys, `seed`, then [`PointRow::COLUMNS`].
+use super::driver::SweepRow;
+
+/// The column names of a sweep's table (the CSV's header, Python's `SweepResult.columns`):
+/// `run`, the grid keys, `seed`, then [`RunScalars::COLUMNS`].
 pub fn csv_header(keys: &[String]) -> Vec<String> {
     let mut h = vec!["run".to_string()];
     h.extend(keys.iter().cloned());
     h.push("seed".into());
-    h.extend(PointRow::COLUMNS.iter().map(|c| c.to_string()));
+    h.extend(RunScalars::COLUMNS.iter().map(|c| c.name.to_string()));
     h
 }
 
@@ -32,23 +34,17 @@ fn quoted(cell: &str) -> String {
     }
 }
 
-/// Writes the table: floats as the shortest decimal that reads back to the same `f64` (so the
-/// CSV is bit-exact), `converged` as `true`/`false`, lines ending in `\n`.
+/// Writes the table: the [`Cell`](crate::Cell)s of each row, floats as the shortest decimal
+/// that reads back to the same `f64` (so the CSV is bit-exact), flags as `true`/`false`, lines
+/// ending in `\n`.
 pub fn write_csv(mut out: impl Write, keys: &[String], rows: &[SweepRow]) -> std::io::Result<()> {
     let header: Vec<String> = csv_header(keys).iter().map(|c| quoted(c)).collect();
     writeln!(out, "{}", header.join(","))?;
     for r in rows {
         let mut cells = vec![r.run.to_string()];
         cells.extend(r.values.iter().map(|v| quoted(&value_cell(v))));
-        let p = &r.row;
-        cells.push(p.seed.to_string());
-        cells.push(format!("{:?}", p.transient));
-        cells.push(format!("{:?}", p.final_error));
-        cells.push(format!("{:?}", p.convergence_time));
-        cells.push(format!("{:?}", p.chattering));
-        cells.push(p.converged.to_string());
-        cells.push(p.held.to_string());
-        cells.push(p.saturated.to_string());
+        cells.push(r.row.seed.to_string());
+        cells.extend(r.row.scalars.cells().iter().map(ToString::to_string));
         writeln!(out, "{}", cells.join(","))?;
     }
     out.flush()

@@ -51,7 +51,8 @@ fn jobs_1_and_2_give_byte_identical_csv() {
     assert_eq!(lines.len(), 13, "{text}");
     assert_eq!(
         lines[0],
-        "run,k,gamma,seed,transient,final_error,convergence_time,chattering,converged,held,saturated"
+        "run,k,gamma,seed,transient,final_error,convergence_time,chattering,converged,period_s,\
+         held,saturated,rejected"
     );
     // The seeds matter on `noise`: rows 0 and 1 (seeds 0 and 5) differ in their metrics.
     let metrics = |l: &str| l.split(',').skip(8).collect::<Vec<_>>().join(",");
@@ -85,16 +86,21 @@ fn every_row_equals_its_run_alone() {
         let alone = run(&scenario, ControllerKind::Arc, &options, Hooks::default()).unwrap();
         let m = &alone.metrics;
         let bits = |x: f64| x.to_bits();
-        assert_eq!(bits(r.row.transient), bits(m.transient), "run {i}");
-        assert_eq!(bits(r.row.final_error), bits(m.final_error), "run {i}");
+        let row = &r.row.scalars;
+        assert_eq!(bits(row.transient), bits(m.transient), "run {i}");
+        assert_eq!(bits(row.final_error), bits(m.final_error), "run {i}");
         assert_eq!(
-            bits(r.row.convergence_time),
+            bits(row.convergence_time),
             bits(m.convergence_time),
             "run {i}"
         );
-        assert_eq!(bits(r.row.chattering), bits(m.chattering), "run {i}");
-        assert_eq!(r.row.converged, !diverges(&alone));
-        assert_eq!((r.row.held, r.row.saturated), (alone.held, alone.saturated));
+        assert_eq!(bits(row.chattering), bits(m.chattering), "run {i}");
+        assert_eq!(bits(row.period_s), bits(m.period_s), "run {i}");
+        assert_eq!(row.converged, !diverges(&alone));
+        assert_eq!(
+            (row.held, row.saturated, row.rejected),
+            (alone.held, alone.saturated, alone.rejected)
+        );
         // And the one-point API that Python calls.
         let mut all = vec![("k_e".to_string(), toml::Value::Float(30.0))];
         all.extend(overrides);
@@ -106,7 +112,34 @@ fn every_row_equals_its_run_alone() {
             seed: Some(seed),
             duration_s: Some(0.1),
         };
-        assert_eq!(run_point(&point).unwrap(), r.row, "run {i}");
+        assert_eq!(run_point(&point, None).unwrap(), r.row, "run {i}");
+        // The self-contained task, also after its TOML round trip (another process's copy).
+        let task = s.task(i).unwrap();
+        assert_eq!(run_point(&task, None).unwrap(), r.row, "run {i}");
+        let text = task.to_toml_string().unwrap();
+        let back = Point::from_toml_str(&text).unwrap();
+        assert_eq!(back, task, "{text}");
+        assert_eq!(run_point(&back, None).unwrap(), r.row, "run {i}");
+    }
+    assert!(s.task(s.len()).is_none());
+}
+
+#[test]
+fn a_point_s_toml_names_what_is_wrong() {
+    for (text, needle) in [
+        ("controller = \"arc\"\n", "scenario"),
+        ("controller = \"arc\"\nscenario = 3\n", "scenario"),
+        (
+            "controller = \"arc\"\nscenario = \"tracking\"\nkk = 1\n",
+            "kk",
+        ),
+        (
+            "controller = \"arc\"\n[scenario]\nduration_s = -1.0\n",
+            "missing field",
+        ),
+    ] {
+        let e = Point::from_toml_str(text).unwrap_err().to_string();
+        assert!(e.contains(needle), "{text}: {e}");
     }
 }
 
@@ -170,6 +203,17 @@ fn a_bad_grid_key_value_or_seed_is_refused_naming_the_field() {
         ("seeds = 0\n", "seeds"),
         ("seeds = []\n", "seeds"),
         ("seeds = \"all\"\n", "seeds"),
+        // A repeated grid value repeats its runs, like a repeated seed.
+        ("[grid]\nk = [10.0, 20.0, 10.0]\n", "grid.k[2]"),
+        // A field edited twice: by [set] and the grid, under two spellings, or the duration
+        // that the spec's duration_s replaces.
+        ("[set]\nk = 20.0\n[grid]\nk = [10.0]\n", "grid.k"),
+        (
+            "[grid]\nplant__mass = [0.02]\n\"plant.mass\" = [0.03]\n",
+            "grid.plant.mass",
+        ),
+        ("[grid]\nduration_s = [0.1, 0.2]\n", "grid.duration_s"),
+        ("[set]\nduration_s = 0.2\n", "set.duration_s"),
     ];
     for (extra, field) in cases {
         assert_eq!(refused_field(&format!("{base}{extra}")), field, "{extra}");
@@ -194,6 +238,17 @@ fn a_bad_grid_key_value_or_seed_is_refused_naming_the_field() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("`grid.kk`") && e.contains("gamma"), "{e}");
+    // Without the spec's duration_s, the grid may sweep the duration.
+    let s =
+        sweep("scenario = \"tracking\"\ncontroller = \"arc\"\n[grid]\nduration_s = [0.1, 0.2]\n");
+    assert_eq!(s.unwrap().len(), 2);
+    // A bad value of a key after the first is named too, not only the first point's.
+    assert_eq!(
+        refused_field(&format!(
+            "{base}[grid]\nk = [10.0, 20.0]\nepsilon = [0.1, -1.0]\n"
+        )),
+        "grid.epsilon[1]"
+    );
 }
 
 #[test]
