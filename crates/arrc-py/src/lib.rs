@@ -2,7 +2,8 @@
 //!
 //! The extension module `arrc._arrc` behind the Python package `arrc` (see `python/arrc`):
 //! the controllers of arrc-sim's [`FORMS`](arrc_sim::FORMS) as classes (`controllers.rs`), the
-//! simulator (`simulate`, `sim.rs`) and thin wrappers of arrc-sim's MCAP module (`log.rs`).
+//! simulator (`simulate`, `sim.rs`), arrc-sim's sweep planner and one-point runs (`SweepPlan`,
+//! `SweepPoint`, `sweep.rs`) and thin wrappers of arrc-sim's MCAP module (`log.rs`).
 //!
 //! The logic is plain Rust in the other crates; the functions here only convert arguments,
 //! arrays and errors (rust-numpy style). Long work (a simulation, a `step_array`, reading a
@@ -16,6 +17,7 @@ mod convert;
 mod error;
 mod log;
 mod sim;
+mod sweep;
 
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -67,5 +69,6 @@ fn _arrc(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(read_mcap, m)?)?;
     m.add_function(wrap_pyfunction!(read_metadata, m)?)?;
     sim::register(m)?;
+    sweep::register(m)?;
     Ok(())
 }

@@ -1,10 +1,12 @@
 """arrc.sweep: the same small sweep serially, on threads, on processes, on a multiprocessing
 pool and on a Dask LocalCluster, each table equal to individual simulate calls; grid order;
-refusal of a bad grid before any run; to_pandas; cancellation."""
+refusal of a bad grid before any run; to_pandas; cancellation; and, table-driven, the same
+specs refused and accepted, with equal rows and columns, by `arrc.sweep` and `arrc-sim sweep`."""
 
 from __future__ import annotations
 
 import concurrent.futures as cf
+import csv
 import math
 import multiprocessing
 import pickle
@@ -26,9 +28,15 @@ DURATION = 0.05
 FIXED = {"gamma": [10.0, 10.0, 10.0, 0.0]}
 
 
+# The table's columns after the grid keys and `seed`: the metrics and counts of a run.
+SCALARS = ["transient", "final_error", "convergence_time", "chattering", "converged", "period_s",
+           "held", "saturated", "rejected"]
+
+
 def scalar_metrics(r: arrc.SimResult) -> dict:
-    """Every scalar (not list or dict) metric of a run, by name."""
-    return {k: v for k, v in r.metrics.items() if not isinstance(v, (list, dict))}
+    """Every scalar (not list or dict) metric of a run and its counts, by name."""
+    m = {k: v for k, v in r.metrics.items() if not isinstance(v, (list, dict))}
+    return {**m, "held": r.held, "saturated": r.saturated, "rejected": r.rejected}
 
 
 def small_sweep(executor=None, **kw) -> arrc.SweepResult:
@@ -39,26 +47,27 @@ def small_sweep(executor=None, **kw) -> arrc.SweepResult:
 def expected() -> dict[str, list]:
     """The table built by hand from individual simulate calls, in the documented order: grid
     keys in order (the last fastest), seeds innermost."""
-    cols: dict[str, list] = {k: [] for k in [*GRID, "seed"]}
+    cols: dict[str, list] = {k: [] for k in ["run", *GRID, "seed"]}
     for k in GRID["k"]:
         for mass in GRID["plant__mass"]:
             for seed in SEEDS:
                 r = arrc.simulate(SCENARIO, CONTROLLER, seed=seed, duration=DURATION, k=k,
                                   plant__mass=mass, **FIXED)
+                cols["run"].append(len(cols["run"]))
                 cols["k"].append(k)
                 cols["plant__mass"].append(mass)
                 cols["seed"].append(seed)
                 metrics = scalar_metrics(r)
-                assert {"transient", "final_error", "chattering"} <= metrics.keys()
-                for m, v in {**metrics, "held": r.held, "saturated": r.saturated}.items():
-                    cols.setdefault(m, []).append(v)
+                assert set(metrics) == set(SCALARS)
+                for m in SCALARS:
+                    cols.setdefault(m, []).append(metrics[m])
     return cols
 
 
 def assert_table(result: arrc.SweepResult, expected: dict[str, list]) -> None:
     assert len(result) == 8
-    # grid keys in order and the seed first, then every scalar metric and no other column
-    assert list(result.columns)[:3] == [*GRID, "seed"]
+    # the run, grid keys in order and the seed first, then every scalar metric, in order
+    assert list(result.columns) == ["run", *GRID, "seed", *SCALARS]
     assert set(result.columns) == set(expected)
     for name, values in expected.items():
         col = result.columns[name]
@@ -109,7 +118,7 @@ def test_dask_local_cluster(expected) -> None:
 
 
 def test_scenario_file_runs_where_the_file_is_not(tmp_path, expected) -> None:
-    """A scenario file is sent as text: a worker without the client's disk runs it too."""
+    """A task carries its scenario inline: it runs where the file is not (no temp file)."""
     path = tmp_path / "noise.toml"
     path.write_text(arrc.simulate(SCENARIO, CONTROLLER, duration=DURATION).scenario)
     result = arrc.sweep(path, CONTROLLER, GRID, SEEDS, duration=DURATION, **FIXED)
@@ -118,9 +127,11 @@ def test_scenario_file_runs_where_the_file_is_not(tmp_path, expected) -> None:
     ex = types.SimpleNamespace(map=lambda f, ts: [tasks.append(t) or f(t) for t in ts])
     arrc.sweep(str(path), CONTROLLER, {"k": [10.0]}, [0], ex, duration=DURATION)
     (task,) = tasks
-    assert "scenario" not in task and task["scenario_text"] == path.read_text()
+    text = pickle.dumps(task)
+    assert str(path).encode() not in text and len(text) < 20_000
     path.unlink()
-    assert run_one(pickle.loads(pickle.dumps(task)))["seed"] == 0
+    copy = pickle.loads(text)
+    assert copy.index == 0 and run_one(copy) == run_one(task)
 
 
 def test_a_scenario_file_that_is_not_utf8_is_named(tmp_path) -> None:
@@ -139,6 +150,7 @@ def test_grid_order_and_column_types() -> None:
     np.testing.assert_array_equal(r["seed"], np.tile([5, 7], 6))
     assert r["decimation"].dtype == np.int64 and r["gamma"].dtype == np.float64
     assert r["held"].dtype == np.int64
+    assert r["converged"].dtype == bool and r["run"].dtype == np.int64
     assert "per_period" not in r.columns
     assert "runs=12" in repr(r) and "arrc" in repr(r) and "decimation" in repr(r)
 
@@ -151,13 +163,15 @@ def test_vector_grid_values_and_no_grid() -> None:
     assert r["final_error"][1] == one.metrics["final_error"]
     r = arrc.sweep("tracking", "pid", seeds=range(3), duration=0.01)
     assert len(r) == 3 and list(r["seed"]) == [0, 1, 2] and r.grid_keys == ()
+    assert list(arrc.sweep("tracking", "pid", seeds=3, duration=0.01)["seed"]) == [0, 1, 2]
+    assert list(arrc.sweep("tracking", "pid", duration=0.01)["seed"]) == [0]  # the scenario's
 
 
 def test_to_pandas(expected) -> None:
     pd = pytest.importorskip("pandas")
     df = small_sweep().to_pandas()
     assert isinstance(df, pd.DataFrame) and df.shape == (8, len(expected))
-    assert set(df.columns) == set(expected) and list(df.columns)[:3] == [*GRID, "seed"]
+    assert list(df.columns) == ["run", *GRID, "seed", *SCALARS]
     np.testing.assert_array_equal(df["final_error"].to_numpy(), expected["final_error"])
 
 
@@ -179,12 +193,13 @@ class CountingExecutor(cf.ThreadPoolExecutor):
         ({"plant__mass": [0.02, "heavy"]}, {}, "mass"),
         ({"k": [10.0]}, {"k": 30.0}, "k"),  # both fixed and in the grid
         ({"seed": [1, 2]}, {}, "seed"),
+        ({"k": [10.0, 30.0, 10.0]}, {}, r"k\[2\]"),  # a repeated value
     ],
 )
 def test_bad_grid_refused_before_any_run(grid, fixed, name) -> None:
     CountingExecutor.submitted = 0
     with CountingExecutor(2) as ex:
-        with pytest.raises((ValueError, TypeError), match=name):
+        with pytest.raises(arrc.ScenarioError, match=name):
             arrc.sweep("tracking", "arc", grid, [0], ex, duration=0.01, **fixed)
     assert CountingExecutor.submitted == 0
 
@@ -192,10 +207,13 @@ def test_bad_grid_refused_before_any_run(grid, fixed, name) -> None:
 @pytest.mark.parametrize(
     "kw, match",
     [
-        ({"seeds": 3}, "range"),
+        ({"seeds": 0}, "seeds"),
         ({"seeds": [0, 1.5]}, "seed"),
         ({"seeds": [-1]}, "seed"),
         ({"seeds": []}, "seeds"),
+        ({"seeds": [4, 4]}, r"seeds\[1\]"),
+        ({"seeds": range(10**12)}, "seeds"),  # refused before it is read
+        ({"seeds": True}, "seeds"),
         ({"grid": {"k": []}}, "k"),
         ({"grid": {"k": 3.0}}, "k"),
         ({"grid": [("k", [1.0])]}, "grid"),
@@ -217,8 +235,8 @@ def test_a_failing_run_cancels_the_rest() -> None:
     class Ex(cf.ThreadPoolExecutor):
         def submit(self, fn, /, *args, **kwargs):
             def wrapped(task):
-                started.append(task["seed"])
-                if task["seed"] == 0:
+                started.append(task.index)
+                if task.index == 0:
                     raise RuntimeError("run 0 failed")
                 release.wait(5)
                 return fn(task)
@@ -228,7 +246,9 @@ def test_a_failing_run_cancels_the_rest() -> None:
         with pytest.raises(RuntimeError, match="run 0 failed"):
             arrc.sweep("tracking", "arc", seeds=range(50), executor=ex, duration=0.01)
         release.set()
-    assert started == [0]  # one worker: the 49 pending runs never started
+    # One worker: the pending runs never started, but for the one it may take from the queue
+    # between run 0's failure and the main thread's cancel (a race the load decides).
+    assert started[0] == 0 and len(started) <= 2, started
 
 
 def test_progress_bar(capsys) -> None:
@@ -312,23 +332,130 @@ def test_loky_executor(expected) -> None:
         ex.shutdown(wait=True)
 
 
-def test_rows_equal_the_cli_sweep(arrc_sim_bin, tmp_path) -> None:
-    """`arrc.sweep` and `arrc-sim sweep` run the same closed loop: for the same spec, every row's
-    metrics are equal (the CSV writes floats that read back to the same f64)."""
-    import csv
+def toml_of(v) -> str:
+    """A Python value of a case as TOML (the spec file's form of the same value)."""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, str):
+        return f'"{v}"'
+    if isinstance(v, (list, tuple, range)):
+        return "[" + ", ".join(toml_of(x) for x in v) + "]"
+    if isinstance(v, dict):
+        return "{" + ", ".join(f"{k} = {toml_of(x)}" for k, x in v.items()) + "}"
+    return repr(v)
+
+
+def spec_text(case: dict) -> str:
+    """The spec file of a case: the same fields `arrc.sweep` is given."""
+    lines = [f"{k} = {toml_of(case[k])}" for k in ("scenario", "controller", "profile",
+                                                  "duration_s", "seeds") if k in case]
+    for table in ("set", "grid"):
+        lines.append(f"[{table}]")
+        lines += [f'"{k}" = {toml_of(v)}' for k, v in case.get(table, {}).items()]
+    return "\n".join(lines) + "\n"
+
+
+def python_sweep(case: dict) -> arrc.SweepResult:
+    return arrc.sweep(case["scenario"], case["controller"], case.get("grid"),
+                      case.get("seeds"), duration=case.get("duration_s"),
+                      profile=case.get("profile"), **case.get("set", {}))
+
+
+def cell(text: str):
+    """A CSV cell as a value: true/false, an int, a float or a [vector]."""
+    if text in ("true", "false"):
+        return text == "true"
+    if text.startswith("["):
+        return tuple(cell(x.strip()) for x in text[1:-1].split(","))
+    try:
+        return int(text)
+    except ValueError:
+        return float(text)
+
+
+def same(a, b) -> bool:
+    if isinstance(a, float) and isinstance(b, float) and math.isnan(a):
+        return math.isnan(b)
+    return a == b and type(a) is type(b)
+
+
+BASE = {"scenario": "tracking", "controller": "arc", "duration_s": 0.02}
+THETA = {"theta_hat0": [[0.0, 0.0, 0.0, 0.12]], "theta_max": [[2.0, 2.0, 2.0, 0.11]]}
+
+# Each divergence the two sweeps once had: (case, the field a refusal names, or None to accept).
+CASES = [
+    ("repeated seeds", {**BASE, "seeds": [3, 3]}, "seeds[1]"),
+    ("a count of seeds", {**BASE, "seeds": 4}, None),
+    ("no seeds: the scenario's", dict(BASE), None),
+    ("a list of seeds", {**BASE, "seeds": [7, 2]}, None),
+    ("the largest seed", {**BASE, "seeds": [2**63 - 1]}, None),
+    ("a negative seed", {**BASE, "seeds": [1, -2]}, "seeds[1]"),
+    ("a seed past 2^63 - 1", {**BASE, "seeds": [2**63]}, "seeds"),
+    ("a seed that is not an integer", {**BASE, "seeds": [0.5]}, "seeds[0]"),
+    ("no seed at all", {**BASE, "seeds": []}, "seeds"),
+    ("a count of 0", {**BASE, "seeds": 0}, "seeds"),
+    ("values fine alone, not together", {**BASE, "grid": THETA}, "grid"),
+    ("a bad value after the first", {**BASE, "grid": {"k": [10.0, -1.0]}}, "grid.k[1]"),
+    ("a bad key", {**BASE, "grid": {"kk": [1.0]}}, "grid.kk"),
+    ("a bad fixed key", {**BASE, "set": {"kk": 1.0}}, "set.kk"),
+    ("a repeated grid value", {**BASE, "grid": {"k": [10.0, 20.0, 10.0]}}, "grid.k[2]"),
+    ("a key fixed and swept", {**BASE, "set": {"k": 20.0}, "grid": {"k": [10.0]}}, "grid.k"),
+    ("one field, two spellings",
+     {**BASE, "grid": {"plant__mass": [0.02], "plant.mass": [0.03]}}, "grid.plant.mass"),
+    ("seed in the grid", {**BASE, "grid": {"seed": [1, 2]}}, "grid.seed"),
+    ("duration_s in the grid and the spec",
+     {**BASE, "grid": {"duration_s": [0.01, 0.02]}}, "grid.duration_s"),
+    ("duration_s in the grid alone",
+     {"scenario": "tracking", "controller": "pid", "grid": {"duration_s": [0.01, 0.02]}}, None),
+    ("a bad duration", {**BASE, "duration_s": -1.0}, "duration_s"),
+    ("a grid value that is not a list", {**BASE, "grid": {"k": 3.0}}, "grid.k"),
+    ("an empty grid list", {**BASE, "grid": {"k": []}}, "grid.k"),
+    ("an unknown scenario", {**BASE, "scenario": "nope"}, "scenario"),
+    ("a grid, seeds, fixed values and vectors: the columns",
+     {"scenario": "noise", "controller": "arc", "duration_s": 0.05, "seeds": [0, 1],
+      "set": {"k_e": 30.0},
+      "grid": {"k": [10.0, 30.0], "gamma": [[10.0, 10.0, 10.0, 0.0], [20.0, 20.0, 20.0, 0.0]]}},
+     None),
+    ("a controller that rejects samples: the `rejected` column",
+     {"scenario": "tracking", "controller": "dtrc", "duration_s": 0.05, "seeds": 2,
+      "set": {"u_max": 10.0, "faults": [{"kind": "encoder-glitch", "t_s": 0.02,
+                                          "duration_s": 0.0001, "offset_m": 0.001}]},
+      "grid": {"v_max": [1.0, 100.0]}}, None),
+    ("the paper profile", {**BASE, "profile": "paper", "grid": {"k": [10.0, 25.0]}}, None),
+]
+
+
+@pytest.mark.parametrize("name, case, field", CASES, ids=[c[0] for c in CASES])
+def test_python_and_cli_refuse_and_accept_the_same_specs(arrc_sim_bin, tmp_path, name, case,
+                                                         field) -> None:
+    """`arrc.sweep` and `arrc-sim sweep` on the same spec: both refuse it naming the same field,
+    or both accept it with the same columns and bit-identical rows."""
     import subprocess
 
     spec = tmp_path / "spec.toml"
-    spec.write_text(f'scenario = "{SCENARIO}"\ncontroller = "{CONTROLLER}"\n'
-                    f"duration_s = {DURATION!r}\nseeds = {list(SEEDS)!r}\n"
-                    "[grid]\nk = [10.0, 30.0]\n")
+    spec.write_text(spec_text(case))
     table = tmp_path / "out.csv"
-    subprocess.run([arrc_sim_bin, "sweep", str(spec), "--out", str(table), "--jobs", "2"],
-                   check=True, capture_output=True, timeout=300)
-    rows = list(csv.DictReader(table.open()))
-    py = arrc.sweep(SCENARIO, CONTROLLER, {"k": [10.0, 30.0]}, SEEDS, duration=DURATION)
-    assert len(rows) == len(py) == 2 * len(SEEDS)
-    for name in ("transient", "final_error", "convergence_time", "chattering"):
-        cli = [float(r[name]) for r in rows]
-        assert cli == list(py.columns[name]), name
-    assert [int(r["seed"]) for r in rows] == list(py.columns["seed"])
+    cli = subprocess.run([arrc_sim_bin, "sweep", str(spec), "--out", str(table), "--jobs", "1"],
+                         capture_output=True, text=True, timeout=300)
+    if field is not None:
+        assert cli.returncode != 0 and not table.exists(), cli.stderr
+        with pytest.raises((arrc.ArrcError, TypeError, ValueError)) as e:
+            python_sweep(case)
+        if field != "seeds" or "2^63" not in name:  # TOML itself cannot write 2^63
+            assert f"`{field}`" in cli.stderr, cli.stderr
+            assert f"`{field}`" in str(e.value), str(e.value)
+        return
+    assert cli.returncode == 0, cli.stderr
+    with table.open(newline="") as f:
+        header, *rows = list(csv.reader(f))
+    py = python_sweep(case)
+    assert list(py.columns) == header
+    assert header[-len(SCALARS):] == SCALARS
+    assert len(py) == len(rows) > 0
+    for i, row in enumerate(rows):
+        for name_, text in zip(header, row):
+            got = py.columns[name_][i]
+            got = got.item() if hasattr(got, "item") else got
+            assert same(cell(text), got), (i, name_, text, got)
+    if "rejected" in name:
+        assert py["rejected"].max() > 0 and py["rejected"].min() == 0

@@ -12,10 +12,10 @@ module ``arrc._arrc``); this package only re-exports them.
   run of the simulator (the same samples as ``arrc-sim run``), numpy arrays out.
 * ``read_mcap(path)`` / ``read_metadata(path)``: MCAP files (the logs this project writes,
   protobuf or JSON channels of others) as numpy arrays, by arrc-sim's reader.
-* ``sweep(scenario, controller, grid=None, seeds=(0,), executor=None, *, duration=None,
-  profile=None, progress=False, **fixed)``: one run per grid point and seed on any
-  ``concurrent.futures`` executor (threads by default, processes, Dask) or pool, a
-  ``SweepResult`` table out (``arrc.sweep`` module).
+* ``sweep(scenario, controller, grid=None, seeds=None, executor=None, *, duration=None,
+  profile=None, progress=False, **fixed)``: one run per grid point and seed, planned by the
+  planner of ``arrc-sim sweep``, on any ``concurrent.futures`` executor (threads by default,
+  processes, Dask) or pool, a ``SweepResult`` table out (``arrc.sweep`` module).
 * ``ArrcError`` (a ``ValueError``) and its ``ParameterError``, ``ScenarioError``, ``LogError``
   (also an ``OSError``) and ``CorruptLogError``: what arrc refuses (``arrc.errors``).
 * ``python -m arrc.figures OUT_DIR``: the paper's Figs 2-8 (needs ``pip install 'arrc[plot]'``).

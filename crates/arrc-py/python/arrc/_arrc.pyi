@@ -333,3 +333,49 @@ def read_mcap(
 def read_metadata(path: _Path) -> dict[str, dict[str, str]]:
     """The metadata records of an MCAP file by name (this project's logs have ``"arrc"``:
     scenario, controller, controller_params, seed, sample_rate_hz, version)."""
+
+class SweepPlan:
+    """A sweep checked by arrc-sim's planner (the one of ``arrc-sim sweep``): the arguments of
+    ``arrc.sweep`` as a spec, every grid point applied as a whole before this returns; a
+    refused spec raises ``arrc.ScenarioError`` naming the field (``grid.k[2]``, ``set.kk``,
+    ``seeds[1]``, ``grid`` for values that clash together). Runs are numbered in grid order:
+    the first key slowest, seeds fastest."""
+
+    def __init__(
+        self,
+        scenario: _Path,
+        controller: str,
+        grid: Optional[dict[str, Any]] = None,
+        seeds: Union[None, int, Sequence[int]] = None,
+        *,
+        duration: Optional[float] = None,
+        profile: Optional[str] = None,
+        fixed: Optional[dict[str, Any]] = None,
+    ) -> None: ...
+    def __len__(self) -> int: ...
+    @property
+    def keys(self) -> list[str]:
+        """The grid keys, in grid order."""
+    @property
+    def values(self) -> list[list[Any]]:
+        """Each key's values (float, int, bool, str; tuples for vectors), in key order."""
+    @property
+    def seeds(self) -> list[int]:
+        """The seeds, in order."""
+    @property
+    def columns(self) -> list[str]:
+        """The table's columns, those of ``arrc-sim sweep``'s CSV: ``run``, the keys, ``seed``,
+        the metrics and counts."""
+    def task(self, run: int) -> SweepPoint:
+        """Run ``run`` (``0 <= run < len(plan)``) as a picklable point."""
+
+class SweepPoint:
+    """One run of a sweep, self-contained (its scenario inline); pickles as its TOML text."""
+
+    def __init__(self, index: int, toml: str) -> None: ...
+    @property
+    def index(self) -> int:
+        """The run's index in grid order."""
+    def run(self) -> tuple[Union[int, float, bool], ...]:
+        """Runs it (GIL released; Ctrl-C raises ``KeyboardInterrupt``): ``(seed, *metrics)``
+        in the order of ``SweepPlan.columns``; a failure names the run and its point."""

@@ -1,0 +1,323 @@
+//! `SweepPlan` and `SweepPoint`: arrc-sim's sweep planner ([`arrc_sim::sweep`]) and its
+//! one-point runs, for `arrc.sweep` (python/arrc/sweep.py keeps only the executor dispatch and
+//! the table).
+//!
+//! The arguments of `arrc.sweep` become an [`SweepSpec`], the value a spec file parses to, and
+//! [`Sweep::from_spec`] checks it: the same refusals, seeds, order and columns as
+//! `arrc-sim sweep`. Each run is a [`SweepPoint`](PySweepPoint): the plan's self-contained
+//! [`Point`] and its index, pickled as the point's TOML text (no file, no shared disk).
+
+use std::sync::Arc;
+
+use arrc_sim::sweep::{csv_header, Point, Sweep, SweepSpec, MAX_RUNS};
+use arrc_sim::{Cell, ControllerKind, Profile, SimError};
+use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyString, PyTuple};
+
+use crate::convert::{arg, opt_f64, path_arg, toml_value, toml_value_with_tables, type_name};
+use crate::error::PySimError;
+
+/// The items of a list argument (any iterable but str and dict), each converted by `item`,
+/// refused past `MAX_RUNS` items (a sweep cannot use more) before they are all read.
+fn list_arg(
+    obj: &Bound<'_, PyAny>,
+    name: &str,
+    item: impl Fn(&Bound<'_, PyAny>, &str) -> PyResult<toml::Value>,
+) -> PyResult<toml::Value> {
+    let too_long = || {
+        PyValueError::new_err(format!(
+            "argument `{name}` has more than {MAX_RUNS} values (the most runs of a sweep)"
+        ))
+    };
+    if obj.len().is_ok_and(|n| n > MAX_RUNS) {
+        return Err(too_long());
+    }
+    let mut items = Vec::new();
+    for (i, x) in obj.try_iter()?.enumerate() {
+        if i == MAX_RUNS {
+            return Err(too_long());
+        }
+        items.push(item(&x?, &format!("{name}[{i}]"))?);
+    }
+    Ok(toml::Value::Array(items))
+}
+
+/// Whether `obj` is taken as a list of values (not a str, bytes, dict or number).
+fn is_list(obj: &Bound<'_, PyAny>) -> bool {
+    !(obj.is_instance_of::<PyString>()
+        || obj.is_instance_of::<pyo3::types::PyBytes>()
+        || obj.is_instance_of::<PyDict>())
+        && obj.try_iter().is_ok()
+}
+
+/// A grid's or `seeds`' list as TOML (anything else as its TOML value, which the planner
+/// refuses naming the field).
+fn values_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<toml::Value> {
+    if is_list(obj) {
+        list_arg(obj, name, toml_value_with_tables)
+    } else {
+        toml_value_with_tables(obj, name)
+    }
+}
+
+/// `seeds`: a count, a list of ints, or None (the scenario's seed).
+fn seeds_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<toml::Value>> {
+    match obj {
+        None => Ok(None),
+        Some(o) if o.is_none() => Ok(None),
+        Some(o) if o.is_instance_of::<PyBool>() => Err(PyTypeError::new_err(
+            "argument `seeds` must be a count (int) or a list of ints, got bool",
+        )),
+        Some(o) if is_list(o) => list_arg(o, "seeds", toml_value).map(Some),
+        Some(o) => toml_value(o, "seeds").map(Some),
+    }
+}
+
+/// A TOML value as Python: float, int, bool, str, tuple (a vector value) or dict.
+fn toml_to_py<'py>(py: Python<'py>, v: &toml::Value) -> PyResult<Bound<'py, PyAny>> {
+    Ok(match v {
+        toml::Value::Float(x) => PyFloat::new(py, *x).into_any(),
+        toml::Value::Integer(i) => PyInt::new(py, *i).into_any(),
+        toml::Value::Boolean(b) => PyBool::new(py, *b).to_owned().into_any(),
+        toml::Value::String(s) => PyString::new(py, s).into_any(),
+        toml::Value::Datetime(d) => PyString::new(py, &d.to_string()).into_any(),
+        toml::Value::Array(xs) => {
+            let items = xs
+                .iter()
+                .map(|x| toml_to_py(py, x))
+                .collect::<PyResult<Vec<_>>>()?;
+            PyTuple::new(py, items)?.into_any()
+        }
+        toml::Value::Table(t) => {
+            let d = PyDict::new(py);
+            for (k, x) in t {
+                d.set_item(k, toml_to_py(py, x)?)?;
+            }
+            d.into_any()
+        }
+    })
+}
+
+/// A cell of a run's row as Python: float, bool or int.
+fn cell_to_py<'py>(py: Python<'py>, c: Cell) -> Bound<'py, PyAny> {
+    match c {
+        Cell::Real(x) => PyFloat::new(py, x).into_any(),
+        Cell::Flag(b) => PyBool::new(py, b).to_owned().into_any(),
+        Cell::Count(n) => PyInt::new(py, n).into_any(),
+    }
+}
+
+/// A checked sweep: `SweepPlan(scenario, controller, grid=None, seeds=None, *, duration=None,
+/// profile=None, fixed=None)` checks every grid point as a whole before returning (the checks
+/// of `arrc-sim sweep`; a refused spec raises `arrc.ScenarioError` naming the field:
+/// `grid.k[2]`, `set.plant.mass`, `seeds[1]`). `task(i)` is run `i` in grid order.
+#[pyclass(name = "SweepPlan", module = "arrc._arrc", frozen)]
+pub struct PySweepPlan {
+    sweep: Arc<Sweep>,
+}
+
+#[pymethods]
+impl PySweepPlan {
+    #[new]
+    #[pyo3(signature = (scenario, controller, grid=None, seeds=None, *, duration=None, profile=None, fixed=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        scenario: &Bound<'_, PyAny>,
+        controller: &Bound<'_, PyAny>,
+        grid: Option<&Bound<'_, PyAny>>,
+        seeds: Option<&Bound<'_, PyAny>>,
+        duration: Option<&Bound<'_, PyAny>>,
+        profile: Option<&Bound<'_, PyAny>>,
+        fixed: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
+        let what = "a preset name or the path of a scenario TOML file (str or os.PathLike)";
+        let scenario = path_arg(scenario, "scenario")
+            .map_err(|_| {
+                PyTypeError::new_err(format!(
+                    "argument `scenario` must be {what}, got {}",
+                    type_name(scenario)
+                ))
+            })?
+            .to_str()
+            .ok_or_else(|| PyValueError::new_err("argument `scenario`: the path is not UTF-8"))?
+            .to_string();
+        let controller: String = arg(controller, "controller", "a str (arc, arrc, dtrc, pid)")?;
+        let controller: ControllerKind = controller.parse().map_err(PySimError)?;
+        let profile = match profile.filter(|p| !p.is_none()) {
+            None => Profile::Ideal,
+            Some(p) => {
+                let name: String = arg(p, "profile", "a str (\"ideal\" or \"paper\")")?;
+                Profile::from_name(&name).ok_or_else(|| {
+                    PyValueError::new_err(format!(
+                        "argument `profile` must be \"ideal\" or \"paper\", got {name:?}"
+                    ))
+                })?
+            }
+        };
+        let mut spec_grid = Vec::new();
+        if let Some(g) = grid.filter(|g| !g.is_none()) {
+            let g = g.cast::<PyDict>().map_err(|_| {
+                PyTypeError::new_err(format!(
+                    "argument `grid` must be a dict of key -> list of values, got {}",
+                    type_name(g)
+                ))
+            })?;
+            for (k, v) in g.iter() {
+                let key: String = arg(&k, "grid", "a dict with str keys")?;
+                let values = values_arg(&v, &format!("grid.{key}"))?;
+                spec_grid.push((key, values));
+            }
+        }
+        let mut set = Vec::new();
+        for (k, v) in fixed
+            .map(|f| f.iter().collect::<Vec<_>>())
+            .unwrap_or_default()
+        {
+            let key: String = k.extract()?;
+            set.push((key.clone(), toml_value_with_tables(&v, &key)?));
+        }
+        let spec = SweepSpec {
+            scenario,
+            controller,
+            profile,
+            duration_s: opt_f64(duration, "duration")?,
+            seeds: seeds_arg(seeds)?,
+            set,
+            grid: spec_grid,
+        };
+        let sweep = py
+            .detach(|| Sweep::from_spec(&spec, None))
+            .map_err(PySimError)?;
+        Ok(Self {
+            sweep: Arc::new(sweep),
+        })
+    }
+
+    fn __len__(&self) -> usize {
+        self.sweep.len()
+    }
+
+    /// The grid keys, in grid order (the first varies slowest).
+    #[getter]
+    fn keys(&self) -> Vec<String> {
+        self.sweep.keys().to_vec()
+    }
+
+    /// Each grid key's values (float, int, bool, str, tuple), in the order of `keys`.
+    #[getter]
+    fn values<'py>(&self, py: Python<'py>) -> PyResult<Vec<Vec<Bound<'py, PyAny>>>> {
+        self.sweep
+            .values()
+            .iter()
+            .map(|list| list.iter().map(|v| toml_to_py(py, v)).collect())
+            .collect()
+    }
+
+    /// The seeds, in order (the fastest-varying part of the run index).
+    #[getter]
+    fn seeds(&self) -> Vec<u64> {
+        self.sweep.seeds().to_vec()
+    }
+
+    /// The table's column names, those of `arrc-sim sweep`'s CSV: `run`, the grid keys,
+    /// `seed`, then the metrics and counts (`SweepPoint.run()` gives `seed` onwards).
+    #[getter]
+    fn columns(&self) -> Vec<String> {
+        csv_header(self.sweep.keys())
+    }
+
+    /// Run `run` (0 ≤ run < len), a picklable `SweepPoint`.
+    fn task(&self, run: usize) -> PyResult<PySweepPoint> {
+        let point = self.sweep.task(run).ok_or_else(|| {
+            PyValueError::new_err(format!(
+                "argument `run` must be < {} (the runs of the sweep), got {run}",
+                self.sweep.len()
+            ))
+        })?;
+        Ok(PySweepPoint { index: run, point })
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "SweepPlan(controller={:?}, runs={}, keys={:?}, seeds={})",
+            self.sweep.controller().name(),
+            self.sweep.len(),
+            self.sweep.keys(),
+            self.sweep.seeds().len()
+        )
+    }
+}
+
+/// One run of a sweep: `run()` runs it (GIL released, Ctrl-C checked) and returns its row from
+/// `seed` on, in the order of `SweepPlan.columns`. Pickles as `SweepPoint(index, toml)`, the
+/// self-contained point (its scenario inline), so any process with `arrc` runs it.
+#[pyclass(name = "SweepPoint", module = "arrc._arrc", frozen)]
+pub struct PySweepPoint {
+    index: usize,
+    point: Point,
+}
+
+#[pymethods]
+impl PySweepPoint {
+    /// The point of `toml` (the text `__reduce__` writes), run `index` of its sweep.
+    #[new]
+    fn new(index: usize, toml: &str) -> PyResult<Self> {
+        let point = Point::from_toml_str(toml).map_err(PySimError)?;
+        Ok(Self { index, point })
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let me = slf.get();
+        let text = me.point.to_toml_string().map_err(PySimError)?;
+        let args = (me.index, text).into_pyobject(slf.py())?;
+        PyTuple::new(slf.py(), [slf.get_type().into_any(), args.into_any()])
+    }
+
+    /// The run's index in grid order.
+    #[getter]
+    fn index(&self) -> usize {
+        self.index
+    }
+
+    /// Runs the point: `(seed, *metrics)` in the order of `SweepPlan.columns`. A failure
+    /// raises naming the run and its point; Ctrl-C raises KeyboardInterrupt.
+    fn run<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let mut interrupt: Option<PyErr> = None;
+        let result = py.detach(|| {
+            let mut progress = |_: u64, _: u64| match Python::attach(|py| py.check_signals()) {
+                Ok(()) => true,
+                Err(e) => {
+                    interrupt = Some(e);
+                    false
+                }
+            };
+            arrc_sim::sweep::run_point(&self.point, Some(&mut progress))
+        });
+        if let Some(e) = interrupt {
+            return Err(e);
+        }
+        let row = result.map_err(|source| {
+            PySimError(SimError::SweepRun {
+                run: self.index,
+                point: self.point.label(),
+                source: Box::new(source),
+            })
+        })?;
+        let mut cells = vec![PyInt::new(py, row.seed).into_any()];
+        cells.extend(row.scalars.cells().into_iter().map(|c| cell_to_py(py, c)));
+        PyTuple::new(py, cells)
+    }
+
+    fn __repr__(&self) -> String {
+        format!("SweepPoint(run={}: {})", self.index, self.point.label())
+    }
+}
+
+/// Adds `SweepPlan` and `SweepPoint` to the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PySweepPlan>()?;
+    m.add_class::<PySweepPoint>()?;
+    Ok(())
+}
