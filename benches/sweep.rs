@@ -132,7 +132,10 @@ fn plan(c: &mut Criterion) {
         .throughput(Throughput::Elements(10_000));
     let cases = [
         ("k_10000", plan_spec("k", |i| 10.0 + i as f64 * 1e-3)),
-        ("mass_10000", plan_spec("plant.mass", |i| 0.02 + i as f64 * 1e-6)),
+        (
+            "mass_10000",
+            plan_spec("plant.mass", |i| 0.02 + i as f64 * 1e-6),
+        ),
     ];
     for (name, text) in &cases {
         assert_eq!(sweep(text).len(), 10_000);
