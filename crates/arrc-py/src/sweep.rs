@@ -15,7 +15,7 @@ use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyString, PyTuple};
 
-use crate::convert::{arg, opt_f64, path_arg, toml_value, toml_value_with_tables, type_name};
+use crate::convert::{arg, opt_f64, path_arg, toml_value, type_name};
 use crate::error::PySimError;
 
 /// The items of a list argument (any iterable but str and dict), each converted by `item`,
@@ -55,9 +55,9 @@ fn is_list(obj: &Bound<'_, PyAny>) -> bool {
 /// refuses naming the field).
 fn values_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<toml::Value> {
     if is_list(obj) {
-        list_arg(obj, name, toml_value_with_tables)
+        list_arg(obj, name, toml_value)
     } else {
-        toml_value_with_tables(obj, name)
+        toml_value(obj, name)
     }
 }
 
@@ -176,7 +176,7 @@ impl PySweepPlan {
             .unwrap_or_default()
         {
             let key: String = k.extract()?;
-            set.push((key.clone(), toml_value_with_tables(&v, &key)?));
+            set.push((key.clone(), toml_value(&v, &key)?));
         }
         let spec = SweepSpec {
             scenario,

@@ -99,10 +99,9 @@ impl Point {
         let t: PointToml = toml::from_str(text).map_err(point_err)?;
         let scenario = match t.scenario {
             toml::Value::String(name) => ScenarioSource::from_name(&name, None),
+            // The scenario's fields and its controller settings for its system, validated.
             toml::Value::Table(table) => {
-                let s: Scenario = toml::Value::Table(table).try_into().map_err(point_err)?;
-                s.validate()?;
-                ScenarioSource::Scenario(Arc::new(s))
+                ScenarioSource::Scenario(Arc::new(Scenario::from_table(table)?))
             }
             other => {
                 return Err(point_err(format!(
