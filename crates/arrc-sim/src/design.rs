@@ -30,11 +30,11 @@ use arrc_core::{check_gains, Gammas, Margins, MotorGains};
 use serde::{Deserialize, Serialize};
 
 use crate::controllers::ControllerKind;
-use crate::world::disturbance::Disturbance;
 use crate::error::{Result, SimError};
+use crate::scenario::Scenario;
+use crate::world::disturbance::Disturbance;
 use crate::world::plant::{Plant, PlantParams, FORCE_CONSTANT_N_PER_V};
 use crate::world::reference::{Reference, ReferencePoint};
-use crate::scenario::Scenario;
 use crate::world::system::System;
 
 /// `max_r r² sech² r = r*² − 1` with `r* tanh r* = 1` (r* ≈ 1.19968), rounded up: bounds the
@@ -229,7 +229,7 @@ pub struct LawSettings {
     pub d_max: f64,
     /// The override of h, V (`None`: the controller's formula every sample).
     pub h: Option<f64>,
-    /// The bound h of (49) the settings' ranges need, V: ARC (SPEC reading 2 of (49))
+    /// The bound h of (49) the settings' ranges need, V: ARC (docs/model.md § Readings, 2, of (49))
     /// `‖θmax − θmin‖·max‖Φ‖ + d_max` with `max‖Φ‖ = √3` for the regressor (51); ARRC
     /// `(φmax − φmin) + d_max`.
     pub h_required: f64,
