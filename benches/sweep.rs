@@ -29,7 +29,7 @@ fn sweep(text: &str) -> Sweep {
     }
 }
 
-const SPEC32: &str = r#"
+const GRID32: &str = r#"
 scenario = "noise"
 controller = "arc"
 duration_s = 0.5
@@ -38,7 +38,7 @@ seeds = 8
 k = [10.0, 25.0, 40.0, 55.0]
 "#;
 
-const SPEC1000: &str = r#"
+const GRID1000: &str = r#"
 scenario = "noise"
 controller = "arc"
 duration_s = 0.1
@@ -59,7 +59,7 @@ fn run_sweep(s: &Sweep, jobs: usize) -> usize {
 }
 
 fn sweep32(c: &mut Criterion) {
-    let s = sweep(SPEC32);
+    let s = sweep(GRID32);
     assert_eq!(s.len(), 32);
     let mut g = c.benchmark_group("sweep32");
     g.sample_size(10)
@@ -73,7 +73,7 @@ fn sweep32(c: &mut Criterion) {
 }
 
 fn sweep1000(c: &mut Criterion) {
-    let s = sweep(SPEC1000);
+    let s = sweep(GRID1000);
     assert_eq!(s.len(), 1000);
     // The same runs, built outside the timing.
     let runs: Vec<(Scenario, RunOptions)> = (0..s.len())

@@ -7,9 +7,9 @@ set -eu
 cd "$(dirname "$0")/.."
 cargo build -q --release -p arrc-sim
 B=target/release/arrc-sim
-SPEC=$(mktemp --suffix=.toml)
-trap 'rm -f "$SPEC"' EXIT
-cat > "$SPEC" <<'TOML'
+SWEEP=$(mktemp --suffix=.toml)
+trap 'rm -f "$SWEEP"' EXIT
+cat > "$SWEEP" <<'TOML'
 scenario = "noise"
 controller = "arc"
 duration_s = 0.5
@@ -22,7 +22,7 @@ best1=999; best2=999
 for _ in $(seq "${1:-7}"); do
     for j in 1 2; do
         t0=$(date +%s.%N)
-        "$B" sweep "$SPEC" --jobs "$j" --out /dev/null 2>/dev/null
+        "$B" sweep "$SWEEP" --jobs "$j" --out /dev/null 2>/dev/null
         t=$(echo "$(date +%s.%N) - $t0" | bc)
         if [ "$j" = 1 ]; then
             best1=$(echo "if ($t < $best1) $t else $best1" | bc)

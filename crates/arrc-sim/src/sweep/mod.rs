@@ -1,5 +1,5 @@
 //! Sweeps: many runs of one controller over a grid of parameters and a set of seeds, in
-//! parallel, reduced to one table row per run (`arrc-sim sweep SPEC.toml`).
+//! parallel, reduced to one table row per run (`arrc-sim sweep sweep.toml`).
 //!
 //! # The spec
 //!

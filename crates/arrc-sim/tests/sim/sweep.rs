@@ -11,7 +11,7 @@ use arrc_sim::{
 };
 
 /// 2 gains × 2 adaptation rates × 3 seeds of the `noise` preset, 0.1 s each.
-const SPEC: &str = r#"
+const GRID: &str = r#"
 scenario = "noise"
 controller = "arc"
 duration_s = 0.1
@@ -41,7 +41,7 @@ fn csv_of(s: &Sweep, jobs: usize) -> Vec<u8> {
 
 #[test]
 fn jobs_1_and_2_give_byte_identical_csv() {
-    let s = sweep(SPEC).unwrap();
+    let s = sweep(GRID).unwrap();
     assert_eq!(s.len(), 12);
     let one = csv_of(&s, 1);
     let two = csv_of(&s, 2);
@@ -61,7 +61,7 @@ fn jobs_1_and_2_give_byte_identical_csv() {
 
 #[test]
 fn every_row_equals_its_run_alone() {
-    let s = sweep(SPEC).unwrap();
+    let s = sweep(GRID).unwrap();
     let rows = s
         .run(&SweepOptions {
             jobs: Some(2),
@@ -145,7 +145,7 @@ fn a_point_s_toml_names_what_is_wrong() {
 
 #[test]
 fn runs_go_in_grid_order_first_key_slowest_seeds_fastest() {
-    let s = sweep(SPEC).unwrap();
+    let s = sweep(GRID).unwrap();
     let f = |x: f64| toml::Value::Float(x);
     let g = |x: f64| toml::Value::Array(vec![f(x), f(x), f(x), f(0.0)]);
     let expect = [
@@ -253,7 +253,7 @@ fn a_bad_grid_key_value_or_seed_is_refused_naming_the_field() {
 
 #[test]
 fn a_cancelled_sweep_stops_and_says_so() {
-    let s = sweep(SPEC).unwrap();
+    let s = sweep(GRID).unwrap();
     let stop = |done: usize, _: usize| done < 2;
     let r = s.run(&SweepOptions {
         jobs: Some(1),
@@ -279,7 +279,7 @@ fn cli_sweep_writes_the_table_and_one_log_per_run_whatever_jobs() {
     // A scenario file next to the spec, named relative to the spec's folder.
     let scenario = Scenario::preset("noise").unwrap().to_toml_string().unwrap();
     std::fs::write(dir.join("base.toml"), scenario).unwrap();
-    let spec = SPEC.replace("scenario = \"noise\"", "scenario = \"base.toml\"");
+    let spec = GRID.replace("scenario = \"noise\"", "scenario = \"base.toml\"");
     let spec = spec.replace("seeds = [0, 5, 9]", "seeds = 2");
     std::fs::write(dir.join("spec.toml"), spec).unwrap();
     let mut tables = Vec::new();
@@ -322,7 +322,7 @@ fn cli_sweep_writes_the_table_and_one_log_per_run_whatever_jobs() {
 #[test]
 fn cli_sweep_refuses_a_bad_spec_before_any_run() {
     let dir = crate::temp_dir("cli-sweep-bad");
-    let spec = SPEC.replace("k = [10.0, 40.0]", "kk = [10.0, 40.0]");
+    let spec = GRID.replace("k = [10.0, 40.0]", "kk = [10.0, 40.0]");
     std::fs::write(dir.join("spec.toml"), spec).unwrap();
     let out = dir.join("table.csv");
     let logs = dir.join("logs");
@@ -344,7 +344,7 @@ fn cli_sweep_refuses_a_bad_spec_before_any_run() {
 
 #[test]
 fn a_failing_run_stops_the_sweep_naming_the_run() {
-    let s = sweep(SPEC).unwrap();
+    let s = sweep(GRID).unwrap();
     let dir = crate::temp_dir("sweep-fail");
     // Run 4's log target is a folder: that run cannot write its log.
     std::fs::create_dir_all(dir.join(log_file_name(4, s.len()))).unwrap();
