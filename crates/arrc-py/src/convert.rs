@@ -157,3 +157,16 @@ pub fn path_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<std::path::PathB
 pub fn json_to_py<'py>(py: Python<'py>, v: &Value) -> PyResult<Bound<'py, PyAny>> {
     pythonize::pythonize(py, v).map_err(|e| PyValueError::new_err(format!("conversion: {e}")))
 }
+
+/// The `profile` argument: `None` or absent → `Profile::Ideal`, else `"ideal"` or `"paper"`.
+pub fn profile_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<arrc_sim::Profile> {
+    let Some(p) = obj.filter(|p| !p.is_none()) else {
+        return Ok(arrc_sim::Profile::Ideal);
+    };
+    let name: String = arg(p, "profile", "a str (\"ideal\" or \"paper\")")?;
+    arrc_sim::Profile::from_name(&name).ok_or_else(|| {
+        PyValueError::new_err(format!(
+            "argument `profile` must be \"ideal\" or \"paper\", got {name:?}"
+        ))
+    })
+}

@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use arrc_sim::{
-    apply_override, parameter_names, run_with, set_parameter, ControllerKind, Profile, Recording,
+    apply_override, parameter_names, run_with, set_parameter, ControllerKind, Recording,
     RunOptions, RunResult, Scenario,
 };
 use numpy::PyArray1;
@@ -12,7 +12,9 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 
 use crate::controllers::matrix;
-use crate::convert::{arg, json_to_py, opt_f64, parameter_value, path_arg, toml_value};
+use crate::convert::{
+    arg, json_to_py, opt_f64, parameter_value, path_arg, profile_arg, toml_value,
+};
 use crate::error::PySimError;
 
 /// The names of the scenario presets.
@@ -114,18 +116,7 @@ fn simulate(
     let controller: String = arg(controller, "controller", "a str (arc, arrc, dtrc, pid)")?;
     let duration = opt_f64(duration, "duration")?;
     let keep_every = keep_every_arg(keep_every)?;
-    let profile = match profile {
-        None => Profile::Ideal,
-        Some(p) if p.is_none() => Profile::Ideal,
-        Some(p) => {
-            let name: String = arg(p, "profile", "a str (\"ideal\" or \"paper\")")?;
-            Profile::from_name(&name).ok_or_else(|| {
-                PyValueError::new_err(format!(
-                    "argument `profile` must be \"ideal\" or \"paper\", got {name:?}"
-                ))
-            })?
-        }
-    };
+    let profile = profile_arg(profile)?;
     let mut sc = profile.apply(load_scenario(scenario)?);
     let kind: ControllerKind = controller.parse().map_err(PySimError)?;
     if let Some(overrides) = overrides {

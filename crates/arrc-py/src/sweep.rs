@@ -10,7 +10,7 @@
 use std::sync::Arc;
 
 use arrc_sim::sweep::{csv_header, Point, Sweep, SweepSpec, MAX_RUNS};
-use arrc_sim::{Cell, ControllerKind, Profile, SimError};
+use arrc_sim::{Cell, ControllerKind, SimError};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyString, PyTuple};
@@ -145,17 +145,7 @@ impl PySweepPlan {
             .to_string();
         let controller: String = arg(controller, "controller", "a str (arc, arrc, dtrc, pid)")?;
         let controller: ControllerKind = controller.parse().map_err(PySimError)?;
-        let profile = match profile.filter(|p| !p.is_none()) {
-            None => Profile::Ideal,
-            Some(p) => {
-                let name: String = arg(p, "profile", "a str (\"ideal\" or \"paper\")")?;
-                Profile::from_name(&name).ok_or_else(|| {
-                    PyValueError::new_err(format!(
-                        "argument `profile` must be \"ideal\" or \"paper\", got {name:?}"
-                    ))
-                })?
-            }
-        };
+        let profile = crate::convert::profile_arg(profile)?;
         let mut spec_grid = Vec::new();
         if let Some(g) = grid.filter(|g| !g.is_none()) {
             let g = g.cast::<PyDict>().map_err(|_| {
