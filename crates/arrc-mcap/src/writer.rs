@@ -43,6 +43,9 @@ pub enum Compression {
 }
 
 impl Compression {
+    /// Every compression, in the order of the error message of [`FromStr`].
+    pub const ALL: [Compression; 3] = [Compression::Zstd, Compression::Lz4, Compression::None];
+
     /// The name used by [`FromStr`] and serde (`zstd`, `lz4`, `none`).
     pub fn name(self) -> &'static str {
         match self {
@@ -62,16 +65,20 @@ impl fmt::Display for Compression {
 impl FromStr for Compression {
     type Err = Error;
     fn from_str(s: &str) -> Result<Self> {
-        match s {
-            "zstd" => Ok(Compression::Zstd),
-            "lz4" => Ok(Compression::Lz4),
-            "none" => Ok(Compression::None),
-            _ => Err(Error::Invalid {
-                field: "compression".into(),
-                reason: format!("allowed `zstd`, `lz4`, `none`; got `{s}`"),
-            }),
-        }
+        from_name(&Self::ALL, Self::name, "compression", s)
     }
+}
+
+/// The value of `all` whose `name` is `s`, or an error listing the names (one table per enum:
+/// the names are written once, in `name`).
+fn from_name<T: Copy>(all: &[T], name: fn(T) -> &'static str, field: &str, s: &str) -> Result<T> {
+    all.iter().copied().find(|v| name(*v) == s).ok_or_else(|| {
+        let names: Vec<String> = all.iter().map(|v| format!("`{}`", name(*v))).collect();
+        Error::Invalid {
+            field: field.into(),
+            reason: format!("allowed {}; got `{s}`", names.join(", ")),
+        }
+    })
 }
 
 /// Precision of the logged numbers.
@@ -91,6 +98,9 @@ pub enum Precision {
 }
 
 impl Precision {
+    /// Every precision, in the order of the error message of [`FromStr`].
+    pub const ALL: [Precision; 2] = [Precision::F64, Precision::F32];
+
     /// The name used by [`FromStr`] and serde (`f64`, `f32`).
     pub fn name(self) -> &'static str {
         match self {
@@ -109,14 +119,7 @@ impl fmt::Display for Precision {
 impl FromStr for Precision {
     type Err = Error;
     fn from_str(s: &str) -> Result<Self> {
-        match s {
-            "f64" => Ok(Precision::F64),
-            "f32" => Ok(Precision::F32),
-            _ => Err(Error::Invalid {
-                field: "precision".into(),
-                reason: format!("allowed `f64`, `f32`; got `{s}`"),
-            }),
-        }
+        from_name(&Self::ALL, Self::name, "precision", s)
     }
 }
 
