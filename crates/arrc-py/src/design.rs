@@ -1,6 +1,8 @@
 //! `arrc.design`: arrc-sim's design from the bounds (47)-(50) (`arrc_sim::design`) as a dict.
 
-use arrc_sim::design::{design as run_design, payload_sweep as run_payload_sweep, DesignOptions};
+use arrc_sim::design::{
+    design as run_design, payload_sweep as run_payload_sweep, DesignOptions, ParamRange,
+};
 use arrc_sim::{apply_override, ControllerKind, Scenario};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
@@ -16,19 +18,22 @@ use crate::sim::load_scenario;
 ///
 /// `scenario`: a preset name or a scenario TOML file. `controller`: "arc", "arrc" or
 /// "arrc-q". `l1`: the l1 of the minimal gains (None: the scenario's). `payload_max_kg`: the
-/// largest payload of the mass range. `payload_sweep`: largest payloads (kg) to check the
+/// largest payload of the mass range. `ranges`: a dict of stage parameter ranges,
+/// `{"plant.viscous_friction": (0.05, 0.2), ...}` (names as `arrc-sim design --range`; the
+/// design then holds for every plant inside them). `payload_sweep`: largest payloads (kg) to check the
 /// scenario's gains at. `**overrides`: controller settings or scenario fields, as for
 /// `simulate` (the controller's own l1, which its gains are checked at, is
 /// `controller__arc__l1=...`). An unknown scenario raises `arrc.ScenarioError`, a bad setting
 /// or a controller without the law (49) `arrc.ParameterError`.
 #[pyfunction]
-#[pyo3(signature = (scenario, controller="arc", *, l1=None, payload_max_kg=None, payload_sweep=None, **overrides))]
+#[pyo3(signature = (scenario, controller="arc", *, l1=None, payload_max_kg=None, ranges=None, payload_sweep=None, **overrides))]
 pub fn design<'py>(
     py: Python<'py>,
     scenario: &Bound<'py, PyAny>,
     controller: &str,
     l1: Option<&Bound<'py, PyAny>>,
     payload_max_kg: Option<&Bound<'py, PyAny>>,
+    ranges: Option<&Bound<'py, PyDict>>,
     payload_sweep: Option<&Bound<'py, PyAny>>,
     overrides: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyAny>> {
@@ -56,6 +61,10 @@ pub fn design<'py>(
         controller: kind,
         l1: opt_f64(l1, "l1")?,
         payload_max_kg: opt_f64(payload_max_kg, "payload_max_kg")?,
+        ranges: match ranges {
+            Some(r) => param_ranges(r)?,
+            None => Vec::new(),
+        },
     };
     let payloads = match payload_sweep {
         Some(p) if !p.is_none() => Some(vec_f64(p, "payload_sweep")?),
@@ -64,7 +73,7 @@ pub fn design<'py>(
     let (report, rows) = py.detach(|| -> Result<_, PySimError> {
         let report = run_design(&sc, &options)?;
         let rows = match &payloads {
-            Some(p) => Some(run_payload_sweep(&sc, kind, p)?),
+            Some(p) => Some(run_payload_sweep(&sc, &options, p)?),
             None => None,
         };
         Ok((report, rows))
@@ -77,6 +86,32 @@ pub fn design<'py>(
         m.insert("payload_sweep".into(), rows);
     }
     json_to_py(py, &value)
+}
+
+/// `{name: (lo, hi)}` as [`ParamRange`]s: str keys, two numbers each (`TypeError`/`ValueError`
+/// naming the entry otherwise); the names and values are checked by the design.
+fn param_ranges(ranges: &Bound<'_, PyDict>) -> PyResult<Vec<ParamRange>> {
+    if ranges.len() > arrc_sim::design::RANGED.len() {
+        return Err(pyo3::exceptions::PyValueError::new_err(format!(
+            "ranges: {} entries; the design takes at most {} parameters as ranges",
+            ranges.len(),
+            arrc_sim::design::RANGED.len()
+        )));
+    }
+    ranges
+        .iter()
+        .map(|(key, value)| {
+            let name: String = arg(&key, "ranges", "str keys")?;
+            let ends = vec_f64(&value, &format!("ranges[{name:?}]"))?;
+            match ends[..] {
+                [lo, hi] => Ok(ParamRange { name, lo, hi }),
+                _ => Err(pyo3::exceptions::PyValueError::new_err(format!(
+                    "ranges[{name:?}]: expected (lo, hi), got {} numbers",
+                    ends.len()
+                ))),
+            }
+        })
+        .collect()
 }
 
 /// Adds `design` to the module.

@@ -74,16 +74,51 @@ def test_bad_input_raises_typed_errors() -> None:
         arrc.design("tracking", l1="big")
 
 
+def test_parameter_ranges_widen_the_bounds() -> None:
+    own = arrc.design("tracking", "arc")
+    wide = arrc.design("tracking", "arc", ranges={
+        "plant.viscous_friction": (0.05, 0.2),
+        "plant.stribeck_friction": [0.01, 0.03],
+        "plant.cogging_scale": (0.5, 1.5),
+    })
+    assert (wide["stage"]["viscous_min"], wide["stage"]["viscous_max"]) == (0.05, 0.2)
+    assert wide["stage"]["stribeck_friction"] == 0.03
+    assert wide["friction_lipschitz"] > own["friction_lipschitz"]
+    assert math.isclose(wide["cogging_lipschitz"], 1.5 * own["cogging_lipschitz"])
+    assert wide["minimal"]["k"] > own["minimal"]["k"]
+    with pytest.raises(arrc.ScenarioError, match="known: plant.mass"):
+        arrc.design("tracking", ranges={"plant.inertia": (0, 1)})
+    with pytest.raises(arrc.ScenarioError, match="own value"):
+        arrc.design("tracking", ranges={"plant.viscous_friction": (0.2, 0.3)})
+    with pytest.raises(ValueError, match="expected \\(lo, hi\\)"):
+        arrc.design("tracking", ranges={"plant.mass": (0.02,)})
+    with pytest.raises(TypeError, match="ranges"):
+        arrc.design("tracking", ranges={"plant.mass": "wide"})
+    with pytest.raises(TypeError):
+        arrc.design("tracking", ranges=[("plant.mass", 0.02, 0.03)])
+
+
+def test_gains_that_meet_50_report_the_ball_of_15() -> None:
+    m = arrc.design("tracking", "arc", l1=20)["minimal"]
+    r = arrc.design("tracking", "arc", k=1.25 * m["k"], k_e=1.25 * m["k_e"], k_a=1e-3,
+                    controller__arc__l1=20)
+    assert r["holds"] and r["decay_rate"] > 0
+    ball = math.sqrt(2 * r["settings"]["epsilon"] / (r["decay_rate"] * 1.25 * m["k_e"]))
+    assert math.isclose(r["final_ball"], ball)
+    assert arrc.design("tracking", "arc")["final_ball"] is None
+
+
 def test_same_report_as_the_cli() -> None:
     exe = os.environ.get("ARRC_SIM_BIN")
     if not exe:
         pytest.skip("ARRC_SIM_BIN is not set (scripts/test.sh sets it)")
     out = subprocess.run(
         [exe, "design", "--scenario", "tracking-payload", "--controller", "arrc", "--json",
-         "--payload-sweep", "0,5"],
+         "--payload-sweep", "0,5", "--range", "plant.viscous_friction=0.05..0.2"],
         check=True, capture_output=True, text=True,
     ).stdout
     cli = json.loads(out)
-    py = arrc.design("tracking-payload", "arrc", payload_sweep=[0, 5])
+    py = arrc.design("tracking-payload", "arrc", payload_sweep=[0, 5],
+                     ranges={"plant.viscous_friction": (0.05, 0.2)})
     assert py.pop("payload_sweep") == cli["payload_sweep"]
     assert py == cli["design"]

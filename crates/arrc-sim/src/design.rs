@@ -53,7 +53,7 @@ pub const DESIGN_CONTROLLERS: [ControllerKind; 3] = [
 ];
 
 /// What [`design`] is asked for.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct DesignOptions {
     /// The controller whose gains are checked: `arc`, `arrc` or `arrc-q`.
     pub controller: ControllerKind,
@@ -62,16 +62,196 @@ pub struct DesignOptions {
     /// Largest payload, kg: the mass range becomes `[mass, mass + max(payload_mass, kg/91)]`
     /// (force constant [`FORCE_CONSTANT_N_PER_V`]); `None`: the scenario's payload only.
     pub payload_max_kg: Option<f64>,
+    /// Ranges of the stage's parameters ([`ParamRange`]; at most one per parameter): the
+    /// design holds for every plant inside them. A parameter without a range is the
+    /// scenario's value.
+    pub ranges: Vec<ParamRange>,
 }
 
 impl DesignOptions {
-    /// The options for `controller` with the scenario's `l1` and payload.
+    /// The options for `controller` with the scenario's `l1`, payload and parameter values.
     pub fn new(controller: ControllerKind) -> Self {
         Self {
             controller,
             l1: None,
             payload_max_kg: None,
+            ranges: Vec::new(),
         }
+    }
+}
+
+/// One row of [`RANGED`]: a stage parameter the design takes as a range, and how the range
+/// enters [`StageBounds`] (each bound of (47) is monotone in each parameter, so the worst
+/// plant of a box is at one of its ends).
+pub struct Ranged {
+    /// The name in `--range NAME=LO..HI` and Python's `ranges={NAME: (lo, hi)}`.
+    pub name: &'static str,
+    /// The unit of `lo` and `hi`.
+    pub unit: &'static str,
+    /// The scenario's own value (which the range must contain).
+    pub value: fn(&PlantParams) -> f64,
+    /// Sets `lo` or `hi` (or both) into the bounds.
+    pub apply: fn(&mut StageBounds, f64, f64),
+    /// The plant with the parameter at `v`, for the range check of [`PlantParams::validate`].
+    pub set: fn(&mut PlantParams, f64),
+}
+
+/// The stage parameters [`DesignOptions::ranges`] may give, with their units: the one table
+/// the CLI's `--range`, Python's `ranges` and the docs' list come from.
+pub const RANGED: [Ranged; 8] = [
+    Ranged {
+        name: "plant.mass",
+        unit: "V s^2/m",
+        value: |p| p.mass,
+        // The payload adds to the upper end (a carriage in [lo, hi] carrying the payload).
+        apply: |s, lo, hi| {
+            let payload = s.mass_max - s.mass_min;
+            s.mass_min = lo;
+            s.mass_max = hi + payload;
+        },
+        set: |p, v| p.mass = v,
+    },
+    Ranged {
+        name: "plant.viscous_friction",
+        unit: "V s/m",
+        value: |p| p.viscous_friction,
+        apply: |s, lo, hi| {
+            s.viscous_min = lo;
+            s.viscous_max = hi;
+        },
+        set: |p, v| p.viscous_friction = v,
+    },
+    Ranged {
+        name: "plant.coulomb_friction",
+        unit: "V",
+        value: |p| p.coulomb_friction,
+        apply: |s, _, hi| s.coulomb_friction = hi,
+        set: |p, v| p.coulomb_friction = v,
+    },
+    Ranged {
+        name: "plant.stribeck_friction",
+        unit: "V",
+        value: |p| p.stribeck_friction,
+        apply: |s, _, hi| s.stribeck_friction = hi,
+        set: |p, v| p.stribeck_friction = v,
+    },
+    Ranged {
+        name: "plant.stribeck_velocity",
+        unit: "m/s",
+        value: |p| p.stribeck_velocity,
+        apply: |s, lo, _| s.stribeck_velocity = lo,
+        set: |p, v| p.stribeck_velocity = v,
+    },
+    Ranged {
+        name: "plant.sign_velocity",
+        unit: "m/s",
+        value: |p| p.sign_velocity,
+        apply: |s, _, hi| s.sign_velocity = hi,
+        set: |p, v| p.sign_velocity = v,
+    },
+    Ranged {
+        name: "plant.cogging_pitch",
+        unit: "m",
+        value: |p| p.cogging_pitch,
+        apply: |s, lo, _| s.cogging_pitch = lo,
+        set: |p, v| p.cogging_pitch = v,
+    },
+    Ranged {
+        // A factor on every amplitude A_k of the cogging series; the scenario's own is 1.
+        name: "plant.cogging_scale",
+        unit: "1",
+        value: |_| 1.0,
+        apply: |s, _, hi| s.cogging_order_amplitude *= hi,
+        set: |p, v| {
+            for h in p.cogging.iter_mut() {
+                h.amplitude *= v;
+            }
+        },
+    },
+];
+
+/// A stage parameter known to lie in `[lo, hi]` (one of [`RANGED`]), as `--range
+/// plant.viscous_friction=0.05..0.2` gives it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ParamRange {
+    /// A name of [`RANGED`].
+    pub name: String,
+    /// Lower end.
+    pub lo: f64,
+    /// Upper end.
+    pub hi: f64,
+}
+
+impl std::str::FromStr for ParamRange {
+    type Err = SimError;
+
+    /// `NAME=LO..HI`.
+    fn from_str(text: &str) -> Result<Self> {
+        let bad = |reason: String| SimError::Inconsistent {
+            field: "--range".into(),
+            reason,
+        };
+        let (name, ends) = text
+            .split_once('=')
+            .ok_or_else(|| bad(format!("`{}`: expected NAME=LO..HI", crate::one_line(text))))?;
+        let (lo, hi) = ends
+            .split_once("..")
+            .ok_or_else(|| bad(format!("`{}`: expected NAME=LO..HI", crate::one_line(text))))?;
+        let number = |v: &str| {
+            v.trim().parse::<f64>().map_err(|_| {
+                bad(format!(
+                    "`{}`: `{}` is not a number",
+                    crate::one_line(text),
+                    crate::one_line(v)
+                ))
+            })
+        };
+        Ok(ParamRange {
+            name: name.trim().to_string(),
+            lo: number(lo)?,
+            hi: number(hi)?,
+        })
+    }
+}
+
+impl ParamRange {
+    /// Checks the range against the scenario's plant (a known name, finite `lo ≤ hi`, both ends
+    /// plausible plant values, the plant's own value inside) and widens `stage` by it.
+    fn widen(&self, plant: &PlantParams, stage: &mut StageBounds) -> Result<()> {
+        let field = format!("range {}", crate::one_line(&self.name));
+        let Some(row) = RANGED.iter().find(|r| r.name == self.name) else {
+            return Err(SimError::Inconsistent {
+                field,
+                reason: format!(
+                    "not a parameter the design takes as a range; known: {}",
+                    RANGED.map(|r| r.name).join(", ")
+                ),
+            });
+        };
+        let bad = |reason: String| SimError::Inconsistent {
+            field: field.clone(),
+            reason,
+        };
+        if !(self.lo.is_finite() && self.hi.is_finite() && self.lo <= self.hi) {
+            return Err(bad(format!(
+                "[{}, {}] is not a finite range with lo <= hi",
+                self.lo, self.hi
+            )));
+        }
+        let own = (row.value)(plant);
+        if !(self.lo <= own && own <= self.hi) {
+            return Err(bad(format!(
+                "[{}, {}] {} does not contain the scenario's own value {own}",
+                self.lo, self.hi, row.unit
+            )));
+        }
+        for end in [self.lo, self.hi] {
+            let mut p = plant.clone();
+            (row.set)(&mut p, end);
+            p.validate()?;
+        }
+        (row.apply)(stage, self.lo, self.hi);
+        Ok(())
     }
 }
 
@@ -127,6 +307,26 @@ impl StageBounds {
                 .map(|h| f64::from(h.order) * h.amplitude.abs())
                 .sum(),
         })
+    }
+
+    /// The ranges of `plant` and its payload (as [`StageBounds::from_plant`]), widened by
+    /// `ranges` (each checked: see [`ParamRange`]; a parameter given twice is refused).
+    pub fn with_ranges(
+        plant: &PlantParams,
+        payload_max_mass: f64,
+        ranges: &[ParamRange],
+    ) -> Result<Self> {
+        let mut stage = Self::from_plant(plant, payload_max_mass)?;
+        for (i, r) in ranges.iter().enumerate() {
+            if ranges[..i].iter().any(|o| o.name == r.name) {
+                return Err(SimError::Inconsistent {
+                    field: format!("range {}", crate::one_line(&r.name)),
+                    reason: "given twice".into(),
+                });
+            }
+            r.widen(plant, &mut stage)?;
+        }
+        Ok(stage)
     }
 
     /// `max |M l1 − B|` over the mass and damping ranges (an affine function of (M, B): its
@@ -348,6 +548,9 @@ pub struct DesignReport {
     pub payload_limits: PayloadLimits,
     /// λ of `V̇ ≤ −λV + ε` for the scenario's gains, 1/s (0 unless every margin is positive).
     pub decay_rate: f64,
+    /// The radius `√(2ε/(λ k_e))` of the ball that |e1| enters as t → ∞ by (15)'s motor-form
+    /// analogue ([`lyapunov_bound`]: `½k_e e1² ≤ V → ε/λ`), m; `None` unless λ > 0.
+    pub final_ball: Option<f64>,
     /// `h` in use minus the `h` (49) requires, V; `None` when the controller evaluates the
     /// formula every sample (so (49) holds by construction).
     pub h_margin: Option<f64>,
@@ -374,7 +577,7 @@ pub fn design(scenario: &Scenario, options: &DesignOptions) -> Result<DesignRepo
         }
         None => 0.0,
     };
-    let stage = StageBounds::from_plant(&scenario.plant, payload)?;
+    let stage = StageBounds::with_ranges(&scenario.plant, payload, &options.ranges)?;
     if let Some(l1) = options.l1 {
         // The l1 of the minimal gains is a setting of the controller's law (49).
         crate::error::positive(format!("controller.{}.l1", options.controller), l1)?;
@@ -416,6 +619,8 @@ pub fn design(scenario: &Scenario, options: &DesignOptions) -> Result<DesignRepo
         margins,
         payload_limits,
         decay_rate,
+        final_ball: (decay_rate > 0.0)
+            .then(|| (2.0 * settings.epsilon / (decay_rate * settings.gains.k_e)).sqrt()),
         h_margin: settings.h.map(|h| h - settings.h_required),
         sign_part: stage.sign_part(),
         disturbance_bound,
@@ -479,10 +684,12 @@ pub struct PayloadRow {
 }
 
 /// The design at each largest payload of `payloads_kg` for the scenario's own gains: where
-/// they stop satisfying (50). Refuses an empty list or more than 10 000 payloads.
+/// they stop satisfying (50). `options` gives the controller and the other parameter ranges
+/// (its `payload_max_kg` is replaced by each payload; its `l1` is not used: the rows are at
+/// the scenario's `l1`). Refuses an empty list or more than 10 000 payloads.
 pub fn payload_sweep(
     scenario: &Scenario,
-    controller: ControllerKind,
+    options: &DesignOptions,
     payloads_kg: &[f64],
 ) -> Result<Vec<PayloadRow>> {
     if payloads_kg.is_empty() || payloads_kg.len() > 10_000 {
@@ -497,9 +704,9 @@ pub fn payload_sweep(
             let r = design(
                 scenario,
                 &DesignOptions {
-                    controller,
                     l1: None,
                     payload_max_kg: Some(kg),
+                    ..options.clone()
                 },
             )?;
             Ok(PayloadRow {
@@ -512,6 +719,26 @@ pub fn payload_sweep(
             })
         })
         .collect()
+}
+
+/// `V = ½Mξ² + ½k_e e1²` with `ξ = ė1 + l1 e1` (44): the function whose derivative (50)
+/// bounds (docs/design.md § Where (50) comes from), at the true errors `e1 = x1 − y_d`,
+/// `ė1 = x2 − ẏ_d` of a plant of mass `mass`.
+pub fn lyapunov(gains: &MotorGains<f64>, mass: f64, e1: f64, e1_dot: f64) -> f64 {
+    let xi = e1_dot + gains.l1 * e1;
+    0.5 * mass * xi * xi + 0.5 * gains.k_e * e1 * e1
+}
+
+/// The motor-form analogue of Theorem 2.1's (15): from `V̇ ≤ −λV + ε`,
+/// `V(t) ≤ e^{−λt} V(0) + (ε/λ)(1 − e^{−λt})`, and `V(0) + εt` when λ = 0 (no decay:
+/// a margin of (50) is zero).
+pub fn lyapunov_bound(decay_rate: f64, epsilon: f64, v0: f64, t: f64) -> f64 {
+    if decay_rate > 0.0 {
+        let decay = (-decay_rate * t).exp();
+        decay * v0 + epsilon / decay_rate * (1.0 - decay)
+    } else {
+        v0 + epsilon * t
+    }
 }
 
 /// Δφ = φ − φ_d of (46) at the true state `(x1, x2)` and the reference point `r`, from the
@@ -617,10 +844,12 @@ pub fn format_design(r: &DesignReport) -> String {
         o,
         "verdict: (50) {}{}",
         if r.holds { "holds" } else { "fails" },
-        if r.decay_rate > 0.0 {
-            format!(", V' <= -{:.4} V + epsilon", r.decay_rate)
-        } else {
-            String::new()
+        match r.final_ball {
+            Some(ball) if r.decay_rate > 0.0 => format!(
+                ", V' <= -{:.4} V + epsilon: (15) gives |e1| -> at most {:.4e} m",
+                r.decay_rate, ball
+            ),
+            _ => String::new(),
         }
     );
     let shown = |l: Option<f64>| match l {

@@ -106,6 +106,10 @@ enum Command {
         /// Largest payload in kg: the mass range's upper end (default: the scenario's payload).
         #[arg(long = "payload-max-kg")]
         payload_max_kg: Option<f64>,
+        /// A stage parameter's range, NAME=LO..HI (repeatable): the design holds for every
+        /// plant inside (names: docs/design.md § Parameter ranges).
+        #[arg(long = "range", value_name = "NAME=LO..HI")]
+        range: Vec<arrc_sim::design::ParamRange>,
         /// Also the verdict at each of these largest payloads, kg (comma-separated).
         #[arg(long = "payload-sweep", value_delimiter = ',')]
         payload_sweep: Vec<f64>,
@@ -188,6 +192,7 @@ fn main() -> ExitCode {
             controller,
             l1,
             payload_max_kg,
+            range,
             payload_sweep,
             set,
             run,
@@ -198,6 +203,7 @@ fn main() -> ExitCode {
                 controller,
                 l1,
                 payload_max_kg,
+                ranges: range,
             },
             &payload_sweep,
             &set,
@@ -436,7 +442,7 @@ fn cmd_design(
     let sweep = if payloads.is_empty() {
         None
     } else {
-        Some(payload_sweep(&scenario, kind, payloads)?)
+        Some(payload_sweep(&scenario, options, payloads)?)
     };
     if json {
         let value = serde_json::json!({ "design": report, "payload_sweep": sweep });

@@ -2,7 +2,8 @@
 //! gains, the payload sweep, bad input and the `design` subcommand.
 
 use arrc_sim::design::{
-    design, model_error, payload_sweep, scenario_gains, DesignOptions, StageBounds,
+    design, lyapunov, lyapunov_bound, model_error, payload_sweep, scenario_gains, DesignOptions,
+    ParamRange, StageBounds, RANGED,
 };
 use arrc_sim::{run, ControllerKind, Hooks, Reference, RunOptions, Scenario};
 
@@ -14,11 +15,22 @@ fn worst_ratio(
     gammas_of: impl Fn(&StageBounds, f64) -> arrc_core::Gammas<f64>,
 ) -> f64 {
     let scenario = Scenario::preset(name).unwrap();
-    let l1 = scenario_gains(&scenario, kind).unwrap().gains.l1;
     let stage = StageBounds::from_plant(&scenario.plant, 0.0).unwrap();
-    let g = gammas_of(&stage, l1);
+    worst_ratio_of(&scenario, kind, &stage, gammas_of)
+}
+
+/// [`worst_ratio`] for a given scenario and the stage bounds the gammas come from.
+fn worst_ratio_of(
+    scenario: &Scenario,
+    kind: ControllerKind,
+    stage: &StageBounds,
+    gammas_of: impl Fn(&StageBounds, f64) -> arrc_core::Gammas<f64>,
+) -> f64 {
+    let name = &scenario.name;
+    let l1 = scenario_gains(scenario, kind).unwrap().gains.l1;
+    let g = gammas_of(stage, l1);
     let plant = scenario.build_plant().unwrap();
-    let result = run(&scenario, kind, &RunOptions::default(), Hooks::default()).unwrap();
+    let result = run(scenario, kind, &RunOptions::default(), Hooks::default()).unwrap();
     let tr = &result.trace;
     let col = |s: &str| tr.signal(s).unwrap();
     let (t, x1, x2) = (col("t"), col("x1"), col("x2"));
@@ -162,7 +174,7 @@ fn the_papers_gains_fail_50_and_the_minimal_gains_meet_it() {
 fn payload_sweep_grows_the_minimal_gains() {
     let s = Scenario::preset("tracking").unwrap();
     let kgs = [0.0, 1.0, 9.1, 20.0];
-    let rows = payload_sweep(&s, ControllerKind::Arc, &kgs).unwrap();
+    let rows = payload_sweep(&s, &DesignOptions::new(ControllerKind::Arc), &kgs).unwrap();
     assert_eq!(rows.len(), 4);
     assert!(crate::close(rows[2].mass_max, 0.125, 1e-9, 1.0));
     for w in rows.windows(2) {
@@ -178,7 +190,7 @@ fn payload_sweep_grows_the_minimal_gains() {
     ] {
         arrc_sim::apply_override(&mut m, ControllerKind::Arc, key, toml::Value::Float(v)).unwrap();
     }
-    let rows = payload_sweep(&m, ControllerKind::Arc, &kgs).unwrap();
+    let rows = payload_sweep(&m, &DesignOptions::new(ControllerKind::Arc), &kgs).unwrap();
     let holds: Vec<bool> = rows.iter().map(|r| r.holds).collect();
     assert_eq!(holds, [true, true, true, false]);
 }
@@ -217,7 +229,7 @@ fn bad_input_is_refused_with_the_field_named() {
         );
         assert!(e.contains("payload_max_kg"), "{e}");
     }
-    let e = payload_sweep(&s, ControllerKind::Arc, &[])
+    let e = payload_sweep(&s, &DesignOptions::new(ControllerKind::Arc), &[])
         .unwrap_err()
         .to_string();
     assert!(e.contains("payload_sweep"), "{e}");
@@ -287,9 +299,247 @@ fn payload_limits_match_the_sweep() {
     assert_eq!(r.payload_limits.k, None);
     let kg = r.payload_limits.k_e_l1.unwrap();
     assert!(kg > 9.1 && kg < 20.0, "{kg}");
-    let rows = payload_sweep(&s, ControllerKind::Arrc, &[kg * 0.999, kg * 1.001]).unwrap();
+    let rows = payload_sweep(
+        &s,
+        &DesignOptions::new(ControllerKind::Arrc),
+        &[kg * 0.999, kg * 1.001],
+    )
+    .unwrap();
     assert!(
         rows[0].margins.k_e_l1 > 0.0 && rows[1].margins.k_e_l1 < 0.0,
         "{rows:?}"
     );
+}
+
+/// The ranges of the test below: damping, Stribeck level, Stribeck velocity and cogging.
+fn test_ranges() -> Vec<ParamRange> {
+    [
+        "plant.viscous_friction=0.05..0.2",
+        "plant.stribeck_friction=0.01..0.03",
+        "plant.stribeck_velocity=0.0015..0.003",
+        "plant.cogging_scale=0.5..1.5",
+    ]
+    .iter()
+    .map(|r| r.parse().unwrap())
+    .collect()
+}
+
+#[test]
+fn parameter_ranges_widen_the_bounds_and_hold_for_a_plant_at_their_corner() {
+    let s = Scenario::preset("tracking").unwrap();
+    let ranges = test_ranges();
+    let own = StageBounds::from_plant(&s.plant, 0.0).unwrap();
+    let wide = StageBounds::with_ranges(&s.plant, 0.0, &ranges).unwrap();
+    assert_eq!((wide.viscous_min, wide.viscous_max), (0.05, 0.2));
+    assert_eq!(
+        (wide.stribeck_friction, wide.stribeck_velocity),
+        (0.03, 0.0015)
+    );
+    assert!(crate::close(
+        wide.cogging_order_amplitude,
+        1.5 * own.cogging_order_amplitude,
+        1e-12,
+        1.0
+    ));
+    assert!(wide.friction_lipschitz() > own.friction_lipschitz());
+    assert!(wide.cogging_lipschitz() > own.cogging_lipschitz());
+    let r = design(
+        &s,
+        &DesignOptions {
+            ranges: ranges.clone(),
+            ..DesignOptions::new(ControllerKind::Arc)
+        },
+    )
+    .unwrap();
+    let r0 = design(&s, &DesignOptions::new(ControllerKind::Arc)).unwrap();
+    assert!(r.minimal.k > r0.minimal.k && r.gammas.g1 > r0.gammas.g1);
+    // A plant at the worst corner of the box (the one the bounds are built on) stays inside
+    // the widened bound (47) along its run, and comes near it; the scenario's own bound
+    // does not hold for it.
+    let mut corner = s.clone();
+    for (key, v) in [
+        ("plant.viscous_friction", 0.05),
+        ("plant.stribeck_friction", 0.03),
+        ("plant.stribeck_velocity", 0.0015),
+    ] {
+        arrc_sim::apply_override(&mut corner, ControllerKind::Arc, key, toml::Value::Float(v))
+            .unwrap();
+    }
+    for h in corner.plant.cogging.iter_mut() {
+        h.amplitude *= 1.5;
+    }
+    let full = |st: &StageBounds, l1: f64| st.gammas(l1).unwrap();
+    let worst = worst_ratio_of(&corner, ControllerKind::Arc, &wide, full);
+    eprintln!("corner plant: max |dphi| / widened bound (47) = {worst:.3}");
+    assert!(worst > 0.9, "{worst}");
+    let l1 = r.settings.gains.l1;
+    let own_gammas = own.gammas(l1).unwrap();
+    let plant = corner.build_plant().unwrap();
+    let result = run(
+        &corner,
+        ControllerKind::Arc,
+        &RunOptions::default(),
+        Hooks::default(),
+    )
+    .unwrap();
+    let tr = &result.trace;
+    let (t, x1, x2) = (
+        tr.signal("t").unwrap(),
+        tr.signal("x1").unwrap(),
+        tr.signal("x2").unwrap(),
+    );
+    let violated = (0..t.len()).any(|i| {
+        let p = corner.reference.eval(t[i]);
+        let e1 = x1[i] - p.y_d;
+        let xi = (x2[i] - p.v_d) + l1 * e1;
+        model_error(&plant, l1, x1[i], x2[i], &p).abs() > own_gammas.bound(e1, xi)
+    });
+    assert!(
+        violated,
+        "the unwidened bound should not cover the corner plant"
+    );
+}
+
+#[test]
+fn parameter_ranges_are_checked_with_the_parameter_named() {
+    let s = Scenario::preset("tracking").unwrap();
+    let err = |text: &[&str]| {
+        let ranges: Vec<ParamRange> = text.iter().map(|t| t.parse().unwrap()).collect();
+        design(
+            &s,
+            &DesignOptions {
+                ranges,
+                ..DesignOptions::new(ControllerKind::Arc)
+            },
+        )
+        .unwrap_err()
+        .to_string()
+    };
+    for (text, want) in [
+        (&["plant.inertia=0..1"][..], "known: plant.mass"),
+        (&["plant.viscous_friction=0.2..0.05"], "lo <= hi"),
+        (&["plant.viscous_friction=0.2..0.3"], "own value 0.1"),
+        (&["plant.mass=0..0.03"], "plant.mass"),
+        (&["plant.mass=0.02..1e9"], "plant.mass"),
+        (&["plant.cogging_scale=0..inf"], "finite"),
+        (
+            &["plant.mass=0.02..0.03", "plant.mass=0.02..0.04"],
+            "given twice",
+        ),
+    ] {
+        let e = err(text);
+        assert!(e.contains(want), "{text:?}: {e}");
+    }
+    for text in ["plant.mass", "plant.mass=1", "plant.mass=a..2"] {
+        let e = text.parse::<ParamRange>().unwrap_err().to_string();
+        assert!(e.contains("--range") && e.contains("plant.mass"), "{e}");
+    }
+    // Every name of the table is accepted with its own value as a degenerate range.
+    for row in RANGED.iter() {
+        let v = (row.value)(&s.plant);
+        let r = ParamRange {
+            name: row.name.into(),
+            lo: v,
+            hi: v,
+        };
+        design(
+            &s,
+            &DesignOptions {
+                ranges: vec![r],
+                ..DesignOptions::new(ControllerKind::Arc)
+            },
+        )
+        .unwrap();
+    }
+}
+
+/// The gains of (50) at `l1`, 25 % above the minimal k and k_e (so that λ > 0), on `scenario`.
+fn with_margin_gains(scenario: &Scenario, kind: ControllerKind, l1: f64) -> Scenario {
+    let r = design(
+        scenario,
+        &DesignOptions {
+            l1: Some(l1),
+            ..DesignOptions::new(kind)
+        },
+    )
+    .unwrap();
+    let mut m = scenario.clone();
+    for (key, v) in [
+        ("l1", l1),
+        ("k", 1.25 * r.minimal.k),
+        ("k_e", 1.25 * r.minimal.k_e),
+        ("k_a", 1e-3),
+    ] {
+        arrc_sim::apply_override(&mut m, kind, key, toml::Value::Float(v)).unwrap();
+    }
+    m
+}
+
+#[test]
+fn lyapunov_bound_15_holds_along_runs_with_gains_that_meet_50() {
+    // Theorem 2.1's (15), motor form: V(t) <= exp(-lambda t) V(0) + eps/lambda (1 - exp(-lambda t))
+    // for V = M xi^2/2 + k_e e1^2/2, on the true state, at every sample, for runs that start
+    // 1 mm off the reference (so V(0) > 0), with gains 25 % above the minimal ones at l1 = 20
+    // (sampled gain well below 1, docs/design.md).
+    for kind in [ControllerKind::Arc, ControllerKind::Arrc] {
+        let mut s = Scenario::preset("tracking").unwrap();
+        s.duration_s = 2.0;
+        arrc_sim::apply_override(
+            &mut s,
+            kind,
+            "plant.initial_position",
+            toml::Value::Float(1e-3),
+        )
+        .unwrap();
+        let m = with_margin_gains(&s, kind, 20.0);
+        let d = design(&m, &DesignOptions::new(kind)).unwrap();
+        assert!(d.holds && d.decay_rate > 0.0, "{d:?}");
+        assert!(d.sampled_gain < 0.9, "{}", d.sampled_gain);
+        let g = d.settings.gains;
+        let eps = d.settings.epsilon;
+        let result = run(&m, kind, &RunOptions::default(), Hooks::default()).unwrap();
+        let tr = &result.trace;
+        let (t, x1, x2) = (
+            tr.signal("t").unwrap(),
+            tr.signal("x1").unwrap(),
+            tr.signal("x2").unwrap(),
+        );
+        let mass = m.plant.total_mass();
+        let v_at = |i: usize| {
+            let p = m.reference.eval(t[i]);
+            lyapunov(&g, mass, x1[i] - p.y_d, x2[i] - p.v_d)
+        };
+        let v0 = v_at(0);
+        assert!(v0 > 0.0);
+        let (mut worst, mut decays_alone) = (0.0_f64, false);
+        for i in 0..t.len() {
+            let v = v_at(i);
+            let bound = lyapunov_bound(d.decay_rate, eps, v0, t[i]);
+            assert!(
+                v <= bound,
+                "{kind} t = {}: V = {v:e} > bound (15) {bound:e}",
+                t[i]
+            );
+            if i > 0 {
+                // (At t = 0 the bound is V(0) itself.)
+                worst = worst.max(v / bound);
+            }
+            // Without the eps term (exact adaptation, no uncertainty), the bound would not hold.
+            decays_alone |= v > (-d.decay_rate * t[i]).exp() * v0;
+        }
+        eprintln!(
+            "{kind}: lambda = {:.3} 1/s, eps = {eps}, V(0) = {v0:.3e}, max V / bound (15) = {worst:.3e}, \
+             final ball {:.3e} m",
+            d.decay_rate,
+            d.final_ball.unwrap()
+        );
+        assert!(decays_alone, "{kind}: V never exceeded its pure decay");
+        // The ball |e1| -> sqrt(2 eps / (lambda k_e)) contains the measured final error.
+        let ball = d.final_ball.unwrap();
+        assert!(
+            result.metrics.final_error < ball,
+            "{} vs {ball}",
+            result.metrics.final_error
+        );
+    }
 }
