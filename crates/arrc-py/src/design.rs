@@ -27,6 +27,7 @@ use crate::sim::load_scenario;
 /// or a controller without the law (49) `arrc.ParameterError`.
 #[pyfunction]
 #[pyo3(signature = (scenario, controller="arc", *, l1=None, payload_max_kg=None, ranges=None, payload_sweep=None, **overrides))]
+#[allow(clippy::too_many_arguments)] // the Python signature: one argument per keyword
 pub fn design<'py>(
     py: Python<'py>,
     scenario: &Bound<'py, PyAny>,
