@@ -512,20 +512,19 @@ fn lyapunov_bound_15_holds_along_runs_with_gains_that_meet_50() {
         let v0 = v_at(0);
         assert!(v0 > 0.0);
         let (mut worst, mut decays_alone) = (0.0_f64, false);
-        for i in 0..t.len() {
+        for (i, &ti) in t.iter().enumerate() {
             let v = v_at(i);
-            let bound = lyapunov_bound(d.decay_rate, eps, v0, t[i]);
+            let bound = lyapunov_bound(d.decay_rate, eps, v0, ti);
             assert!(
                 v <= bound,
-                "{kind} t = {}: V = {v:e} > bound (15) {bound:e}",
-                t[i]
+                "{kind} t = {ti}: V = {v:e} > bound (15) {bound:e}"
             );
             if i > 0 {
                 // (At t = 0 the bound is V(0) itself.)
                 worst = worst.max(v / bound);
             }
             // Without the eps term (exact adaptation, no uncertainty), the bound would not hold.
-            decays_alone |= v > (-d.decay_rate * t[i]).exp() * v0;
+            decays_alone |= v > (-d.decay_rate * ti).exp() * v0;
         }
         eprintln!(
             "{kind}: lambda = {:.3} 1/s, eps = {eps}, V(0) = {v0:.3e}, max V / bound (15) = {worst:.3e}, \
