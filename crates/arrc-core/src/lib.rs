@@ -86,9 +86,11 @@ mod real;
 pub mod robust;
 #[cfg(feature = "serde")]
 mod serde_vec;
+pub mod state;
 
 pub use controller::*;
 pub use design::{check_gains, require_gains, Gammas, Margins, MotorGains};
 pub use error::ParamError;
 pub use memory::{memory_len, PeriodMemory, QTaps};
 pub use real::{c, finite, Real, SignFn};
+pub use state::{State, StateVisitor};

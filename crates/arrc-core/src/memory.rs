@@ -421,6 +421,18 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> PeriodMemory<T, S> {
     }
 }
 
+/// The state: every slot and overwritten value, the slot index, the learning phase, the
+/// history head and the value overwritten in this sample.
+impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> crate::state::State<T> for PeriodMemory<T, S> {
+    fn visit_state(&mut self, v: &mut dyn crate::state::StateVisitor<T>) {
+        crate::state::reals(v, self.storage.as_mut());
+        v.index(&mut self.index, self.slots);
+        v.index(&mut self.phase, self.decimation);
+        v.index(&mut self.hist_head, self.taps.half_width().max(1));
+        crate::state::optional(v, &mut self.overwritten);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -123,3 +123,10 @@ impl<T: Real, P: AdaptiveParams<T, N>, B: Basis<T, N>, const N: usize> AdaptiveC
         &self.basis
     }
 }
+
+impl<T: Real, P, B, const N: usize> AdaptiveCore<T, P, B, N> {
+    /// The state ([`crate::State`]): θ̂.
+    pub(crate) fn visit_state(&mut self, v: &mut dyn crate::state::StateVisitor<T>) {
+        crate::state::reals(v, self.theta_hat.as_mut_slice());
+    }
+}

@@ -172,3 +172,10 @@ impl<T: Real, B: Basis<T, N>, const N: usize> FirstOrderArc<T, B, N> {
         self.0.basis()
     }
 }
+
+/// The state: θ̂.
+impl<T: Real, B, const N: usize> crate::state::State<T> for FirstOrderArc<T, B, N> {
+    fn visit_state(&mut self, v: &mut dyn crate::state::StateVisitor<T>) {
+        self.0.visit_state(v);
+    }
+}

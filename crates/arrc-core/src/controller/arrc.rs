@@ -276,3 +276,10 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> Arrc<T, S> {
         self.0.learning_pause()
     }
 }
+
+/// The state: the memory of φ̂_d and the learning guard.
+impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> crate::state::State<T> for Arrc<T, S> {
+    fn visit_state(&mut self, v: &mut dyn crate::state::StateVisitor<T>) {
+        self.0.visit_state(v);
+    }
+}

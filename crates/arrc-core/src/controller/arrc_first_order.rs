@@ -219,3 +219,10 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> FirstOrderArrc<T, S> {
         self.0.learning_pause()
     }
 }
+
+/// The state: the memory of φ̂_d and the learning guard.
+impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> crate::state::State<T> for FirstOrderArrc<T, S> {
+    fn visit_state(&mut self, v: &mut dyn crate::state::StateVisitor<T>) {
+        self.0.visit_state(v);
+    }
+}

@@ -254,6 +254,13 @@ impl<T: Real> Baseline<T> {
     }
 }
 
+/// The state: the integral of the error.
+impl<T: Real> crate::state::State<T> for Baseline<T> {
+    fn visit_state(&mut self, v: &mut dyn crate::state::StateVisitor<T>) {
+        v.real(&mut self.integral);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -249,3 +249,16 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> Dtrc<T, S> {
         self.history.as_ref()
     }
 }
+
+/// The state: the history ring and its head, m(k), m(k−1), w(k−1) and the learning guard.
+impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> crate::state::State<T> for Dtrc<T, S> {
+    fn visit_state(&mut self, v: &mut dyn crate::state::StateVisitor<T>) {
+        let len = self.history.as_ref().len();
+        crate::state::reals(v, self.history.as_mut());
+        v.index(&mut self.head, len.max(1));
+        v.real(&mut self.m_k);
+        v.real(&mut self.m_km1);
+        v.real(&mut self.w_km1);
+        self.guard.visit_state(v);
+    }
+}

@@ -211,6 +211,33 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> DtrcLoop<T, S> {
     }
 }
 
+/// The state: the baseline's integral, DTRC's, the previous u_r, the last output (returned
+/// again for a rejected sample), the previous error and the run of rejected samples.
+impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> crate::state::State<T> for DtrcLoop<T, S> {
+    fn visit_state(&mut self, v: &mut dyn crate::state::StateVisitor<T>) {
+        self.baseline.visit_state(v);
+        self.dtrc.visit_state(v);
+        v.real(&mut self.u_r_prev);
+        let l = &mut self.last;
+        for x in [&mut l.u, &mut l.u_r, &mut l.u_p, &mut l.u_i, &mut l.u_d] {
+            v.real(x);
+        }
+        const STATUS: [Status; 4] = [
+            Status::Ok,
+            Status::Saturated,
+            Status::HeldNonFinite,
+            Status::Rejected,
+        ];
+        let mut s = STATUS.iter().position(|&x| x == l.status).unwrap_or(0);
+        v.index(&mut s, STATUS.len());
+        l.status = STATUS.get(s).copied().unwrap_or_default();
+        crate::state::optional(v, &mut self.e_last);
+        let mut run = usize::from(self.rejected_run);
+        v.index(&mut run, usize::from(MAX_REJECTED_RUN) + 1);
+        self.rejected_run = u8::try_from(run).unwrap_or(MAX_REJECTED_RUN);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -148,3 +148,15 @@ impl<T: Real> LearningGuard<T> {
         self.pause
     }
 }
+
+impl<T: Real> LearningGuard<T> {
+    /// The state ([`crate::State`]): phase, pause, the two envelopes and the flags.
+    pub(crate) fn visit_state(&mut self, v: &mut dyn crate::state::StateVisitor<T>) {
+        v.index(&mut self.phase, self.period.max(1));
+        v.index(&mut self.pause, usize::MAX);
+        crate::state::optional(v, &mut self.env_prev);
+        v.real(&mut self.env_cur);
+        v.flag(&mut self.seen_cur);
+        v.flag(&mut self.in_fault);
+    }
+}

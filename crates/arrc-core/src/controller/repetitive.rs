@@ -151,3 +151,11 @@ impl<T: Real, P: LearningParams<T>, S: AsRef<[T]> + AsMut<[T]>> RepetitiveCore<T
         self.guard.pause()
     }
 }
+
+impl<T: Real, P, S: AsRef<[T]> + AsMut<[T]>> RepetitiveCore<T, P, S> {
+    /// The state ([`crate::State`]): the memory, then the learning guard.
+    pub(crate) fn visit_state(&mut self, v: &mut dyn crate::state::StateVisitor<T>) {
+        crate::State::visit_state(&mut self.memory, v);
+        self.guard.visit_state(v);
+    }
+}

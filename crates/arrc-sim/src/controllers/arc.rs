@@ -118,6 +118,14 @@ const THETA_HAT: Estimate = Estimate {
 };
 
 impl SimController for MotorArc {
+    fn boxed_clone(&self) -> Option<Box<dyn SimController>> {
+        Some(Box::new(self.clone()))
+    }
+
+    fn visit_state(&mut self, v: &mut dyn arrc_core::StateVisitor<f64>) {
+        arrc_core::State::visit_state(self.0.as_mut(), v);
+    }
+
     fn signals(&self) -> &'static [Signal] {
         &ARC_SIGNALS
     }
@@ -276,6 +284,14 @@ impl<const N: usize> SimController for FoArc<N>
 where
     Fourier<f64, N>: Basis<f64, N>,
 {
+    fn boxed_clone(&self) -> Option<Box<dyn SimController>> {
+        Some(Box::new(self.clone()))
+    }
+
+    fn visit_state(&mut self, v: &mut dyn arrc_core::StateVisitor<f64>) {
+        arrc_core::State::visit_state(self.0.as_mut(), v);
+    }
+
     fn signals(&self) -> &'static [Signal] {
         &FIRST_ORDER_SIGNALS
     }

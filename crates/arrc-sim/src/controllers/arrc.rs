@@ -114,6 +114,14 @@ impl Settings for ArrcSettings {
 struct MotorArrc(Arrc<f64, Vec<f64>>);
 
 impl SimController for MotorArrc {
+    fn boxed_clone(&self) -> Option<Box<dyn SimController>> {
+        Some(Box::new(self.clone()))
+    }
+
+    fn visit_state(&mut self, v: &mut dyn arrc_core::StateVisitor<f64>) {
+        arrc_core::State::visit_state(&mut self.0, v);
+    }
+
     fn signals(&self) -> &'static [Signal] {
         &ARC_SIGNALS
     }
@@ -154,6 +162,14 @@ impl Settings for FirstOrderArrcSettings {
 struct FoArrc(FirstOrderArrc<f64, Vec<f64>>);
 
 impl SimController for FoArrc {
+    fn boxed_clone(&self) -> Option<Box<dyn SimController>> {
+        Some(Box::new(self.clone()))
+    }
+
+    fn visit_state(&mut self, v: &mut dyn arrc_core::StateVisitor<f64>) {
+        arrc_core::State::visit_state(&mut self.0, v);
+    }
+
     fn signals(&self) -> &'static [Signal] {
         &FIRST_ORDER_SIGNALS
     }

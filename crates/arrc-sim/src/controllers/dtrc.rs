@@ -92,6 +92,14 @@ const DTRC_SIGNALS: [Signal; 5] = [
 struct Dtrc(DtrcLoop<f64, Vec<f64>>);
 
 impl SimController for Dtrc {
+    fn boxed_clone(&self) -> Option<Box<dyn SimController>> {
+        Some(Box::new(self.clone()))
+    }
+
+    fn visit_state(&mut self, v: &mut dyn arrc_core::StateVisitor<f64>) {
+        arrc_core::State::visit_state(&mut self.0, v);
+    }
+
     fn signals(&self) -> &'static [Signal] {
         &DTRC_SIGNALS
     }

@@ -190,6 +190,16 @@ pub trait SimController: Send + fmt::Debug {
     fn memory(&self) -> &[f64] {
         &[]
     }
+
+    /// A copy, state included (`None`: this controller cannot be copied).
+    fn boxed_clone(&self) -> Option<Box<dyn SimController>> {
+        None
+    }
+
+    /// Visits its state ([`arrc_core::State`]: estimates, memories, integrators), so that a
+    /// snapshot restored into a controller built from the same settings continues exactly;
+    /// a controller without state visits nothing.
+    fn visit_state(&mut self, _v: &mut dyn arrc_core::StateVisitor<f64>) {}
 }
 
 /// The settings of one controller form: the arrc-core parameters read from a table.

@@ -41,6 +41,14 @@ const PID_SIGNALS: [Signal; 4] = [
 struct Pid(Baseline<f64>);
 
 impl SimController for Pid {
+    fn boxed_clone(&self) -> Option<Box<dyn SimController>> {
+        Some(Box::new(self.clone()))
+    }
+
+    fn visit_state(&mut self, v: &mut dyn arrc_core::StateVisitor<f64>) {
+        arrc_core::State::visit_state(&mut self.0, v);
+    }
+
     fn signals(&self) -> &'static [Signal] {
         &PID_SIGNALS
     }

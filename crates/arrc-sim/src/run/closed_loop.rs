@@ -213,13 +213,29 @@ pub fn run_with(
     scenario: &Scenario,
     kind: ControllerKind,
     options: &RunOptions,
+    recording: Recording<'_>,
+) -> Result<RunResult> {
+    let prepared = prepare(scenario, options)?;
+    let settings = prepared.controller.settings(kind, prepared.system)?;
+    let ctrl = settings.build(&loop_info(&prepared))?;
+    run_controller(scenario, settings, ctrl, options, recording)
+}
+
+/// Runs `scenario` with `ctrl`, a controller the caller built (a copy of one mid-run, a
+/// Python object), as [`run_with`] runs the one it builds; `settings` is what the result and
+/// a log record as the controller (its kind and parameters). `ctrl` is stepped as it is, from
+/// its current state, on the scenario's loop ([`loop_info`]).
+pub fn run_controller(
+    scenario: &Scenario,
+    settings: ControllerSettings,
+    mut ctrl: Box<dyn SimController>,
+    options: &RunOptions,
     mut recording: Recording<'_>,
 ) -> Result<RunResult> {
     let scenario = prepare(scenario, options)?;
     let info = loop_info(&scenario);
-    let settings = scenario.controller.settings(kind, scenario.system)?;
+    let kind = settings.kind();
     let controller_params = settings.to_json()?.to_string();
-    let mut ctrl = settings.build(&info)?;
     let mut plant = PlantSide::new(&scenario)?;
     let mut dist = scenario.build_disturbances()?;
     let mut trace = match recording.trace_every {
