@@ -13,9 +13,9 @@
 //! (GIL released, Ctrl-C checked). A held sample (a non-finite input,
 //! `arrc_core::Status::HeldNonFinite`) returns `u = 0` and is flagged `held = True`.
 
-use std::sync::{Mutex, PoisonError};
+use std::sync::{Mutex, MutexGuard, PoisonError, TryLockError};
 
-use arrc_core::{MotorInput, Status};
+use arrc_core::{MotorInput, StateVisitor, Status};
 use arrc_sim::{
     form, loop_info, ControllerKind, ControllerSettings, Estimate, Form, LoopInfo, Scenario,
     Signal, SimController, SimError, System, MAX_MEMORY,
@@ -32,6 +32,11 @@ use crate::error::PySimError;
 
 /// Samples `step_array` runs between two checks for Ctrl-C (about 1 ms of work).
 const CHECK_EVERY: usize = 4096;
+
+/// Most samples one `step_array` call takes (10⁸: 10⁴ s at 10 kHz, a few GB of arrays): the
+/// input arrays' lengths are checked against it before anything is copied or allocated, so a
+/// broadcast view claiming 2³³ samples is a `ValueError`, not an allocation.
+pub const MAX_STEP_ARRAY: usize = 100_000_000;
 
 /// A loop argument: what the simulator takes from the scenario and a standalone controller is
 /// told by keyword. Its default is the value of the class's preset ([`Spec::preset`]).
@@ -293,16 +298,112 @@ fn py_repr(v: &Value) -> String {
 #[pyclass(name = "Controller", module = "arrc._arrc", subclass)]
 pub struct PyController {
     spec: &'static Spec,
-    /// Behind a mutex only because a Python class must be `Sync`; every use has `&mut self`
-    /// except `memory`.
-    inner: Mutex<Box<dyn SimController>>,
+    /// The controller and its last outputs, behind one mutex: a controller shared by threads
+    /// runs one call at a time (a call waits for the other with the GIL released).
+    state: Mutex<Stepper>,
     signals: &'static [Signal],
     estimate: Option<Estimate>,
-    /// The last sample's signals and estimate (the estimate part starts at its initial value).
-    out: Vec<f64>,
     initial: Vec<f64>,
     params: Value,
+    /// The keywords as given (the table its settings were read from).
+    given: toml::Table,
     info: LoopInfo,
+}
+
+/// A controller and its last outputs.
+struct Stepper {
+    ctrl: Box<dyn SimController>,
+    /// The last sample's signals and estimate (the estimate part starts at its initial value).
+    out: Vec<f64>,
+}
+
+impl Stepper {
+    fn step(&mut self, input: &MotorInput<f64>) -> Status {
+        self.ctrl.step(input, &mut self.out)
+    }
+
+    /// A copy (the controller with its state, and its last outputs).
+    fn copy(&self) -> PyResult<Stepper> {
+        let ctrl = self.ctrl.boxed_clone().ok_or_else(|| {
+            PyTypeError::new_err(format!("cannot copy the controller {:?}", self.ctrl))
+        })?;
+        Ok(Stepper {
+            ctrl,
+            out: self.out.clone(),
+        })
+    }
+
+    /// The state as a flat list ([`arrc_core::State`]).
+    fn snapshot(&mut self) -> Vec<f64> {
+        let mut r = Reader(Vec::new());
+        self.ctrl.visit_state(&mut r);
+        r.0
+    }
+}
+
+/// Reads a state into a list: indices and flags as exact floats.
+struct Reader(Vec<f64>);
+
+impl StateVisitor<f64> for Reader {
+    fn real(&mut self, x: &mut f64) {
+        self.0.push(*x);
+    }
+    fn index(&mut self, i: &mut usize, _bound: usize) {
+        self.0.push(*i as f64);
+    }
+    fn flag(&mut self, b: &mut bool) {
+        self.0.push(if *b { 1.0 } else { 0.0 });
+    }
+}
+
+/// Writes a list back into a state, checking every index against its bound and every flag.
+struct Writer<'a> {
+    values: &'a [f64],
+    at: usize,
+    error: Option<String>,
+}
+
+impl Writer<'_> {
+    fn next(&mut self) -> Option<f64> {
+        let x = self.values.get(self.at).copied();
+        self.at += 1;
+        if x.is_none() && self.error.is_none() {
+            self.error = Some(format!(
+                "the state has too few values ({})",
+                self.values.len()
+            ));
+        }
+        x
+    }
+    fn refuse(&mut self, what: String) {
+        if self.error.is_none() {
+            self.error = Some(format!("value {} of the state: {what}", self.at - 1));
+        }
+    }
+}
+
+impl StateVisitor<f64> for Writer<'_> {
+    fn real(&mut self, x: &mut f64) {
+        if let Some(v) = self.next() {
+            *x = v;
+        }
+    }
+    fn index(&mut self, i: &mut usize, bound: usize) {
+        if let Some(v) = self.next() {
+            if v >= 0.0 && v.fract() == 0.0 && v < bound as f64 && v < 2f64.powi(53) {
+                *i = v as usize;
+            } else {
+                self.refuse(format!("an index in 0..{bound}, got {v}"));
+            }
+        }
+    }
+    fn flag(&mut self, b: &mut bool) {
+        match self.next() {
+            Some(v) if v == 0.0 || v == 1.0 => *b = v == 1.0,
+            Some(v) => self.refuse(format!("a flag (0 or 1), got {v}")),
+            None => {}
+        }
+    }
 }
 
 impl PyController {
@@ -324,25 +425,50 @@ impl PyController {
             spec,
             signals: inner.signals(),
             estimate: inner.estimate(),
-            inner: Mutex::new(inner),
-            out,
+            state: Mutex::new(Stepper { ctrl: inner, out }),
             initial,
             params,
+            given: table,
             info,
         })
     }
 
-    fn ctrl(&mut self) -> &mut Box<dyn SimController> {
-        self.inner.get_mut().unwrap_or_else(PoisonError::into_inner)
+    /// The controller, waiting (GIL released) while another thread's call holds it.
+    fn lock(&self, py: Python<'_>) -> MutexGuard<'_, Stepper> {
+        loop {
+            match self.state.try_lock() {
+                Ok(g) => return g,
+                Err(TryLockError::Poisoned(p)) => return p.into_inner(),
+                Err(TryLockError::WouldBlock) => py.detach(|| {
+                    drop(self.state.lock().unwrap_or_else(PoisonError::into_inner));
+                }),
+            }
+        }
     }
 
     fn n_signals(&self) -> usize {
         self.signals.len()
     }
 
-    fn step_input(&mut self, input: &MotorInput<f64>) -> Status {
-        let inner = self.inner.get_mut().unwrap_or_else(PoisonError::into_inner);
-        inner.step(input, &mut self.out)
+    /// The controller kind of its settings.
+    pub(crate) fn settings_kind(&self) -> ControllerKind {
+        self.spec.kind
+    }
+
+    /// The loop this controller was built for.
+    pub(crate) fn info(&self) -> LoopInfo {
+        self.info
+    }
+
+    /// Its settings (what a run and its log record).
+    pub(crate) fn settings(&self) -> PyResult<ControllerSettings> {
+        ControllerSettings::read(self.spec.kind, self.spec.system, self.given.clone())
+            .map_err(|e| self.spec.error(e))
+    }
+
+    /// A copy of the controller in its current state (for a run that leaves this one as it is).
+    pub(crate) fn boxed_copy(&self, py: Python<'_>) -> PyResult<Box<dyn SimController>> {
+        Ok(self.lock(py).copy()?.ctrl)
     }
 }
 
@@ -408,7 +534,8 @@ impl PyController {
     /// acceleration); returns u.
     #[allow(clippy::too_many_arguments)]
     fn step(
-        &mut self,
+        &self,
+        py: Python<'_>,
         t: &Bound<'_, PyAny>,
         y: &Bound<'_, PyAny>,
         v: &Bound<'_, PyAny>,
@@ -417,15 +544,114 @@ impl PyController {
         a_d: &Bound<'_, PyAny>,
     ) -> PyResult<f64> {
         let input = motor_input([t, y, v, y_d, v_d, a_d])?;
-        self.step_input(&input);
-        Ok(self.out.first().copied().unwrap_or(f64::NAN))
+        let mut st = self.lock(py);
+        st.step(&input);
+        Ok(st.out.first().copied().unwrap_or(f64::NAN))
+    }
+
+    /// The output u the next `step` with these inputs would return, without changing the
+    /// state (a copy is stepped): what a simulator that evaluates outputs several times per
+    /// sample (python-control) calls; `step` then updates.
+    #[allow(clippy::too_many_arguments)]
+    fn output(
+        &self,
+        py: Python<'_>,
+        t: &Bound<'_, PyAny>,
+        y: &Bound<'_, PyAny>,
+        v: &Bound<'_, PyAny>,
+        y_d: &Bound<'_, PyAny>,
+        v_d: &Bound<'_, PyAny>,
+        a_d: &Bound<'_, PyAny>,
+    ) -> PyResult<f64> {
+        let input = motor_input([t, y, v, y_d, v_d, a_d])?;
+        let mut copy = self.lock(py).copy()?;
+        copy.step(&input);
+        Ok(copy.out.first().copied().unwrap_or(f64::NAN))
+    }
+
+    /// The state as a 1-D float64 array (estimates, memories, integrators, indices; not the
+    /// parameters): `set_state` of a controller built from the same `params` continues
+    /// exactly from here.
+    fn get_state<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let v = self.lock(py).snapshot();
+        PyArray1::from_vec(py, v)
+    }
+
+    /// Restores a state from `get_state` (checked: a wrong length, an index out of range or a
+    /// flag other than 0/1 is a `ValueError` and leaves the controller unchanged).
+    fn set_state(&self, py: Python<'_>, state: &Bound<'_, PyAny>) -> PyResult<()> {
+        let values = vec_f64(state, "state")?;
+        let mut st = self.lock(py);
+        let mut copy = st.copy()?;
+        let mut w = Writer {
+            values: &values,
+            at: 0,
+            error: None,
+        };
+        copy.ctrl.visit_state(&mut w);
+        if w.error.is_none() && w.at != values.len() {
+            w.error = Some(format!(
+                "the state has {} values, this controller's has {}",
+                values.len(),
+                w.at
+            ));
+        }
+        if let Some(e) = w.error {
+            return Err(PyValueError::new_err(format!(
+                "{}.set_state: {e}",
+                self.spec.class
+            )));
+        }
+        st.ctrl = copy.ctrl;
+        Ok(())
+    }
+
+    /// Pickle and `copy`: the class is rebuilt from `params` (keywords to `__new__`) ...
+    fn __getnewargs_ex__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyTuple>, Bound<'py, PyDict>)> {
+        Ok((PyTuple::empty(py), self.params(py)?))
+    }
+
+    /// ... and its state and last outputs restored: `(state, last outputs)`.
+    fn __getstate__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+        let mut st = self.lock(py);
+        let state = st.snapshot();
+        let out = st.out.clone();
+        Ok((PyArray1::from_vec(py, state), PyArray1::from_vec(py, out)))
+    }
+
+    fn __setstate__(&self, py: Python<'_>, state: &Bound<'_, PyAny>) -> PyResult<()> {
+        let (values, out): (Bound<'_, PyAny>, Bound<'_, PyAny>) =
+            state.extract().map_err(|_| {
+                PyTypeError::new_err(format!(
+                    "{}.__setstate__: expected (state, outputs) as from __getstate__",
+                    self.spec.class
+                ))
+            })?;
+        let out = vec_f64(&out, "outputs")?;
+        let width = self.lock(py).out.len();
+        if out.len() != width {
+            return Err(PyValueError::new_err(format!(
+                "{}.__setstate__: {} outputs, this controller has {width}",
+                self.spec.class,
+                out.len()
+            )));
+        }
+        self.set_state(py, &values)?;
+        self.lock(py).out = out;
+        Ok(())
     }
 
     /// One sample; returns every signal by its name (`u` first), the estimate by its name (a
     /// 1-D array) and `held`.
     #[allow(clippy::too_many_arguments)]
     fn step_parts<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         t: &Bound<'py, PyAny>,
         y: &Bound<'py, PyAny>,
@@ -435,13 +661,14 @@ impl PyController {
         a_d: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let input = motor_input([t, y, v, y_d, v_d, a_d])?;
-        let status = self.step_input(&input);
+        let mut st = self.lock(py);
+        let status = st.step(&input);
         let d = PyDict::new(py);
-        for (s, &x) in self.signals.iter().zip(&self.out) {
+        for (s, &x) in self.signals.iter().zip(&st.out) {
             d.set_item(s.name, x)?;
         }
         if let Some(e) = self.estimate {
-            let values = self.out.get(self.signals.len()..).unwrap_or(&[]);
+            let values = st.out.get(self.signals.len()..).unwrap_or(&[]);
             d.set_item(e.name, PyArray1::from_slice(py, values))?;
         }
         d.set_item("held", status == Status::HeldNonFinite)?;
@@ -454,7 +681,7 @@ impl PyController {
     /// its name (samples × N, the value after each sample), `held` and `rejected` (bool).
     #[allow(clippy::too_many_arguments)]
     fn step_array<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         t: &Bound<'py, PyAny>,
         y: &Bound<'py, PyAny>,
@@ -463,6 +690,23 @@ impl PyController {
         v_d: &Bound<'py, PyAny>,
         a_d: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyDict>> {
+        for (obj, name) in [
+            (t, "t"),
+            (y, "y"),
+            (v, "v"),
+            (y_d, "y_d"),
+            (v_d, "v_d"),
+            (a_d, "a_d"),
+        ] {
+            if let Ok(n) = obj.len() {
+                if n > MAX_STEP_ARRAY {
+                    return Err(PyValueError::new_err(format!(
+                        "step_array: `{name}` has {n} samples; at most {MAX_STEP_ARRAY} per call \
+                         (split the arrays; the controller keeps its state between calls)"
+                    )));
+                }
+            }
+        }
         let [t, y, v, y_d, v_d, a_d] = input_arrays([
             (t, "t"),
             (y, "y"),
@@ -473,7 +717,8 @@ impl PyController {
         ])?;
         let n = t.len();
         let n_signals = self.n_signals();
-        let est_len = self.out.len() - n_signals;
+        let mut st = self.lock(py);
+        let est_len = st.out.len() - n_signals;
         let mut columns = Vec::with_capacity(n_signals);
         for _ in 0..n_signals {
             columns.push(buffer::<f64>(n, "a signal")?);
@@ -481,10 +726,7 @@ impl PyController {
         let mut estimate = buffer::<f64>(n.saturating_mul(est_len), "the estimate")?;
         let mut held = buffer::<bool>(n, "held")?;
         let mut rejected = buffer::<bool>(n, "rejected")?;
-        let (inner, out) = (
-            self.inner.get_mut().unwrap_or_else(PoisonError::into_inner),
-            &mut self.out,
-        );
+        let Stepper { ctrl: inner, out } = &mut *st;
         // Pure Rust from here on: release the GIL, re-taking it briefly to check for Ctrl-C.
         py.detach(|| -> PyResult<()> {
             for k in 0..n {
@@ -522,28 +764,29 @@ impl PyController {
     }
 
     /// Back to the initial state (estimates, memories, integrators).
-    fn reset(&mut self) {
-        self.ctrl().reset();
+    fn reset(&self, py: Python<'_>) {
         let n = self.n_signals();
-        self.out.truncate(n);
-        self.out.iter_mut().for_each(|x| *x = 0.0);
-        let initial = self.initial.clone();
-        self.out.extend_from_slice(&initial);
+        let mut st = self.lock(py);
+        st.ctrl.reset();
+        st.out.truncate(n);
+        st.out.iter_mut().for_each(|x| *x = 0.0);
+        st.out.extend_from_slice(&self.initial);
     }
 
     /// The current estimate (a copy, shape (N,)): after the last sample, the initial value
     /// before the first; empty for a controller without one (DTRC, PID).
     #[getter]
     fn estimate<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, self.out.get(self.n_signals()..).unwrap_or(&[]))
+        let st = self.lock(py);
+        PyArray1::from_slice(py, st.out.get(self.n_signals()..).unwrap_or(&[]))
     }
 
     /// A copy of the repetitive memory (ARRC's φ̂_d slots, DTRC's history); empty when there is
     /// none.
     #[getter]
     fn memory<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        let inner = self.inner.lock().unwrap_or_else(PoisonError::into_inner);
-        PyArray1::from_slice(py, inner.memory())
+        let st = self.lock(py);
+        PyArray1::from_slice(py, st.ctrl.memory())
     }
 
     /// The settings as built (every field, defaults filled in) and the loop arguments:

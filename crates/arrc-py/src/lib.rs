@@ -14,9 +14,11 @@
 
 mod controllers;
 mod convert;
+mod custom;
 mod design;
 mod error;
 mod log;
+mod plant;
 mod sim;
 mod sweep;
 
@@ -73,6 +75,7 @@ fn _arrc(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(read_mcap, m)?)?;
     m.add_function(wrap_pyfunction!(read_metadata, m)?)?;
     sim::register(m)?;
+    plant::register(m)?;
     design::register(m)?;
     sweep::register(m)?;
     Ok(())

@@ -3,18 +3,19 @@
 use std::path::PathBuf;
 
 use arrc_sim::{
-    apply_override, parameter_names, run_with, set_parameter, ControllerKind, Recording,
-    RunOptions, RunResult, Scenario,
+    apply_override, parameter_names, run_controller, set_parameter, ControllerKind,
+    ControllerSettings, Recording, RunOptions, RunResult, Scenario, SimController, FORMS,
 };
 use numpy::PyArray1;
 use pyo3::exceptions::{PyAttributeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyString};
+use pyo3::types::{IntoPyDict, PyDict, PyModule, PyString};
 
-use crate::controllers::matrix;
+use crate::controllers::{matrix, PyController};
 use crate::convert::{
     arg, json_to_py, opt_f64, parameter_value, path_arg, profile_arg, toml_value,
 };
+use crate::custom::{FirstError, PyStepper};
 use crate::error::PySimError;
 
 /// The names of the scenario presets.
@@ -55,7 +56,7 @@ pub(crate) fn load_scenario(obj: &Bound<'_, PyAny>) -> PyResult<Scenario> {
 }
 
 /// `seed` as u64 (`None`: the scenario's own seed).
-fn seed_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<u64>> {
+pub(crate) fn seed_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<u64>> {
     let Some(obj) = obj.filter(|o| !o.is_none()) else {
         return Ok(None);
     };
@@ -91,13 +92,21 @@ fn keep_every_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<u64> {
 /// Runs one simulation and returns a `SimResult` (numpy arrays, metrics, `to_mcap`).
 ///
 /// `scenario`: a preset name (`presets()`) or the path of a scenario TOML file.
-/// `controller`: "arc", "arrc", "dtrc" or "pid". `seed`: the noise seed (None: the scenario's,
+/// `controller`: "arc", "arrc", "dtrc" or "pid"; or a controller object (`arrc.ARC(k=30)`:
+/// a copy of it runs from its current state, at the speed of the named form, the object is left
+/// as it is); or your own controller: a callable `f(t, y, v, y_d, v_d, a_d) -> u` or an object
+/// with such a `step` method, called once per sample with the inputs the built-in controllers
+/// get (time s, measured position m and velocity m/s, desired position, velocity,
+/// acceleration) and returning u in V (its result's `controller` is "python" and it has the one
+/// signal `u`; about 1 µs per sample on top of the callable itself, see benches/README.md).
+/// `seed`: the noise seed (None: the scenario's,
 /// 0 for every preset). `duration`: seconds, replacing the scenario's. `profile`: "ideal" (the
 /// scenario as it is) or "paper" (the calibrated cogging and noise of `arrc-sim paper`), applied
 /// before the overrides. `keep_every`: keep every n-th sample in the result (the metrics use
 /// every sample). `**overrides`: a field of the chosen controller's settings (the keywords of
 /// its class, `k=30`, `gamma=[...]`, `decimation=1`; None: its default) or a scenario field
-/// with levels joined by `__` or `.` (`plant__mass=0.03`), through `arrc_sim::apply_override`
+/// with levels joined by `__` or `.` (`plant__mass=0.03`; `plant="linear"`: friction and
+/// cogging off, only the mass and damping of (43) remain), through `arrc_sim::apply_override`
 /// (the path of the CLI's `--set`). The same samples as `arrc-sim run`. The GIL is released
 /// while it runs; Ctrl-C raises KeyboardInterrupt.
 #[pyfunction]
@@ -113,19 +122,28 @@ fn simulate(
     keep_every: Option<&Bound<'_, PyAny>>,
     overrides: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PySimResult> {
-    let controller: String = arg(controller, "controller", "a str (arc, arrc, dtrc, pid)")?;
     let duration = opt_f64(duration, "duration")?;
     let keep_every = keep_every_arg(keep_every)?;
     let profile = profile_arg(profile)?;
     let mut sc = profile.apply(load_scenario(scenario)?);
-    let kind: ControllerKind = controller.parse().map_err(PySimError)?;
+    let chosen = Chosen::read(controller)?;
+    let kind = chosen.kind(&sc)?;
     if let Some(overrides) = overrides {
         let names = parameter_names(kind, sc.system).map_err(PySimError)?;
         for (key, value) in overrides.iter() {
             let key: String = key.extract()?;
+            if !matches!(chosen, Chosen::Kind(_)) && names.contains(&key) {
+                return Err(PyTypeError::new_err(format!(
+                    "simulate: `{key}` is a controller parameter; with a controller object, \
+                     set it on the object"
+                )));
+            }
             if value.is_none() && names.contains(&key) {
                 // None: the controller's default.
                 set_parameter(&mut sc, kind, &key, None).map_err(PySimError)?;
+                continue;
+            }
+            if crate::plant::plant_preset(&mut sc, &key, &value)? {
                 continue;
             }
             // A controller parameter is never a table; a scenario field may be (`faults`).
@@ -148,20 +166,37 @@ fn simulate(
         seed: seed_arg(seed)?,
         duration_s: duration,
     };
+    let (settings, ctrl, label) = chosen.build(py, &sc, &options)?;
+    let python = label.is_some();
     // The run is pure Rust and may take seconds: release the GIL so that other Python threads
     // run meanwhile, re-taking it every 1000 samples to check for Ctrl-C.
     let mut interrupt: Option<PyErr> = None;
-    let result = py.detach(|| {
-        let mut progress = |_done: u64, _total: u64| match Python::attach(|py| py.check_signals()) {
-            Ok(()) => true,
-            Err(e) => {
-                interrupt = Some(e);
-                false
+    let first_error = label.as_ref().map(|(_, e)| e.clone());
+    let stop = |first_error: &Option<FirstError>| {
+        first_error.as_ref().and_then(|e| {
+            e.lock()
+                .unwrap_or_else(std::sync::PoisonError::into_inner)
+                .take()
+        })
+    };
+    let run = |interrupt: &mut Option<PyErr>| {
+        let mut progress = |_done: u64, _total: u64| {
+            let e = match stop(&first_error) {
+                Some(e) => Some(e),
+                None => Python::attach(|py| py.check_signals()).err(),
+            };
+            match e {
+                None => true,
+                Some(e) => {
+                    *interrupt = Some(e);
+                    false
+                }
             }
         };
-        run_with(
+        run_controller(
             &sc,
-            kind,
+            settings,
+            ctrl,
             &options,
             Recording {
                 trace_every: Some(keep_every),
@@ -169,12 +204,130 @@ fn simulate(
                 progress: Some(&mut progress),
             },
         )
-    });
-    if let Some(e) = interrupt {
+    };
+    // A Python controller needs the GIL at every sample: its run keeps it.
+    let result = if python {
+        run(&mut interrupt)
+    } else {
+        py.detach(|| run(&mut interrupt))
+    };
+    if let Some(e) = interrupt.or_else(|| stop(&first_error)) {
         return Err(e);
     }
     let result = result.map_err(PySimError)?;
-    PySimResult::new(py, result, options.seed.unwrap_or(sc.seed))
+    let mut r = PySimResult::new(py, result, options.seed.unwrap_or(sc.seed))?;
+    r.label = label.map(|(l, _)| l);
+    Ok(r)
+}
+
+/// The `controller` argument of `simulate`.
+enum Chosen {
+    /// A built-in controller by name, with the scenario's settings.
+    Kind(ControllerKind),
+    /// A controller object of this module (run as a copy).
+    Object(Py<PyController>),
+    /// A Python callable (or an object's `step`).
+    Python(Py<PyAny>),
+}
+
+impl Chosen {
+    fn read(obj: &Bound<'_, PyAny>) -> PyResult<Self> {
+        if let Ok(name) = obj.cast::<PyString>() {
+            let name: String = name.extract()?;
+            return Ok(Chosen::Kind(name.parse().map_err(PySimError)?));
+        }
+        if let Ok(c) = obj.cast::<PyController>() {
+            return Ok(Chosen::Object(c.clone().unbind()));
+        }
+        let f = match obj.getattr("step") {
+            Ok(step) if step.is_callable() => step,
+            _ if obj.is_callable() => obj.clone(),
+            _ => {
+                return Err(PyTypeError::new_err(format!(
+                    "argument `controller` must be a controller name ({}), a controller object \
+                     (arrc.ARC(), ...), a callable f(t, y, v, y_d, v_d, a_d) -> u or an object \
+                     with such a `step` method, got {}",
+                    ControllerKind::ALL.map(|k| k.name()).join(", "),
+                    crate::convert::type_name(obj)
+                )))
+            }
+        };
+        Ok(Chosen::Python(f.unbind()))
+    }
+
+    /// The kind whose settings the overrides are read against.
+    fn kind(&self, sc: &Scenario) -> PyResult<ControllerKind> {
+        Ok(match self {
+            Chosen::Kind(k) => *k,
+            Chosen::Object(c) => Python::attach(|py| c.borrow(py).settings_kind()),
+            Chosen::Python(_) => python_kind(sc)?,
+        })
+    }
+
+    /// The settings the result records, the controller, and for a Python controller its label
+    /// and error slot.
+    #[allow(clippy::type_complexity)]
+    fn build(
+        &self,
+        py: Python<'_>,
+        sc: &Scenario,
+        options: &RunOptions,
+    ) -> PyResult<(
+        ControllerSettings,
+        Box<dyn SimController>,
+        Option<(String, FirstError)>,
+    )> {
+        let prepared = arrc_sim::prepare(sc, options).map_err(PySimError)?;
+        match self {
+            Chosen::Kind(kind) => {
+                let settings = prepared
+                    .controller
+                    .settings(*kind, prepared.system)
+                    .map_err(PySimError)?;
+                let ctrl = settings
+                    .build(&arrc_sim::loop_info(&prepared))
+                    .map_err(PySimError)?;
+                Ok((settings, ctrl, None))
+            }
+            Chosen::Object(c) => {
+                let c = c.borrow(py);
+                let (ts, own) = (prepared.sample_time(), c.info().ts);
+                if (ts - own).abs() > 1e-12 * ts {
+                    return Err(PyValueError::new_err(format!(
+                        "simulate: the controller was built for ts = {own} s, the scenario \
+                         samples every {ts} s (build it with ts={ts})"
+                    )));
+                }
+                let settings = c.settings()?;
+                if settings.system() != prepared.system {
+                    return Err(PyValueError::new_err(format!(
+                        "simulate: the controller runs on the {} system, the scenario is {}",
+                        settings.system().name(),
+                        prepared.system.name()
+                    )));
+                }
+                Ok((settings, c.boxed_copy(py)?, None))
+            }
+            Chosen::Python(f) => {
+                let kind = python_kind(&prepared)?;
+                let settings =
+                    ControllerSettings::defaults(kind, prepared.system).map_err(PySimError)?;
+                let error = FirstError::default();
+                let ctrl = Box::new(PyStepper::new(f.clone_ref(py), error.clone()));
+                Ok((settings, ctrl, Some(("python".to_string(), error))))
+            }
+        }
+    }
+}
+
+/// The form a Python controller's run is filed under in the Rust result (its result reports
+/// "python" and no settings): the first registered on the scenario's system.
+pub(crate) fn python_kind(sc: &Scenario) -> PyResult<ControllerKind> {
+    FORMS
+        .iter()
+        .find(|f| f.system == sc.system)
+        .map(|f| f.kind)
+        .ok_or_else(|| PyValueError::new_err("simulate: no controller runs on this system"))
 }
 
 /// The result of `arrc.simulate`: every recorded signal by its name (numpy, read-only, built on
@@ -186,6 +339,8 @@ pub struct PySimResult {
     metrics: Py<PyDict>,
     scenario_toml: String,
     seed: u64,
+    /// "python" for a run of a Python controller (whose `result.settings` are a placeholder).
+    label: Option<String>,
 }
 
 /// Aliases of trace columns: the Python result's `e` is the signal table's `e1`
@@ -204,6 +359,7 @@ impl PySimResult {
             metrics: metrics.unbind(),
             scenario_toml,
             seed,
+            label: None,
         })
     }
 
@@ -250,6 +406,55 @@ impl PySimResult {
     }
 }
 
+/// `module`, or an ImportError saying which method needs it.
+fn import_optional<'py>(
+    py: Python<'py>,
+    module: &str,
+    method: &str,
+) -> PyResult<Bound<'py, PyModule>> {
+    py.import(module).map_err(|_| {
+        pyo3::exceptions::PyImportError::new_err(format!(
+            "SimResult.{method} needs {module} (pip install {module})"
+        ))
+    })
+}
+
+impl PySimResult {
+    /// `({column: array}, {column: unit}, t)` of the kept samples, for the tables.
+    #[allow(clippy::type_complexity)]
+    fn columns<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyDict>, Bound<'py, PyDict>, Bound<'py, PyAny>)> {
+        let cols = PyDict::new(py);
+        let units = PyDict::new(py);
+        let t = self
+            .get(py, "t")?
+            .ok_or_else(|| PyValueError::new_err("no time column"))?;
+        for s in self.result.trace.signals() {
+            if s.name == "t" {
+                continue;
+            }
+            if let Some(a) = self.get(py, s.name)? {
+                cols.set_item(s.name, a)?;
+                units.set_item(s.name, s.unit)?;
+            }
+        }
+        if let Some((e, rows)) = self.result.trace.estimate() {
+            let n = self.result.trace.len();
+            for j in 0..e.len {
+                let col: Vec<f64> = (0..n)
+                    .map(|i| rows.get(i * e.len + j).copied().unwrap_or(f64::NAN))
+                    .collect();
+                let name = format!("{}_{j}", e.name);
+                cols.set_item(&name, PyArray1::from_vec(py, col))?;
+                units.set_item(&name, e.unit)?;
+            }
+        }
+        Ok((cols, units, t))
+    }
+}
+
 #[pymethods]
 impl PySimResult {
     /// Every recorded signal by its name (`r.e1`, `r.u`, `r.theta_hat`, `r.u_r`, ...).
@@ -281,6 +486,8 @@ impl PySimResult {
                 "samples",
                 "keep_every",
                 "to_mcap",
+                "to_pandas",
+                "to_xarray",
             ]
             .map(String::from),
         );
@@ -340,14 +547,19 @@ impl PySimResult {
 
     /// The controller's name (`arc`, `arrc`, `dtrc`, `pid`).
     #[getter]
-    fn controller(&self) -> &'static str {
-        self.result.controller.name()
+    fn controller(&self) -> &str {
+        self.label
+            .as_deref()
+            .unwrap_or(self.result.controller.name())
     }
 
     /// The controller's settings as run (defaults filled in), as a dict `{field: value}` (the
     /// log's metadata records the same values as JSON text).
     #[getter]
     fn controller_params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        if self.label.is_some() {
+            return Ok(PyDict::new(py).into_any());
+        }
         let params = self.result.settings.to_json().map_err(PySimError)?;
         json_to_py(py, &params)
     }
@@ -411,6 +623,12 @@ impl PySimResult {
         compression: Option<&Bound<'_, PyAny>>,
         precision: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
+        if let Some(l) = &self.label {
+            return Err(PyValueError::new_err(format!(
+                "to_mcap: a log names a built-in controller and its settings; this run's \
+                 controller is {l} (write its arrays with to_pandas() instead)"
+            )));
+        }
         let path: PathBuf = path_arg(path, "path")?;
         let text = |o: Option<&Bound<'_, PyAny>>, name: &str, what: &str| -> PyResult<_> {
             match o {
@@ -427,6 +645,52 @@ impl PySimResult {
         crate::log::write_mcap(py, &self.result, path, compression, precision)
     }
 
+    /// The kept samples as a pandas DataFrame indexed by time `t` (s): one column per signal
+    /// (`e` is `e1`), the estimate as `<name>_0`, `<name>_1`, ...; units in `df.attrs["units"]`.
+    /// Needs pandas.
+    fn to_pandas<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let pd = import_optional(py, "pandas", "to_pandas")?;
+        let (cols, units, t) = self.columns(py)?;
+        let index = pd.call_method("Index", (t,), Some(&[("name", "t")].into_py_dict(py)?))?;
+        let kwargs = PyDict::new(py);
+        kwargs.set_item("index", index)?;
+        let df = pd.call_method("DataFrame", (cols,), Some(&kwargs))?;
+        df.getattr("attrs")?.set_item("units", units)?;
+        Ok(df)
+    }
+
+    /// The kept samples as an xarray Dataset on the coordinate `t` (s): one variable per
+    /// signal with its `units` and `description` attributes, the estimate as a 2-D variable
+    /// (`t` × `<name>_index`). Needs xarray.
+    fn to_xarray<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let xr = import_optional(py, "xarray", "to_xarray")?;
+        let t = self
+            .get(py, "t")?
+            .ok_or_else(|| PyValueError::new_err("no time column"))?;
+        let data = PyDict::new(py);
+        let info = self.signals(py)?;
+        for s in self.result.trace.signals() {
+            if s.name == "t" {
+                continue;
+            }
+            if let Some(a) = self.get(py, s.name)? {
+                let attrs = info.get_item(s.name)?;
+                data.set_item(s.name, ("t", a, attrs))?;
+            }
+        }
+        if let Some(e) = self.result.estimate {
+            if let Some(a) = self.get(py, e.name)? {
+                let dim = format!("{}_index", e.name);
+                data.set_item(e.name, (("t", dim), a, info.get_item(e.name)?))?;
+            }
+        }
+        let coords = PyDict::new(py);
+        coords.set_item("t", t)?;
+        let kwargs = PyDict::new(py);
+        kwargs.set_item("coords", coords)?;
+        xr.call_method("Dataset", (data,), Some(&kwargs))
+    }
+
     fn __len__(&self) -> usize {
         self.result.trace.len()
     }
@@ -437,7 +701,7 @@ impl PySimResult {
             "SimResult(scenario={:?}, controller={:?}, seed={}, samples={}, kept={}, \
              transient={:.3e} m, final_error={:.3e} m, convergence_time={:.4} s)",
             self.result.scenario.name,
-            self.result.controller.name(),
+            self.controller(),
             self.seed,
             self.result.samples,
             self.result.trace.len(),

@@ -10,6 +10,11 @@ module ``arrc._arrc``); this package only re-exports them.
 * ``simulate(scenario, controller, *, seed=None, duration=None, profile=None, keep_every=1,
   **overrides)``: one
   run of the simulator (the same samples as ``arrc-sim run``), numpy arrays out.
+* ``Plant(scenario)``, ``Sensors(scenario)``: the simulator's stage and sensors stepped from
+  Python (``simulate``'s loop written out); ``simulate(scenario, my_controller)`` runs your own
+  callable; ``arrc.control`` (needs python-control) makes both python-control systems.
+* Controllers support ``copy``, ``deepcopy``, ``pickle``, ``get_state``/``set_state`` and
+  ``output`` (u without changing the state).
 * ``design(scenario, controller="arc", *, l1=None, payload_max_kg=None, payload_sweep=None,
   **overrides)``: the bounds (47) of the scenario's stage, the smallest gains of (50) and the
   verdict on the scenario's own gains, as a dict (``arrc-sim design``; docs/design.md).
@@ -34,6 +39,8 @@ from ._arrc import (
     Controller,
     FirstOrderARC,
     FirstOrderARRC,
+    Plant,
+    Sensors,
     SimResult,
     __version__,
     design,
@@ -59,6 +66,8 @@ __all__ = [
     "Controller",
     "FirstOrderARC",
     "FirstOrderARRC",
+    "Plant",
+    "Sensors",
     "SimResult",
     "__version__",
     "design",

@@ -52,6 +52,22 @@ class Controller:
         ``rejected`` (bool)."""
     def reset(self) -> None:
         """Back to the initial state."""
+    def output(self, t: float, y: float, v: float, y_d: float, v_d: float, a_d: float) -> float:
+        """The u the next ``step`` with these inputs would return, without changing the state
+        (a copy is stepped): for simulators that evaluate outputs several times per sample."""
+    def get_state(self) -> _F64:
+        """The state (estimates, memories, integrators, indices; not the parameters) as a flat
+        float64 array: ``set_state`` of a controller built from the same ``params`` continues
+        exactly from here."""
+    def set_state(self, state: _Arr) -> None:
+        """Restores a ``get_state`` array; a wrong length, an index out of range or a flag
+        other than 0/1 raises ``ValueError`` and leaves the controller unchanged."""
+    def __getnewargs_ex__(self) -> tuple[tuple[()], dict[str, Any]]:
+        """``copy.copy``, ``copy.deepcopy`` and ``pickle`` rebuild the class from ``params``
+        and restore ``__getstate__``: parameters and memory, so a restored controller continues
+        exactly. A controller may be shared by threads: its calls run one at a time."""
+    def __getstate__(self) -> tuple[_F64, _F64]: ...
+    def __setstate__(self, state: tuple[_Arr, _Arr]) -> None: ...
     @property
     def estimate(self) -> _F64:
         """A copy of the current estimate (its initial value before the first sample; empty
@@ -297,11 +313,62 @@ class SimResult:
     ) -> None:
         """Writes the kept samples as the run's MCAP log (the file of ``arrc-sim run --out``).
         I/O errors raise ``OSError``."""
+    def to_pandas(self) -> Any:
+        """The kept samples as a pandas DataFrame indexed by ``t`` (s): one column per signal,
+        the estimate as ``<name>_0``, ``<name>_1``, ...; units in ``df.attrs["units"]``."""
+    def to_xarray(self) -> Any:
+        """The kept samples as an xarray Dataset on ``t`` (s), each variable with its ``unit``
+        and ``description``; the estimate 2-D (``t`` × ``<name>_index``)."""
     def __len__(self) -> int: ...
+
+class Plant:
+    """The scenario's plant ((43), or (1) on the first-order system) with its disturbances,
+    stepped one sample at a time with the simulator's integrator and zero-order hold. Units:
+    m, m/s, u in V (force / 91 N/V). A scenario with faults raises ``ScenarioError``."""
+
+    def __init__(
+        self, scenario: _Path, *, seed: Optional[int] = None,
+        profile: Optional[Literal["ideal", "paper"]] = None, **overrides: Any,
+    ) -> None: ...
+    ts: float
+    samples: int
+    k: int
+    """Index of the next sample (assignable)."""
+    t: float
+    """Time of the next sample, k / sample rate (s)."""
+    x1: float
+    x2: float
+    state: tuple[float, float]
+    """The true state (x1 m, x2 m/s); assignable."""
+    scenario: str
+    def step(self, u: float) -> tuple[float, float]:
+        """One sample with u (V) and d(t_k) held; returns the state at t_k+1."""
+    def step_array(self, u: _Arr) -> dict[str, _F64]:
+        """One sample per entry of u: ``t``, ``x1``, ``x2`` at the start of each, the ``d`` and
+        ``u_applied`` held over it."""
+    def sample_times(self, n: int) -> _F64:
+        """t_k = k / sample rate for k < n, as ``simulate`` computes them."""
+    def reference(self, t: float) -> tuple[float, float, float]:
+        """``(y_d, v_d, a_d)`` at t."""
+    def reference_array(self, t: _Arr) -> dict[str, _F64]: ...
+    def reset(self) -> None: ...
+
+class Sensors:
+    """The scenario's encoder (quantised, noisy) and velocity estimator, seeded as in
+    ``simulate``; on the first-order system y = x, v = 0."""
+
+    def __init__(
+        self, scenario: _Path, *, seed: Optional[int] = None,
+        profile: Optional[Literal["ideal", "paper"]] = None, **overrides: Any,
+    ) -> None: ...
+    def measure(self, x1: float) -> tuple[float, float]:
+        """One sample of the true position: ``(y, v)``."""
+    def measure_array(self, x1: _Arr) -> tuple[_F64, _F64]: ...
+    def reset(self) -> None: ...
 
 def simulate(
     scenario: _Path,
-    controller: Literal["arc", "arrc", "arrc-q", "dtrc", "pid"],
+    controller: Union[Literal["arc", "arrc", "arrc-q", "dtrc", "pid"], Controller, Any],
     *,
     seed: Optional[int] = None,
     duration: Optional[float] = None,
@@ -317,7 +384,11 @@ def simulate(
     ``"paper"`` (the calibrated cogging and noise of ``arrc-sim paper``), before the overrides.
     ``keep_every``: keep every n-th sample in the result. ``overrides``: a keyword of the
     controller's class (its settings; ``None``: the default) or a scenario field, levels joined
-    by ``__`` or ``.`` (``plant__mass=0.03``), the path of the CLI's ``--set``. Unknown names
+    by ``__`` or ``.`` (``plant__mass=0.03``; ``plant="linear"``: friction and cogging off),
+    the path of the CLI's ``--set``. ``controller`` may also be a controller object (a copy
+    runs from its state) or your own: a callable ``f(t, y, v, y_d, v_d, a_d) -> u`` (V) or an
+    object with such a ``step``, called once per sample (its result's ``controller`` is
+    ``"python"``; no ``to_mcap``). Unknown names
     raise ``ValueError`` listing the allowed ones; a trace that does not fit in memory
     ``MemoryError``."""
 
