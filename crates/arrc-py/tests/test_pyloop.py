@@ -173,3 +173,12 @@ def test_to_pandas_and_to_xarray() -> None:
     np.testing.assert_array_equal(ds["u"].to_numpy(), r.u)
     assert ds["u"].attrs["unit"] == "V"
     np.testing.assert_array_equal(ds["theta_hat"].to_numpy(), r.theta_hat)
+
+
+def test_first_order_through_plant_and_sensors_equals_simulate() -> None:
+    r = arrc.simulate("first-order", "arc", duration=0.2)
+    x1, u = run_python_loop(arrc.FirstOrderARC(**r.controller_params), "first-order", 0.2)
+    np.testing.assert_array_equal(x1, r.x1)
+    np.testing.assert_array_equal(u, r.u)
+    mine = arrc.simulate("first-order", lambda t, y, v, y_d, v_d, a_d: 20.0 * (y_d - y), duration=0.2)
+    assert mine.controller == "python" and np.all(np.isfinite(mine.x1))

@@ -106,12 +106,13 @@ def test_step_array_of_a_huge_broadcast_is_an_error_not_an_abort() -> None:
     # issue 22 item 7: a view claiming 2**33 samples (8 bytes of memory) aborted the interpreter.
     z = np.broadcast_to(0.0, (2**33,))
     c = arrc.ARC()
-    with pytest.raises((ValueError, MemoryError), match="samples|allocate"):
+    # Refused by its length before anything is copied (not a MemoryError after trying).
+    with pytest.raises(ValueError, match="at most"):
         c.step_array(z, z, z, z, z, z)
     # The controller is untouched and still works.
     assert c.step(0.0, 0.0, 0.0, 0.0, 0.0, 0.0) == arrc.ARC().step(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     p = arrc.Plant("tracking")
-    with pytest.raises((ValueError, MemoryError), match="samples"):
+    with pytest.raises(ValueError, match="at most"):
         p.step_array(z)
 
 
