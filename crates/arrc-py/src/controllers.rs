@@ -615,10 +615,7 @@ impl PyController {
     }
 
     /// ... and its state and last outputs restored: `(state, last outputs)`.
-    fn __getstate__<'py>(
-        &self,
-        py: Python<'py>,
-    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+    fn __getstate__<'py>(&self, py: Python<'py>) -> PyResult<Pair<'py>> {
         let mut st = self.lock(py);
         let state = st.snapshot();
         let out = st.out.clone();
@@ -904,6 +901,9 @@ use LoopArg::{NominalDamping, NominalMass, Period, PeriodSamples, Ts};
 
 use ControllerKind::{Arc, Arrc, Dtrc, Pid};
 use System::{FirstOrder, Motor};
+
+/// Two float64 arrays.
+type Pair<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
 
 static ARC: Spec = Spec::new("ARC", Arc, Motor, "tracking", &[Ts, Period]);
 static ARRC: Spec = Spec::new("ARRC", Arrc, Motor, "tracking", &[Ts, PeriodSamples]);

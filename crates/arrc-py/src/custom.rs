@@ -71,36 +71,34 @@ impl SimController for PyStepper {
         } else {
             Python::attach(|py| {
                 let i = input;
-                let r = self
-                    .f
-                    .call1(py, (i.t, i.y, i.v, i.y_d, i.v_d, i.a_d))
-                    .and_then(|r| {
-                        let r = r.bind(py);
-                        if r.is_instance_of::<pyo3::types::PyBool>() {
-                            return Err(PyTypeError::new_err("bool"));
-                        }
-                        r.extract::<f64>()
-                            .map_err(|_| PyTypeError::new_err(crate::convert::type_name(r)))
-                    });
-                match r {
-                    Ok(u) if u.is_finite() => Some(u),
-                    Ok(u) => {
+                let r = match self.f.call1(py, (i.t, i.y, i.v, i.y_d, i.v_d, i.a_d)) {
+                    Ok(r) => r,
+                    Err(e) => {
+                        self.fail(e);
+                        return None;
+                    }
+                };
+                let r = r.bind(py);
+                let u = if r.is_instance_of::<pyo3::types::PyBool>() {
+                    None
+                } else {
+                    r.extract::<f64>().ok()
+                };
+                match u {
+                    Some(u) if u.is_finite() => Some(u),
+                    Some(u) => {
                         self.fail(PyValueError::new_err(format!(
                             "the controller returned u = {u} at t = {} s; u must be finite (V)",
                             i.t
                         )));
                         None
                     }
-                    Err(e) if e.is_instance_of::<PyTypeError>(py) && e.traceback(py).is_none() => {
+                    None => {
                         self.fail(PyTypeError::new_err(format!(
                             "the controller must return a real number u (V), got {} at t = {} s",
-                            e.value(py),
+                            crate::convert::type_name(r),
                             i.t
                         )));
-                        None
-                    }
-                    Err(e) => {
-                        self.fail(e);
                         None
                     }
                 }

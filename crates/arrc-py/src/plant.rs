@@ -30,6 +30,9 @@ use crate::convert::{f64_arg, profile_arg, toml_value, vec_f64};
 use crate::error::PySimError;
 use crate::sim::{load_scenario, python_kind, seed_arg};
 
+/// Two float64 arrays.
+type Pair<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
+
 /// The scenario of a `Plant`/`Sensors`: `simulate`'s, with scenario overrides only.
 fn world_scenario(
     scenario: &Bound<'_, PyAny>,
@@ -417,7 +420,7 @@ impl PySensors {
         &mut self,
         py: Python<'py>,
         x1: &Bound<'py, PyAny>,
-    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+    ) -> PyResult<Pair<'py>> {
         let x1 = samples(x1, "x1")?;
         let (y, v): (Vec<f64>, Vec<f64>) = x1.iter().map(|&x| self.read(x)).unzip();
         Ok((y.into_pyarray(py), v.into_pyarray(py)))

@@ -84,6 +84,8 @@ def test_python_controller_errors_are_raised() -> None:
         arrc.simulate("tracking", lambda *a: float("nan"), duration=0.1)
     with pytest.raises(TypeError, match="controller"):
         arrc.simulate("tracking", 3, duration=0.1)
+    with pytest.raises(TypeError, match="positional"):  # the callable's own error, as raised
+        arrc.simulate("tracking", lambda t: 0.0, duration=0.1)
     r = arrc.simulate("tracking", python_pd(), duration=0.1)
     with pytest.raises(ValueError, match="python"):
         r.to_mcap("x.mcap")
