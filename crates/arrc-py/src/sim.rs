@@ -98,7 +98,8 @@ fn keep_every_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<u64> {
 /// with such a `step` method, called once per sample with the inputs the built-in controllers
 /// get (time s, measured position m and velocity m/s, desired position, velocity,
 /// acceleration) and returning u in V (its result's `controller` is "python" and it has the one
-/// signal `u`; about 1 µs per sample on top of the callable itself, see benches/README.md).
+/// signal `u`; a small Python PD costs about 1.1 µs per sample more than the built-in `pid`,
+/// benches/README.md § Python loop routes).
 /// `seed`: the noise seed (None: the scenario's,
 /// 0 for every preset). `duration`: seconds, replacing the scenario's. `profile`: "ideal" (the
 /// scenario as it is) or "paper" (the calibrated cogging and noise of `arrc-sim paper`), applied
