@@ -336,4 +336,78 @@ mod tests {
             assert!(!(f.names)().is_empty());
         }
     }
+
+    /// Reads a state into a list, or writes one back (the two passes of `visit_state`).
+    enum Pass<'a> {
+        Read(Vec<f64>),
+        Write(std::slice::Iter<'a, f64>),
+    }
+
+    impl arrc_core::StateVisitor<f64> for Pass<'_> {
+        fn real(&mut self, x: &mut f64) {
+            match self {
+                Pass::Read(v) => v.push(*x),
+                Pass::Write(it) => *x = *it.next().unwrap(),
+            }
+        }
+        fn index(&mut self, i: &mut usize, bound: usize) {
+            let mut x = *i as f64;
+            self.real(&mut x);
+            assert!(x < bound as f64);
+            *i = x as usize;
+        }
+        fn flag(&mut self, b: &mut bool) {
+            let mut x = f64::from(u8::from(*b));
+            self.real(&mut x);
+            *b = x == 1.0;
+        }
+    }
+
+    /// Every form: a state read mid-run and written into a fresh controller continues exactly,
+    /// and a copy (`boxed_clone`) does too.
+    #[test]
+    fn every_form_restores_its_state_exactly() {
+        let info = LoopInfo {
+            ts: 1e-4,
+            period_s: 0.05,
+            nominal_mass: 0.025,
+            nominal_damping: 0.1,
+        };
+        let input = |k: usize| {
+            let t = k as f64 * 1e-4;
+            let w = 2.0 * std::f64::consts::PI / 0.05;
+            MotorInput {
+                t,
+                y: 0.01 * (w * t).sin() + 1e-5 * ((k * 7919) % 13) as f64,
+                v: 0.01 * w * (w * t).cos(),
+                y_d: 0.01 * (w * t).sin() + 1e-4,
+                v_d: 0.01 * w * (w * t).cos(),
+                a_d: -0.01 * w * w * (w * t).sin(),
+            }
+        };
+        for f in FORMS {
+            let settings = ControllerSettings::defaults(f.kind, f.system).unwrap();
+            let mut a = settings.build(&info).unwrap();
+            let mut out = vec![0.0; a.width()];
+            for k in 0..1234 {
+                a.step(&input(k), &mut out);
+            }
+            let mut read = Pass::Read(Vec::new());
+            a.visit_state(&mut read);
+            let Pass::Read(state) = read else {
+                unreachable!()
+            };
+            let mut b = settings.build(&info).unwrap();
+            b.visit_state(&mut Pass::Write(state.iter()));
+            let mut c = a.boxed_clone().unwrap();
+            let (mut ob, mut oc) = (out.clone(), out.clone());
+            for k in 1234..3000 {
+                a.step(&input(k), &mut out);
+                b.step(&input(k), &mut ob);
+                c.step(&input(k), &mut oc);
+                assert_eq!(out[0].to_bits(), ob[0].to_bits(), "{} at {k}", f.kind);
+                assert_eq!(out[0].to_bits(), oc[0].to_bits(), "{} at {k}", f.kind);
+            }
+        }
+    }
 }
