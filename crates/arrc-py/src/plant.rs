@@ -4,7 +4,7 @@
 //!
 //! Both are built from a scenario exactly as `simulate` builds them (preset or file, `profile`,
 //! `seed`, scenario overrides `plant__mass=0.03` or `plant="linear"`). One sample of
-//! `simulate`'s loop at `t_k = k·Ts` is, in these terms (docs/model.md § Loop):
+//! `simulate`'s loop at `t_k = k·Ts` is, in these terms (docs/model.md § Sampling):
 //!
 //! ```text
 //! y, v = sensors.measure(plant.x1)          # what the controller sees at t_k
