@@ -9,8 +9,11 @@
 //! options (the CLI's `--out` path: one protobuf message per sample, zstd chunks compressed on a
 //! background thread, fsync and rename at the end), into the system temp folder.
 //!
-//! Group `sim_parts`: the per-sample pieces of that loop alone (plant RK4 step, sensors,
-//! reference, one logged sample), to explain where the closed-loop time goes.
+//! Every case runs with each plant integrator (`plant.integrator`, the last part of its name:
+//! `adaptive`, the default, and `rk4x4`), so the two are compared side by side in one run.
+//!
+//! Group `sim_parts`: the per-sample pieces of that loop alone (the plant's step with each
+//! integrator, sensors, reference, one logged sample), to explain where the closed-loop time goes.
 
 use std::hint::black_box;
 use std::path::PathBuf;
@@ -18,8 +21,8 @@ use std::time::Duration;
 
 use arrc::sim::mcap_log::{LogWriter, WriteOptions};
 use arrc::sim::{
-    log_topics, run, run_with, ControllerKind, Hooks, Layout, LogOptions, LogSink, Recording,
-    RunOptions, RunResult, Scenario,
+    log_topics, run, run_with, ControllerKind, Hooks, Integrator, Layout, LogOptions, LogSink,
+    Recording, RunOptions, RunResult, Scenario,
 };
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 
@@ -65,8 +68,14 @@ fn log_dir() -> PathBuf {
     dir
 }
 
+/// The `tracking` preset with `plant.integrator = integrator`.
+fn with_integrator(scenario: &Scenario, integrator: Integrator) -> Scenario {
+    let mut s = scenario.clone();
+    s.plant.integrator = integrator;
+    s
+}
+
 fn closed_loop(c: &mut Criterion) {
-    let scenario = tracking();
     let dir = log_dir();
     let mut g = c.benchmark_group("closed_loop");
     g.throughput(Throughput::Elements(1));
@@ -77,23 +86,32 @@ fn closed_loop(c: &mut Criterion) {
         ControllerKind::Dtrc,
         ControllerKind::Pid,
     ] {
-        g.bench_function(format!("tracking/{kind}/no-log"), |b| {
-            b.iter(|| black_box(stream_once(black_box(&scenario), kind, None)))
-        });
-        g.bench_function(format!("tracking/{kind}/trace"), |b| {
-            b.iter(|| black_box(run_once(black_box(&scenario), kind)))
-        });
-        let path = dir.join(format!("{kind}.mcap"));
-        g.bench_function(format!("tracking/{kind}/log"), |b| {
-            b.iter(|| {
-                let mut sink = LogSink::new(&path, LogOptions::default());
-                let r = stream_once(black_box(&scenario), kind, Some(&mut sink));
-                if let Err(e) = sink.finish() {
-                    panic!("log: {e}");
-                }
-                black_box(r)
-            })
-        });
+        // Each variant with both integrators one after the other, so that they are measured
+        // side by side under the same machine load.
+        let scenarios = Integrator::ALL.map(|i| (i.name(), with_integrator(&tracking(), i)));
+        for (name, scenario) in &scenarios {
+            g.bench_function(format!("tracking/{kind}/no-log/{name}"), |b| {
+                b.iter(|| black_box(stream_once(black_box(scenario), kind, None)))
+            });
+        }
+        for (name, scenario) in &scenarios {
+            g.bench_function(format!("tracking/{kind}/trace/{name}"), |b| {
+                b.iter(|| black_box(run_once(black_box(scenario), kind)))
+            });
+        }
+        for (name, scenario) in &scenarios {
+            let path = dir.join(format!("{kind}-{name}.mcap"));
+            g.bench_function(format!("tracking/{kind}/log/{name}"), |b| {
+                b.iter(|| {
+                    let mut sink = LogSink::new(&path, LogOptions::default());
+                    let r = stream_once(black_box(scenario), kind, Some(&mut sink));
+                    if let Err(e) = sink.finish() {
+                        panic!("log: {e}");
+                    }
+                    black_box(r)
+                })
+            });
+        }
     }
     g.finish();
     let _ = std::fs::remove_dir_all(&dir);
@@ -113,22 +131,24 @@ fn sim_parts(c: &mut Criterion) {
         Ok(u) => u.to_vec(),
         Err(e) => panic!("{e}"),
     };
-    let mut plant = match scenario.build_plant() {
-        Ok(p) => p,
-        Err(e) => panic!("plant: {e}"),
-    };
-    let mut i = 0usize;
-    g.bench_function("plant.step (RK4, 4 sub-steps)", |b| {
-        b.iter(|| {
-            if i == us.len() {
-                plant.reset();
-                i = 0;
-            }
-            let u = us[i];
-            i += 1;
-            black_box(plant.step(black_box(u), 0.0, ts))
-        })
-    });
+    for integrator in Integrator::ALL {
+        let mut plant = match with_integrator(&scenario, integrator).build_plant() {
+            Ok(p) => p,
+            Err(e) => panic!("plant: {e}"),
+        };
+        let mut i = 0usize;
+        g.bench_function(format!("plant.step/{}", integrator.name()), |b| {
+            b.iter(|| {
+                if i == us.len() {
+                    plant.reset();
+                    i = 0;
+                }
+                let u = us[i];
+                i += 1;
+                black_box(plant.step(black_box(u), 0.0, ts))
+            })
+        });
+    }
 
     let mut sensors = match scenario.build_sensors() {
         Ok(s) => s,

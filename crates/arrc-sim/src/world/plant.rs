@@ -58,6 +58,38 @@ pub struct CoggingHarmonic {
     pub phase: f64,
 }
 
+/// How [`Plant::step`] integrates (43) over one sample (docs/model.md § Plant, "Integration").
+///
+/// Read once from the scenario (`[plant] integrator = "..."`, `--set plant.integrator=rk4x4`,
+/// Python `**{"plant.integrator": "rk4x4"}`); an unknown name is refused by serde with the list
+/// of allowed names.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Integrator {
+    /// Classic RK4 over `substeps` equal sub-steps in every sample (4 by default). The default.
+    #[default]
+    Rk4x4,
+    /// One RK4 step per sample where the friction sign is not stiff over the whole sample
+    /// (the velocity provably stays beyond 10 v_ε, see [`Plant::step`]); RK4 over `substeps`
+    /// sub-steps, exactly as `rk4x4`, in the samples near a velocity reversal. 2-3× faster
+    /// closed loops; not the default, because on the loops that amplify differences of
+    /// integration it moves x1 by more than 1 nm from `rk4x4` (docs/model.md § Plant).
+    Adaptive,
+}
+
+impl Integrator {
+    /// Every integrator, in the order of the docs.
+    pub const ALL: [Integrator; 2] = [Integrator::Rk4x4, Integrator::Adaptive];
+
+    /// The name a scenario uses.
+    pub fn name(self) -> &'static str {
+        match self {
+            Integrator::Rk4x4 => "rk4x4",
+            Integrator::Adaptive => "adaptive",
+        }
+    }
+}
+
 /// Physical parameters of the linear-motor plant (43), all in volts, metres and seconds.
 ///
 /// Every field has a default (docs/model.md § Plant), so a scenario file may give only the
@@ -86,8 +118,12 @@ pub struct PlantParams {
     pub cogging: Vec<CoggingHarmonic>,
     /// Actuator saturation |u| ≤ saturation, V (default 10).
     pub saturation: f64,
-    /// RK4 sub-steps per sample, 1..=10 000 (default 4).
+    /// RK4 sub-steps per sample, 1..=10 000 (default 4): in every sample with `rk4x4`, in the
+    /// samples near a velocity reversal with `adaptive`.
     pub substeps: u32,
+    /// The integrator of [`Plant::step`] (default `rk4x4`, RK4 over `substeps` sub-steps in
+    /// every sample; `adaptive`, one RK4 step in the samples away from velocity reversals).
+    pub integrator: Integrator,
     /// Initial position x1(0), m (default 0).
     pub initial_position: f64,
     /// Initial velocity x2(0), m/s (default 0).
@@ -119,6 +155,7 @@ impl Default for PlantParams {
             ],
             saturation: 10.0,
             substeps: 4,
+            integrator: Integrator::default(),
             initial_position: 0.0,
             initial_velocity: 0.0,
         }
@@ -268,6 +305,21 @@ pub struct PlantOutput {
 /// Taylor polynomial is used; its truncation error is below 0.01⁶/720 ≈ 1.4e-15 of the amplitude.
 const TAYLOR_LIMIT: f64 = 0.01;
 
+/// `adaptive`: the friction sign counts as smooth where |v| ≥ this many v_ε (there
+/// `sech²(10) ≈ 8e-9`: the sign's slope is below 1e-8 of its value at v = 0).
+const SMOOTH_SIGN_RATIO: f64 = 10.0;
+
+/// `adaptive`: the largest velocity change per one-step sample within the Stribeck bump, in
+/// units of v_s (the bump's derivatives scale with 1/v_s).
+const BUMP_STEP: f64 = 0.1;
+
+/// Beyond `q² = (v/v_s)² > 40` the Stribeck bump is taken as 0 ([`Plant::friction`]).
+const BUMP_EXPONENT: f64 = 40.0;
+
+/// `adaptive`: the largest `ts · smooth_rate` for one RK4 step per sample (RK4's local error on
+/// a mode of rate λ is about `(ts·λ)⁵/120`, below 1e-7 of that mode's amplitude here).
+const SMOOTH_STEP: f64 = 0.1;
+
 /// The plant (43) with its state `x = [x1, x2]`.
 ///
 /// Parameters are validated once by [`Plant::new`]; [`Plant::step`] then cannot fail.
@@ -283,6 +335,17 @@ pub struct Plant {
     max_order: f64,
     /// Per order k = 1..=max: (A cos φ, A sin φ), summed over harmonics of equal order.
     harmonics: Vec<(f64, f64)>,
+    /// `adaptive`: bound on the slope of the right-hand side where the friction sign is
+    /// smooth (|v| ≥ 10 v_ε), 1/s; one RK4 step per sample needs `ts · smooth_rate ≤ 0.1`.
+    smooth_rate: f64,
+    /// `adaptive`: A_f + A_s + Σ|A_k|, the largest friction plus cogging force, V.
+    force_bound: f64,
+    /// `adaptive`: the velocity beyond which the friction sign is not stiff, `10 v_ε` (−∞
+    /// without friction), m/s.
+    smooth_velocity: f64,
+    /// `adaptive`: the velocity beyond which the Stribeck bump is 0, `√40 v_s` (−∞ without
+    /// it), m/s.
+    bump_velocity: f64,
     x1: f64,
     x2: f64,
 }
@@ -310,11 +373,52 @@ impl Plant {
                 slot.1 += h.amplitude * h.phase.sin();
             }
         }
+        let mass = params.total_mass();
+        let friction = params.coulomb_friction + params.stribeck_friction;
+        let wave_number = 2.0 * std::f64::consts::PI / params.cogging_pitch;
+        // Slopes of the right-hand side in the smooth region, 1/s: viscous B/M; the Stribeck
+        // bump's largest slope A_s·√(2/e)/v_s over M; the sign's at |v| = 10 v_ε,
+        // (A_f + A_s)·sech²(10)/v_ε over M; the cogging spring's frequency √(Σ|A_k|·k·2π/p / M).
+        let sech2 = {
+            let c = SMOOTH_SIGN_RATIO.cosh();
+            1.0 / (c * c)
+        };
+        let spring: f64 = params
+            .cogging
+            .iter()
+            .map(|h| h.amplitude.abs() * f64::from(h.order) * wave_number)
+            .sum();
+        let smooth_rate = params.viscous_friction / mass
+            + params.stribeck_friction * (2.0 / std::f64::consts::E).sqrt()
+                / params.stribeck_velocity
+                / mass
+            + friction * sech2 / params.sign_velocity / mass
+            + (spring / mass).sqrt();
+        let force_bound = friction
+            + params
+                .cogging
+                .iter()
+                .map(|h| h.amplitude.abs())
+                .sum::<f64>();
+        let smooth_velocity = if friction == 0.0 {
+            f64::NEG_INFINITY
+        } else {
+            SMOOTH_SIGN_RATIO * params.sign_velocity
+        };
+        let bump_velocity = if params.stribeck_friction == 0.0 {
+            f64::NEG_INFINITY
+        } else {
+            BUMP_EXPONENT.sqrt() * params.stribeck_velocity
+        };
         Ok(Self {
-            inv_mass: 1.0 / params.total_mass(),
+            bump_velocity,
+            smooth_rate,
+            force_bound,
+            smooth_velocity,
+            inv_mass: 1.0 / mass,
             inv_stribeck_velocity: 1.0 / params.stribeck_velocity,
             inv_sign_velocity: 1.0 / params.sign_velocity,
-            wave_number: 2.0 * std::f64::consts::PI / params.cogging_pitch,
+            wave_number,
             max_order: max_order as f64,
             harmonics,
             x1: params.initial_position,
@@ -373,7 +477,7 @@ impl Plant {
         let q = v * self.inv_stribeck_velocity;
         let q2 = q * q;
         // exp(−40) ≈ 4e-18: the bump is below rounding of A_f beyond that.
-        let bump = if q2 > 40.0 {
+        let bump = if q2 > BUMP_EXPONENT {
             0.0
         } else {
             p.stribeck_friction * (-q2).exp()
@@ -466,40 +570,84 @@ impl Plant {
         (x2, force * self.inv_mass)
     }
 
+    /// Whether the velocity provably stays at `|v| ≥ 10 v_ε` (same sign) over the next sample
+    /// of length `ts` with the held force `force = u + d`, and the smooth region's slopes allow
+    /// one RK4 step (`ts · smooth_rate ≤ 0.1`). With `|M v̇| ≤ |force| + B|v| + force_bound`,
+    /// the velocity moves by at most `Δ = ts (|force| + B|v0| + force_bound) / (M − ts B)`.
+    #[inline(always)]
+    fn smooth_over(&self, force: f64, ts: f64) -> bool {
+        if !(ts * self.smooth_rate <= SMOOTH_STEP) {
+            return false;
+        }
+        let v0 = self.x2.abs();
+        let b = self.params.viscous_friction;
+        let dv =
+            ts * (force.abs() + b * v0 + self.force_bound) / (self.params.total_mass() - ts * b);
+        // The Stribeck bump varies on the scale v_s: a step may cross at most 0.1 v_s of it,
+        // unless the whole sample is beyond √40 v_s, where the bump is 0.
+        let bump_ok =
+            dv <= BUMP_STEP * self.params.stribeck_velocity || v0 - dv >= self.bump_velocity;
+        bump_ok && v0 - dv >= self.smooth_velocity
+    }
+
+    /// RK4 over `n` equal sub-steps of `[t0, t0 + ts)` from the current state, with the
+    /// disturbance `d(t, x1, x2)` at every stage.
+    #[inline(always)]
+    fn rk4<F>(&self, anchor: &Anchor, u: f64, t0: f64, ts: f64, n: u32, d: &F) -> (f64, f64)
+    where
+        F: Fn(f64, f64, f64) -> f64,
+    {
+        let h = ts / f64::from(n);
+        let (h2, h6) = (0.5 * h, h * (1.0 / 6.0));
+        let (mut x1, mut x2) = (self.x1, self.x2);
+        for i in 0..n {
+            let t = t0 + f64::from(i) * h;
+            let th = t + h2;
+            let (k1a, k1b) = self.derivative(anchor, x1, x2, u, d(t, x1, x2));
+            let (y1, y2) = (x1 + h2 * k1a, x2 + h2 * k1b);
+            let (k2a, k2b) = self.derivative(anchor, y1, y2, u, d(th, y1, y2));
+            let (y1, y2) = (x1 + h2 * k2a, x2 + h2 * k2b);
+            let (k3a, k3b) = self.derivative(anchor, y1, y2, u, d(th, y1, y2));
+            let (y1, y2) = (x1 + h * k3a, x2 + h * k3b);
+            let (k4a, k4b) = self.derivative(anchor, y1, y2, u, d(t + h, y1, y2));
+            x1 += h6 * (k1a + 2.0 * k2a + 2.0 * k3a + k4a);
+            x2 += h6 * (k1b + 2.0 * k2b + 2.0 * k3b + k4b);
+        }
+        (x1, x2)
+    }
+
     /// Advances one sample of length `ts` with the input `u` (V, saturated then held: ZOH) and a
-    /// disturbance `d` (V) held constant over the sample, by RK4 over `substeps` sub-steps.
+    /// disturbance `d` (V) held constant over the sample, with the scenario's
+    /// [`Integrator`]: `rk4x4`, RK4 over `substeps` sub-steps; `adaptive`, one RK4 step when
+    /// the velocity provably stays beyond 10 v_ε during the sample (the friction sign is then
+    /// not stiff), RK4 over `substeps` sub-steps otherwise (docs/model.md § Plant).
     ///
     /// The caller checks `ts` once ([`PlantParams::check_sample_time`]). Allocation-free.
     #[inline]
     pub fn step(&mut self, u: f64, d: f64, ts: f64) -> PlantOutput {
-        self.step_with(u, 0.0, ts, |_, _, _| d)
+        let u_applied = self.saturate(u);
+        let anchor = self.anchor(self.x1);
+        let n = match self.params.integrator {
+            Integrator::Adaptive if self.smooth_over(u_applied + d, ts) => 1,
+            _ => self.params.substeps,
+        };
+        let (x1, x2) = self.rk4(&anchor, u_applied, 0.0, ts, n, &|_, _, _| d);
+        self.x1 = x1;
+        self.x2 = x2;
+        PlantOutput { x1, x2, u_applied }
     }
 
     /// Like [`Plant::step`] but with a disturbance `d(t, x1, x2)` evaluated at every RK4 stage;
-    /// `t0` is the time at the start of the sample.
+    /// `t0` is the time at the start of the sample. Integrates by RK4 over `substeps`
+    /// sub-steps whatever the integrator (a state-dependent disturbance has no bound for the
+    /// `adaptive` test), so it equals [`Plant::step`] with `rk4x4` for a constant `d`.
     pub fn step_with<F>(&mut self, u: f64, t0: f64, ts: f64, d: F) -> PlantOutput
     where
         F: Fn(f64, f64, f64) -> f64,
     {
         let u_applied = self.saturate(u);
-        let n = self.params.substeps;
-        let h = ts / f64::from(n);
-        let (h2, h6) = (0.5 * h, h * (1.0 / 6.0));
         let anchor = self.anchor(self.x1);
-        let (mut x1, mut x2) = (self.x1, self.x2);
-        for i in 0..n {
-            let t = t0 + f64::from(i) * h;
-            let th = t + h2;
-            let (k1a, k1b) = self.derivative(&anchor, x1, x2, u_applied, d(t, x1, x2));
-            let (y1, y2) = (x1 + h2 * k1a, x2 + h2 * k1b);
-            let (k2a, k2b) = self.derivative(&anchor, y1, y2, u_applied, d(th, y1, y2));
-            let (y1, y2) = (x1 + h2 * k2a, x2 + h2 * k2b);
-            let (k3a, k3b) = self.derivative(&anchor, y1, y2, u_applied, d(th, y1, y2));
-            let (y1, y2) = (x1 + h * k3a, x2 + h * k3b);
-            let (k4a, k4b) = self.derivative(&anchor, y1, y2, u_applied, d(t + h, y1, y2));
-            x1 += h6 * (k1a + 2.0 * k2a + 2.0 * k3a + k4a);
-            x2 += h6 * (k1b + 2.0 * k2b + 2.0 * k3b + k4b);
-        }
+        let (x1, x2) = self.rk4(&anchor, u_applied, t0, ts, self.params.substeps, &d);
         self.x1 = x1;
         self.x2 = x2;
         PlantOutput { x1, x2, u_applied }

@@ -160,3 +160,98 @@ fn throughput() {
         n as f64 * ts / el
     );
 }
+
+#[test]
+fn integrator_is_read_once_from_toml_and_set_and_an_unknown_name_is_refused() {
+    use arrc_sim::{apply_override, ControllerKind, Integrator, Scenario};
+    let mut s = Scenario::preset("tracking").unwrap();
+    assert_eq!(s.plant.integrator, Integrator::Rk4x4);
+    apply_override(
+        &mut s,
+        ControllerKind::Arc,
+        "plant.integrator",
+        toml::Value::String("adaptive".into()),
+    )
+    .unwrap();
+    assert_eq!(s.plant.integrator, Integrator::Adaptive);
+    // The TOML form names it, and reads back to the same scenario.
+    let text = toml::to_string(&s).unwrap();
+    assert!(text.contains("integrator = \"adaptive\""), "{text}");
+    assert_eq!(Scenario::from_toml_str(&text).unwrap(), s);
+    let err = apply_override(
+        &mut s,
+        ControllerKind::Arc,
+        "plant__integrator",
+        toml::Value::String("euler".into()),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        err.contains("euler") && err.contains("rk4x4") && err.contains("adaptive"),
+        "{err}"
+    );
+    assert_eq!(
+        s.plant.integrator,
+        Integrator::Adaptive,
+        "unchanged on error"
+    );
+    for i in Integrator::ALL {
+        let v: Integrator = toml::Value::String(i.name().into()).try_into().unwrap();
+        assert_eq!(v, i);
+    }
+}
+
+/// `adaptive` against RK4 with 64 sub-steps: one step per sample in fast motion, and exactly
+/// `rk4x4` through a velocity reversal.
+#[test]
+fn adaptive_is_one_accurate_step_in_fast_motion_and_rk4x4_near_a_reversal() {
+    use arrc_sim::Integrator;
+    let plant = |integrator, substeps, v0| {
+        Plant::new(PlantParams {
+            integrator,
+            substeps,
+            initial_velocity: v0,
+            ..PlantParams::default()
+        })
+        .unwrap()
+    };
+    // Fast motion: from 0.1 m/s, 1000 samples pushed by 0.2 V (to about 0.4 m/s).
+    let (mut a, mut r) = (
+        plant(Integrator::Adaptive, 4, 0.1),
+        plant(Integrator::Rk4x4, 64, 0.1),
+    );
+    for _ in 0..1000 {
+        a.step(0.2, 0.0, 1e-4);
+        r.step(0.2, 0.0, 1e-4);
+    }
+    assert!(a.x2() > 0.05, "still fast: {}", a.x2());
+    assert!((a.x1() - r.x1()).abs() < 1e-14, "{} vs {}", a.x1(), r.x1());
+    assert!((a.x2() - r.x2()).abs() < 1e-12, "{} vs {}", a.x2(), r.x2());
+    // Through a reversal: from 5 mm/s pushed back by −0.3 V. From the same state, a sample near
+    // the reversal is bit-equal to rk4x4's; over the whole run the answers agree to 1e-14 m.
+    let (mut a, mut b, mut same) = (
+        plant(Integrator::Adaptive, 4, 0.005),
+        plant(Integrator::Rk4x4, 4, 0.005),
+        plant(Integrator::Rk4x4, 4, 0.005),
+    );
+    let (mut equal_steps, mut near) = (0, 0);
+    for _ in 0..400 {
+        same.set_state(a.x1(), a.x2());
+        if a.x2().abs() < 1e-3 {
+            near += 1;
+        }
+        a.step(-0.3, 0.0, 1e-4);
+        same.step(-0.3, 0.0, 1e-4);
+        b.step(-0.3, 0.0, 1e-4);
+        if (a.x1(), a.x2()) == (same.x1(), same.x2()) {
+            equal_steps += 1;
+        }
+    }
+    assert!(b.x2() < -0.01, "reversed: {}", b.x2());
+    assert!(
+        near > 0 && equal_steps >= near,
+        "{equal_steps} bit-equal, {near} near"
+    );
+    assert!(equal_steps < 400, "some samples are one step");
+    assert!((a.x1() - b.x1()).abs() < 1e-14, "{} vs {}", a.x1(), b.x1());
+}

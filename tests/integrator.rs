@@ -1,0 +1,170 @@
+//! The plant's integrators (docs/model.md § Plant, "Integration") on the paper's experiments:
+//! the default `adaptive` against `rk4x4` (RK4, 4 sub-steps in every sample) and against a
+//! reference, RK4 with 64 sub-steps in every sample.
+//!
+//! With the encoder's quantisation off (`sensors.resolution = 0`) the loop is a continuous map
+//! of the plant's state, so the true position x1 of two integrators can be compared sample by
+//! sample: within 1 nm. With the 1 µm encoder on, one flipped rounding forks two closed loops, so
+//! only the table's final errors are compared (within 2 %, or the row is named below).
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use arrc_sim::{
+    apply_override, paper_experiments, run, Experiment, Hooks, Integrator, Profile, RunOptions,
+    RunResult, Scenario, System,
+};
+
+/// `e`'s scenario on `profile` with `plant.integrator` and `plant.substeps` set by the path a
+/// user would use (`--set`), and the encoder's quantisation off when `exact`.
+fn scenario(
+    e: &Experiment,
+    profile: Profile,
+    integrator: Integrator,
+    substeps: i64,
+    exact: bool,
+) -> Scenario {
+    let mut s = e.scenario(profile).unwrap();
+    let set = |s: &mut Scenario, k: &str, v: toml::Value| {
+        apply_override(s, e.controller, k, v).unwrap();
+    };
+    set(
+        &mut s,
+        "plant.integrator",
+        toml::Value::String(integrator.name().into()),
+    );
+    set(&mut s, "plant.substeps", toml::Value::Integer(substeps));
+    if exact {
+        set(&mut s, "sensors.resolution", toml::Value::Float(0.0));
+    }
+    assert_eq!(s.plant.integrator, integrator);
+    s
+}
+
+fn sim(s: &Scenario, e: &Experiment) -> RunResult {
+    run(s, e.controller, &RunOptions::default(), Hooks::default()).unwrap()
+}
+
+/// max over the samples of |x1_a − x1_b|, m.
+fn max_dx1(a: &RunResult, b: &RunResult) -> f64 {
+    let (xa, xb) = (a.trace.signal("x1").unwrap(), b.trace.signal("x1").unwrap());
+    assert_eq!(xa.len(), xb.len());
+    xa.iter()
+        .zip(xb)
+        .fold(0.0_f64, |m, (p, q)| m.max((p - q).abs()))
+}
+
+/// The motor experiments of `arrc-sim paper` (the first-order system has its own integrator).
+fn motor_experiments() -> Vec<Experiment> {
+    paper_experiments()
+        .into_iter()
+        .filter(|e| Scenario::preset(e.scenario).unwrap().system == System::Motor)
+        .collect()
+}
+
+/// Quantisation off, ideal profile, the presets without noise (the loops that do not amplify a
+/// difference of integration: there `rk4x4` itself is within 1 nm of RK4 with 64 sub-steps,
+/// except ARC, ARRC and arrc-q on `tracking-step`, 1.3-3.6 nm): every experiment's x1 within
+/// 1 nm of `rk4x4` (measured: at most 7.3e-11 m).
+#[test]
+fn adaptive_x1_is_within_1_nm_of_rk4x4() {
+    let mut worst = 0.0_f64;
+    for e in motor_experiments() {
+        if e.scenario == "noise" {
+            continue;
+        }
+        let profile = Profile::Ideal;
+        let adaptive = sim(&scenario(&e, profile, Integrator::Adaptive, 4, true), &e);
+        let rk4x4 = sim(&scenario(&e, profile, Integrator::Rk4x4, 4, true), &e);
+        let d = max_dx1(&adaptive, &rk4x4);
+        println!("{:<16} {:<12} max |dx1| {d:.3e} m", e.scenario, e.label);
+        assert!(d <= 1e-9, "{} {}: {d:e} m", e.scenario, e.label);
+        worst = worst.max(d);
+    }
+    println!("worst: {worst:.3e} m");
+}
+
+/// Quantisation off, every motor experiment on both profiles against RK4 with 64 sub-steps in
+/// every sample: `adaptive` within 1 nm where `rk4x4` is, and elsewhere no farther from the
+/// reference than `rk4x4` is (+5 %). The rows where `rk4x4` is farther than 1 nm are the loops
+/// that amplify any difference (position and velocity noise, the plain ARRC's and DTRC's high
+/// gains at high frequency; docs/model.md § Plant). About 20 s:
+/// `cargo test --test integrator -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn adaptive_x1_against_rk4_64_is_as_rk4x4() {
+    let mut failed = Vec::new();
+    let mut over = 0;
+    for profile in Profile::ALL {
+        for e in motor_experiments() {
+            let adaptive = sim(&scenario(&e, profile, Integrator::Adaptive, 4, true), &e);
+            let rk4x4 = sim(&scenario(&e, profile, Integrator::Rk4x4, 4, true), &e);
+            let reference = sim(&scenario(&e, profile, Integrator::Rk4x4, 64, true), &e);
+            let to_ref = max_dx1(&adaptive, &reference);
+            let rk4x4_to_ref = max_dx1(&rk4x4, &reference);
+            let to_rk4x4 = max_dx1(&adaptive, &rk4x4);
+            println!(
+                "{profile:?} {:<16} {:<12} max |dx1|: adaptive to RK4x64 {to_ref:.3e} m, rk4x4 \
+                 to RK4x64 {rk4x4_to_ref:.3e} m, adaptive to rk4x4 {to_rk4x4:.3e} m",
+                e.scenario, e.label,
+            );
+            let ok = if rk4x4_to_ref <= 1e-9 {
+                to_ref <= 1e-9 && to_rk4x4 <= 1e-9
+            } else {
+                over += 1;
+                to_ref <= 1.05 * rk4x4_to_ref
+            };
+            if !ok {
+                failed.push(format!("{profile:?} {} {}", e.scenario, e.label));
+            }
+        }
+    }
+    println!("rows where rk4x4 is over 1 nm from RK4x64: {over}");
+    assert!(failed.is_empty(), "{failed:?}");
+}
+
+/// The 1 µm encoder on (the paper table as `arrc-sim paper` prints it): `adaptive`'s final
+/// errors against `rk4x4`'s, row by row, on both profiles. One flipped count forks two closed
+/// loops, so a final error (a maximum over the last period of a loop that sees 1 µm counts)
+/// moves with any change of the integration at the 1e-12 m level: the same rows move as much
+/// between `rk4x4` and RK4 with 8 sub-steps in every sample (printed beside). A row may move by
+/// more than 2 % only by less than one encoder count (1 µm), or, for the plain ARRC whose
+/// learning amplifies such differences over the run (README, "Why ARRC does not converge
+/// here"), by less than 20 %.
+#[test]
+fn adaptive_moves_the_paper_tables_final_errors_by_at_most_2_percent_or_a_count() {
+    let mut failed = Vec::new();
+    for profile in Profile::ALL {
+        for e in motor_experiments() {
+            let run = |i, n| {
+                sim(&scenario(&e, profile, i, n, false), &e)
+                    .metrics
+                    .final_error
+            };
+            let (new, old) = (run(Integrator::Adaptive, 4), run(Integrator::Rk4x4, 4));
+            let finer = run(Integrator::Rk4x4, 8);
+            let moved = new / old - 1.0;
+            println!(
+                "{profile:?} {:<16} {:<12} final {:.3} um, rk4x4 {:.3} um: {:+.2} % ({:+.3} um); \
+                 RK4x8 {:.3} um: {:+.2} %",
+                e.scenario,
+                e.label,
+                new * 1e6,
+                old * 1e6,
+                100.0 * moved,
+                (new - old) * 1e6,
+                finer * 1e6,
+                100.0 * (finer / old - 1.0),
+            );
+            let plain_arrc = e.controller == arrc_sim::ControllerKind::Arrc;
+            let ok = moved.abs() <= 0.02
+                || (new - old).abs() < 1e-6
+                || (plain_arrc && moved.abs() <= 0.2);
+            if !ok {
+                failed.push(format!("{profile:?} {} {}", e.scenario, e.label));
+            }
+        }
+    }
+    assert!(
+        failed.is_empty(),
+        "moved by more than 2 % and a count: {failed:?}"
+    );
+}
