@@ -305,6 +305,11 @@ pub struct PlantOutput {
 /// Taylor polynomial is used; its truncation error is below 0.01⁶/720 ≈ 1.4e-15 of the amplitude.
 const TAYLOR_LIMIT: f64 = 0.01;
 
+/// `adaptive`: the phase (rad) of the highest cogging harmonic over which the degree-7 Taylor
+/// polynomial of the one-step samples is used; truncation below 0.05⁸/8! ≈ 1e-15 of the
+/// amplitude, and it serves several samples at the paper's speeds.
+const WIDE_TAYLOR_LIMIT: f64 = 0.05;
+
 /// `adaptive`: the friction sign counts as smooth where |v| ≥ this many v_ε (there
 /// `sech²(10) ≈ 8e-9`: the sign's slope is below 1e-8 of its value at v = 0).
 const SMOOTH_SIGN_RATIO: f64 = 10.0;
@@ -346,16 +351,19 @@ pub struct Plant {
     /// `adaptive`: the velocity beyond which the Stribeck bump is 0, `√40 v_s` (−∞ without
     /// it), m/s.
     bump_velocity: f64,
+    /// `adaptive`: the degree-7 cogging polynomial of the one-step samples, kept over samples
+    /// while they stay within its reach (its `x1` is NaN when there is none).
+    wide: Anchor<8>,
     x1: f64,
     x2: f64,
 }
 
 /// Taylor expansion of the cogging force about the position at the start of a sample.
-#[derive(Clone, Copy)]
-struct Anchor {
+#[derive(Debug, Clone, Copy)]
+struct Anchor<const K: usize> {
     x1: f64,
-    /// Coefficients c_n = F_EM⁽ⁿ⁾(x1)/n!, n = 0..=5.
-    coeffs: [f64; 6],
+    /// Coefficients c_n = F_EM⁽ⁿ⁾(x1)/n!, n = 0..K (degree K − 1).
+    coeffs: [f64; K],
     /// Largest |x − x1| for which the polynomial is used.
     reach: f64,
 }
@@ -411,6 +419,11 @@ impl Plant {
             BUMP_EXPONENT.sqrt() * params.stribeck_velocity
         };
         Ok(Self {
+            wide: Anchor {
+                x1: f64::NAN,
+                coeffs: [0.0; 8],
+                reach: 0.0,
+            },
             bump_velocity,
             smooth_rate,
             force_bound,
@@ -446,12 +459,14 @@ impl Plant {
     pub fn set_state(&mut self, x1: f64, x2: f64) {
         self.x1 = x1;
         self.x2 = x2;
+        self.wide.x1 = f64::NAN;
     }
 
     /// Returns the state to `(initial_position, initial_velocity)`.
     pub fn reset(&mut self) {
         self.x1 = self.params.initial_position;
         self.x2 = self.params.initial_velocity;
+        self.wide.x1 = f64::NAN;
     }
 
     /// The saturated input `clamp(u, −saturation, saturation)`; NaN stays NaN.
@@ -499,10 +514,11 @@ impl Plant {
             .sum()
     }
 
-    /// The Taylor expansion of the cogging force about `x0` (one `sin_cos` per sample; the
-    /// harmonics by the angle-addition recurrence).
-    fn anchor(&self, x0: f64) -> Anchor {
-        let mut coeffs = [0.0; 6];
+    /// The degree-(K − 1) Taylor expansion of the cogging force about `x0` (one `sin_cos`; the
+    /// harmonics by the angle-addition recurrence), used while the highest harmonic's phase
+    /// moves at most `limit` rad.
+    fn anchor<const K: usize>(&self, x0: f64, limit: f64) -> Anchor<K> {
+        let mut coeffs = [0.0; K];
         if self.harmonics.is_empty() {
             return Anchor {
                 x1: x0,
@@ -535,25 +551,34 @@ impl Plant {
                 wn *= w;
             }
         }
-        const INV_FACTORIAL: [f64; 6] = [1.0, 1.0, 0.5, 1.0 / 6.0, 1.0 / 24.0, 1.0 / 120.0];
+        const INV_FACTORIAL: [f64; 8] = [
+            1.0,
+            1.0,
+            0.5,
+            1.0 / 6.0,
+            1.0 / 24.0,
+            1.0 / 120.0,
+            1.0 / 720.0,
+            1.0 / 5040.0,
+        ];
         for (c, f) in coeffs.iter_mut().zip(INV_FACTORIAL) {
             *c *= f;
         }
         Anchor {
             x1: x0,
             coeffs,
-            reach: TAYLOR_LIMIT / (self.max_order * self.wave_number),
+            reach: limit / (self.max_order * self.wave_number),
         }
     }
 
-    /// Cogging force at `x1` from the sample's Taylor expansion, or directly when `x1` is
-    /// beyond its reach (fast motion).
+    /// Cogging force at `x1` from a Taylor expansion, or directly when `x1` is beyond its
+    /// reach (fast motion).
     #[inline(always)]
-    fn cogging_fast(&self, anchor: &Anchor, x1: f64) -> f64 {
+    fn cogging_fast<const K: usize>(&self, anchor: &Anchor<K>, x1: f64) -> f64 {
         let dx = x1 - anchor.x1;
         if dx.abs() <= anchor.reach {
-            let c = &anchor.coeffs;
-            c[0] + dx * (c[1] + dx * (c[2] + dx * (c[3] + dx * (c[4] + dx * c[5]))))
+            // Horner: c0 + dx (c1 + dx (c2 + …)).
+            anchor.coeffs.iter().rev().fold(0.0, |acc, &c| acc * dx + c)
         } else {
             self.cogging(x1)
         }
@@ -561,7 +586,14 @@ impl Plant {
 
     /// Right-hand side of (43): (ẋ1, ẋ2).
     #[inline(always)]
-    fn derivative(&self, anchor: &Anchor, x1: f64, x2: f64, u: f64, d: f64) -> (f64, f64) {
+    fn derivative<const K: usize>(
+        &self,
+        anchor: &Anchor<K>,
+        x1: f64,
+        x2: f64,
+        u: f64,
+        d: f64,
+    ) -> (f64, f64) {
         let force = u
             - self.params.viscous_friction * x2
             - self.friction(x2)
@@ -574,10 +606,12 @@ impl Plant {
     /// of length `ts` with the held force `force = u + d`, and the smooth region's slopes allow
     /// one RK4 step (`ts · smooth_rate ≤ 0.1`). With `|M v̇| ≤ |force| + B|v| + force_bound`,
     /// the velocity moves by at most `Δ = ts (|force| + B|v0| + force_bound) / (M − ts B)`.
+    ///
+    /// Returns `Δ` when the sample is smooth.
     #[inline(always)]
-    fn smooth_over(&self, force: f64, ts: f64) -> bool {
+    fn smooth_over(&self, force: f64, ts: f64) -> Option<f64> {
         if !(ts * self.smooth_rate <= SMOOTH_STEP) {
-            return false;
+            return None;
         }
         let v0 = self.x2.abs();
         let b = self.params.viscous_friction;
@@ -587,13 +621,21 @@ impl Plant {
         // unless the whole sample is beyond √40 v_s, where the bump is 0.
         let bump_ok =
             dv <= BUMP_STEP * self.params.stribeck_velocity || v0 - dv >= self.bump_velocity;
-        bump_ok && v0 - dv >= self.smooth_velocity
+        (bump_ok && v0 - dv >= self.smooth_velocity).then_some(dv)
     }
 
     /// RK4 over `n` equal sub-steps of `[t0, t0 + ts)` from the current state, with the
     /// disturbance `d(t, x1, x2)` at every stage.
     #[inline(always)]
-    fn rk4<F>(&self, anchor: &Anchor, u: f64, t0: f64, ts: f64, n: u32, d: &F) -> (f64, f64)
+    fn rk4<F, const K: usize>(
+        &self,
+        anchor: &Anchor<K>,
+        u: f64,
+        t0: f64,
+        ts: f64,
+        n: u32,
+        d: &F,
+    ) -> (f64, f64)
     where
         F: Fn(f64, f64, f64) -> f64,
     {
@@ -626,12 +668,33 @@ impl Plant {
     #[inline]
     pub fn step(&mut self, u: f64, d: f64, ts: f64) -> PlantOutput {
         let u_applied = self.saturate(u);
-        let anchor = self.anchor(self.x1);
-        let n = match self.params.integrator {
-            Integrator::Adaptive if self.smooth_over(u_applied + d, ts) => 1,
-            _ => self.params.substeps,
+        let smooth = match self.params.integrator {
+            Integrator::Adaptive => self.smooth_over(u_applied + d, ts),
+            Integrator::Rk4x4 => None,
         };
-        let (x1, x2) = self.rk4(&anchor, u_applied, 0.0, ts, n, &|_, _, _| d);
+        let (x1, x2) = match smooth {
+            Some(dv) => {
+                // One step, with the wide cogging polynomial kept while the whole sample stays
+                // within its reach (|x − anchor| ≤ |x1 − anchor| + (|v0| + Δ) ts).
+                let travel = (self.x2.abs() + dv) * ts;
+                if !((self.x1 - self.wide.x1).abs() + travel <= self.wide.reach) {
+                    self.wide = self.anchor(self.x1, WIDE_TAYLOR_LIMIT);
+                }
+                let anchor = self.wide;
+                self.rk4(&anchor, u_applied, 0.0, ts, 1, &|_, _, _| d)
+            }
+            None => {
+                let anchor: Anchor<6> = self.anchor(self.x1, TAYLOR_LIMIT);
+                self.rk4(
+                    &anchor,
+                    u_applied,
+                    0.0,
+                    ts,
+                    self.params.substeps,
+                    &|_, _, _| d,
+                )
+            }
+        };
         self.x1 = x1;
         self.x2 = x2;
         PlantOutput { x1, x2, u_applied }
@@ -646,7 +709,7 @@ impl Plant {
         F: Fn(f64, f64, f64) -> f64,
     {
         let u_applied = self.saturate(u);
-        let anchor = self.anchor(self.x1);
+        let anchor: Anchor<6> = self.anchor(self.x1, TAYLOR_LIMIT);
         let (x1, x2) = self.rk4(&anchor, u_applied, t0, ts, self.params.substeps, &d);
         self.x1 = x1;
         self.x2 = x2;
@@ -745,10 +808,16 @@ mod tests {
         };
         let plant = Plant::new(params).unwrap();
         for &x0 in &[0.0, 0.0123, -0.4, 1.7] {
-            let anchor = plant.anchor(x0);
+            let anchor: Anchor<6> = plant.anchor(x0, TAYLOR_LIMIT);
+            let wide: Anchor<8> = plant.anchor(x0, WIDE_TAYLOR_LIMIT);
             for &dx in &[0.0, 1e-7, -3e-5, 4e-4, -3e-4, 2e-3, -0.05] {
                 let fast = plant.cogging_fast(&anchor, x0 + dx);
                 let direct = plant.cogging(x0 + dx);
+                let wide = plant.cogging_fast(&wide, x0 + dx);
+                assert!(
+                    (wide - direct).abs() < 1e-15,
+                    "wide x0 {x0} dx {dx}: {wide} vs {direct}"
+                );
                 assert!(
                     (fast - direct).abs() < 1e-15,
                     "x0 {x0} dx {dx}: {fast} vs {direct}"
