@@ -348,3 +348,29 @@ fn a_faulty_preset_runs_from_the_cli_and_faults_can_be_set() {
     ]);
     assert!(err.contains("faults[1].duration_s"), "{err}");
 }
+
+/// `--set plant.integrator=...`: both integrators run, each twice with the same bytes on stdout
+/// (deterministic), and an unknown name is refused with the allowed ones.
+#[test]
+fn set_plant_integrator_runs_both_and_refuses_an_unknown_one() {
+    let run = |value: &str| {
+        cli()
+            .args(["run", "--scenario", "tracking", "--controller", "arc"])
+            .args(["--duration", "0.5", "--set"])
+            .arg(format!("plant.integrator={value}"))
+            .output()
+            .unwrap()
+    };
+    for name in ["rk4x4", "adaptive"] {
+        let (a, b) = (run(name), run(name));
+        assert!(a.status.success(), "{}", String::from_utf8_lossy(&a.stderr));
+        assert_eq!(a.stdout, b.stdout, "{name}");
+    }
+    let bad = run("euler");
+    assert!(!bad.status.success());
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(
+        err.contains("euler") && err.contains("rk4x4") && err.contains("adaptive"),
+        "{err}"
+    );
+}
