@@ -18,14 +18,19 @@
 //!   has a first harmonic of 0.02 V and a second of 0.005 V. It depends on position only (the
 //!   `x2` argument of (43) is not used by this model).
 //! * The actuator is a zero-order hold with saturation: the saturated input is held constant over
-//!   the whole sample while the state is integrated by classic RK4 over `substeps` equal sub-steps.
+//!   the whole sample while the state is integrated by the scenario's [`Integrator`]: classic RK4
+//!   over `substeps` equal sub-steps (`rk4x4`, the default), or one RK4 step in the samples that
+//!   provably stay away from a velocity reversal and `rk4x4` in the others (`adaptive`;
+//!   docs/model.md § Plant says what was measured).
 //!
-//! [`Plant::step`] allocates nothing and calls `sin_cos` once per sample for the cogging term: at
+//! [`Plant::step`] allocates nothing and, with `rk4x4` (and in `adaptive`'s samples near a
+//! reversal), calls `sin_cos` once per sample for the cogging term: at
 //! the sample's start position it builds the degree-5 Taylor polynomial of F_EM (harmonics by the
 //! angle-addition recurrence) and evaluates that polynomial at the RK4 stages. While the highest
 //! harmonic's phase moves less than 0.01 rad within the sample (up to ≈ 0.5 m/s at 10 kHz with
 //! the default pitch and harmonics) this is exact to rounding (truncation < 1.4e-15 of the
-//! amplitude); beyond that the stages evaluate F_EM directly.
+//! amplitude); beyond that the stages evaluate F_EM directly. `adaptive`'s one-step samples use
+//! a degree-7 polynomial with a 0.05 rad reach instead, kept over the samples that stay within it.
 
 use serde::{Deserialize, Serialize};
 
@@ -610,7 +615,9 @@ impl Plant {
     /// Returns `Δ` when the sample is smooth.
     #[inline(always)]
     fn smooth_over(&self, force: f64, ts: f64) -> Option<f64> {
-        if !(ts * self.smooth_rate <= SMOOTH_STEP) {
+        // (NaN compares false: not smooth.)
+        let slopes_fit = ts * self.smooth_rate <= SMOOTH_STEP;
+        if !slopes_fit {
             return None;
         }
         let v0 = self.x2.abs();
@@ -677,7 +684,9 @@ impl Plant {
                 // One step, with the wide cogging polynomial kept while the whole sample stays
                 // within its reach (|x − anchor| ≤ |x1 − anchor| + (|v0| + Δ) ts).
                 let travel = (self.x2.abs() + dv) * ts;
-                if !((self.x1 - self.wide.x1).abs() + travel <= self.wide.reach) {
+                // (NaN, no polynomial yet, compares false: a new one.)
+                let within = (self.x1 - self.wide.x1).abs() + travel <= self.wide.reach;
+                if !within {
                     self.wide = self.anchor(self.x1, WIDE_TAYLOR_LIMIT);
                 }
                 let anchor = self.wide;
