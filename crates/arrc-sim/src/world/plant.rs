@@ -76,9 +76,10 @@ pub enum Integrator {
     Rk4x4,
     /// One RK4 step per sample where the friction sign is not stiff over the whole sample
     /// (the velocity provably stays beyond 10 v_ε, see [`Plant::step`]); RK4 over `substeps`
-    /// sub-steps, exactly as `rk4x4`, in the samples near a velocity reversal. 2-3× faster
-    /// closed loops; not the default, because on the loops that amplify differences of
-    /// integration it moves x1 by more than 1 nm from `rk4x4` (docs/model.md § Plant).
+    /// sub-steps, exactly as `rk4x4`, in the samples near a velocity reversal. About 2× faster
+    /// unlogged tracking loops, x1 within 3e-14 m of `rk4x4` on the paper's experiments; not
+    /// (yet) the default, because neither is within 1 nm of a 64-sub-step reference on the
+    /// loops with noise (docs/model.md § Plant).
     Adaptive,
 }
 
