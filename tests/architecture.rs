@@ -110,7 +110,7 @@ fn folders_import_only_those_above_them() {
         let below: Vec<&str> = order[i + 1..]
             .iter()
             .copied()
-            .chain(["sweep", "experiments", "mcap_log"])
+            .chain(["sweep", "experiments", "contouring", "mcap_log"])
             .filter(|m| !(*folder == "run" && *m == "mcap_log"))
             .collect();
         let (files, _) = listing(&src.join(folder));

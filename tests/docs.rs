@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use arrc_sim::mcap_log::{Compression, Precision, WriteOptions};
 use arrc_sim::{
     run_with, ControllerKind, LogOptions, LogSink, Recording, RunOptions, Scenario, Signal,
-    FAULT_SIGNALS, LOOP_SIGNALS,
+    CONTOUR_SIGNALS, FAULT_SIGNALS, LOOP_SIGNALS,
 };
 
 fn root() -> &'static Path {
@@ -39,6 +39,7 @@ fn model_md_signal_tables_are_the_signal_tables() {
     for (name, table) in [
         ("LOOP_SIGNALS", &LOOP_SIGNALS[..]),
         ("FAULT_SIGNALS", &FAULT_SIGNALS[..]),
+        ("CONTOUR_SIGNALS", &CONTOUR_SIGNALS[..]),
     ] {
         let expected = rows(table);
         assert!(

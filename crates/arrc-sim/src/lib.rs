@@ -24,6 +24,9 @@
 //! * [`design`]: the bounds (47) of a scenario's stage, the smallest gains of (50), the bound h of
 //!   (49) and the verdict on the scenario's own gains (`arrc-sim design`).
 //! * [`sweep`]: gain grids and Monte Carlo seeds run in parallel, one table row per run.
+//! * [`XyScenario`] / [`run_xy`]: the two-axis X-Y stage on a [`Contour`] (circle, figure-8, a
+//!   pair of references), the same per-axis loop twice, with the contour error and the
+//!   circular test's figures ([`ContourMetrics`]).
 //!
 //! Everything is `f64`, deterministic (seeded ChaCha streams, no wall clock) and allocation-free
 //! per sample.
@@ -43,6 +46,7 @@
 // The files are grouped by what they are (ARCHITECTURE.md): the world the loop acts on, the
 // scenarios that describe a run, the controllers, the run itself and its sinks, and sweeps of
 // many runs. Everything public is re-exported here, so paths do not change with the layout.
+mod contouring;
 mod controllers;
 pub mod design;
 mod error;
@@ -55,6 +59,7 @@ mod signals;
 pub mod sweep;
 mod world;
 
+pub use contouring::*;
 pub use controllers::*;
 pub use error::{compact, one_line, ParseDetail, Result, SimError};
 pub use experiments::*;

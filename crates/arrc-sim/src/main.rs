@@ -7,7 +7,7 @@ use std::process::ExitCode;
 use arrc_sim::mcap_log::{Compression, Precision, WriteOptions};
 use arrc_sim::{
     apply_override, format_table, paper_experiments, run_with, ControllerKind, LogOptions, LogSink,
-    Profile, Recording, RunOptions, RunResult, Scenario, SimError,
+    Profile, Recording, RunOptions, RunResult, Scenario, SimError, XyControllers, XyScenario,
 };
 use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -60,8 +60,20 @@ enum Command {
         /// Unmodelled parts: `ideal` (the preset as is) or `paper` (calibrated noise and cogging).
         #[arg(long, value_enum, default_value_t = Profile::Ideal)]
         profile: Profile,
+        /// X-Y scenarios: add Koren's cross-coupling to the axes' controllers (with `--controller
+        /// pid`: the cross-coupled PD).
+        #[arg(long = "cross-coupled")]
+        cross_coupled: bool,
         #[command(flatten)]
         log: LogArgs,
+    },
+    /// Run the `circle` X-Y preset with PD, cross-coupled PD, ARC, ARRC and arrc-q, and print
+    /// the max contour error and the largest reversal spike of each revolution (the README's
+    /// table).
+    Contouring {
+        /// Number of revolutions.
+        #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..=1000))]
+        revolutions: u64,
     },
     /// Run every experiment of the paper, print one table and write one MCAP per run.
     Paper {
@@ -158,19 +170,59 @@ fn main() -> ExitCode {
             out,
             set,
             profile,
-            log,
-        } => cmd_run(
+            cross_coupled,
+            log: _,
+        } if is_xy(&scenario) => cmd_run_xy(
             &scenario,
-            controller,
+            XyControllers {
+                cross_coupled,
+                ..XyControllers::both(controller)
+            },
             RunOptions {
                 seed,
                 duration_s: duration,
             },
-            out.as_deref(),
-            &set,
+            &[
+                out.is_some().then_some("--out"),
+                (!set.is_empty()).then_some("--set"),
+            ],
             profile,
-            &log,
         ),
+        Command::Run {
+            scenario,
+            controller,
+            seed,
+            duration,
+            out,
+            set,
+            profile,
+            cross_coupled,
+            log,
+        } => {
+            if cross_coupled {
+                Err(SimError::Inconsistent {
+                    field: "--cross-coupled".into(),
+                    reason: "only for X-Y scenarios (circle, figure8, a file with [contour])"
+                        .into(),
+                })
+            } else {
+                cmd_run(
+                    &scenario,
+                    controller,
+                    RunOptions {
+                        seed,
+                        duration_s: duration,
+                    },
+                    out.as_deref(),
+                    &set,
+                    profile,
+                    &log,
+                )
+            }
+        }
+        Command::Contouring { revolutions } => {
+            arrc_sim::contouring_table(revolutions as usize).and_then(|t| emit(&t))
+        }
         Command::Paper {
             out_dir,
             profile,
@@ -238,6 +290,12 @@ macro_rules! out {
 fn cmd_scenarios() -> Result<(), SimError> {
     for name in Scenario::preset_names() {
         match Scenario::preset(name) {
+            Ok(s) => out!("{name:<17} {}", s.description),
+            Err(e) => out!("{name:<17} ({e})"),
+        }
+    }
+    for name in XyScenario::preset_names() {
+        match XyScenario::preset(name) {
             Ok(s) => out!("{name:<17} {}", s.description),
             Err(e) => out!("{name:<17} ({e})"),
         }
@@ -404,6 +462,124 @@ fn cmd_run(
         Some(Ok(p)) => out!("log: {}", p.display()),
         Some(Err(e)) => return Err(e),
         None => {}
+    }
+    Ok(())
+}
+
+/// Whether `name` is an X-Y preset or a TOML file with a `[contour]` table.
+fn is_xy(name: &str) -> bool {
+    XyScenario::preset_names().contains(&name)
+        || (!Scenario::preset_names().contains(&name)
+            && std::fs::read_to_string(name).is_ok_and(|t| XyScenario::is_xy_text(&t)))
+}
+
+/// `arrc-sim run` on an X-Y scenario: the per-revolution contour table and each axis's
+/// metrics. `refused` names the single-axis options given that X-Y runs do not take yet.
+fn cmd_run_xy(
+    name: &str,
+    controllers: XyControllers,
+    options: RunOptions,
+    refused: &[Option<&str>],
+    profile: Profile,
+) -> Result<(), SimError> {
+    if let Some(flag) = refused.iter().flatten().next() {
+        return Err(SimError::Inconsistent {
+            field: (*flag).into(),
+            reason: "not available for X-Y scenarios yet".into(),
+        });
+    }
+    if profile != Profile::Ideal {
+        return Err(SimError::Inconsistent {
+            field: "--profile".into(),
+            reason: "X-Y scenarios run the ideal profile only".into(),
+        });
+    }
+    let scenario = if XyScenario::preset_names().contains(&name) {
+        XyScenario::preset(name)?
+    } else {
+        XyScenario::from_file(name)?
+    };
+    let pb = progress_bar(
+        scenario.samples(),
+        &format!("{} {controllers}", scenario.name),
+    );
+    let mut tick = |done: u64, _total: u64| {
+        if let Some(pb) = &pb {
+            pb.set_position(done);
+        }
+        true
+    };
+    let r = arrc_sim::run_xy(
+        &scenario,
+        controllers,
+        &options,
+        arrc_sim::XyRecording {
+            trace_every: None,
+            progress: Some(&mut tick),
+        },
+    )?;
+    if let Some(pb) = &pb {
+        pb.finish_and_clear();
+    }
+    out!(
+        "scenario {} | controllers {} | seed {} | {} samples | X held {} saturated {} | Y held {} \
+         saturated {}",
+        r.scenario.name,
+        r.controllers,
+        r.scenario.seed,
+        r.samples,
+        r.x.counts.held,
+        r.x.counts.saturated,
+        r.y.counts.held,
+        r.y.counts.saturated
+    );
+    let circle = r.scenario.contour.circle().is_some();
+    let mut head = format!(
+        "{:>4} {:>9} {:>10} {:>10} {:>9} {:>9}",
+        "rev", "start s", "max|eps| um", "rms eps um", "max|ex| um", "max|ey| um"
+    );
+    if circle {
+        head.push_str(&format!(
+            " {:>9} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8}",
+            "circ. um", "rad+ um", "rad- um", "0deg um", "90deg um", "180deg", "270deg"
+        ));
+    }
+    out!("{head}");
+    for p in &r.contour.per_revolution {
+        let mut line = format!(
+            "{:>4} {:>9.3} {:>10.3} {:>10.3} {:>9.3} {:>9.3}",
+            p.index,
+            p.start_time,
+            p.max_contour_error * 1e6,
+            p.rms_contour_error * 1e6,
+            p.max_e_x * 1e6,
+            p.max_e_y * 1e6
+        );
+        if let Some(c) = &p.circle {
+            line.push_str(&format!(
+                " {:>9.3} {:>8.3} {:>8.3} {:>+8.3} {:>+8.3} {:>+8.3} {:>+8.3}",
+                c.circular_deviation * 1e6,
+                c.radial_max * 1e6,
+                c.radial_min * 1e6,
+                c.reversal_spikes[0] * 1e6,
+                c.reversal_spikes[1] * 1e6,
+                c.reversal_spikes[2] * 1e6,
+                c.reversal_spikes[3] * 1e6
+            ));
+        }
+        if !p.complete {
+            line.push_str("  (partial)");
+        }
+        out!("{line}");
+    }
+    for (axis, a) in [("X", &r.x), ("Y", &r.y)] {
+        out!(
+            "{axis} axis ({}): transient {:.3} um | final {:.3} um | chattering {:.4} mV",
+            a.settings.kind(),
+            a.metrics.transient * 1e6,
+            a.metrics.final_error * 1e6,
+            a.metrics.chattering * 1e3
+        );
     }
     Ok(())
 }

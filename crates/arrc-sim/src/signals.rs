@@ -149,6 +149,53 @@ pub const FAULT_SIGNALS: [Signal; 7] = [
     ),
 ];
 
+/// Topic of an X-Y run's contour in the MCAP log (one message a logged sample).
+pub const CONTOUR_TOPIC: &str = "/contour";
+/// Protobuf message of [`CONTOUR_TOPIC`].
+pub const CONTOUR_MESSAGE: &str = "arrc.Contour";
+
+/// Index of each signal of [`CONTOUR_SIGNALS`], in table order.
+#[allow(missing_docs)]
+pub mod contour_index {
+    pub const T: usize = 0;
+    pub const X_TOOL: usize = 1;
+    pub const Y_TOOL: usize = 2;
+    pub const X_D: usize = 3;
+    pub const Y_D: usize = 4;
+    pub const CONTOUR_ERROR: usize = 5;
+    pub const PHASE: usize = 6;
+    pub const EPS_HAT: usize = 7;
+}
+
+/// What an X-Y run records at every sample besides each axis's [`LOOP_SIGNALS`] and
+/// controller signals (docs/model.md § X-Y stage): the tool's path and its contour error.
+pub const CONTOUR_SIGNALS: [Signal; 8] = [
+    sig("t", "s", "sample time t_k = k / sample_rate_hz"),
+    sig(
+        "x_tool",
+        "m",
+        "true tool position, X (the axes' positions through the stage geometry)",
+    ),
+    sig("y_tool", "m", "true tool position, Y"),
+    sig("x_d", "m", "desired position on the contour, X"),
+    sig("y_d", "m", "desired position on the contour, Y"),
+    sig(
+        "contour_error",
+        "m",
+        "signed shortest distance of the true tool position to the contour",
+    ),
+    sig(
+        "phase",
+        "1",
+        "revolutions of the contour done (from the smooth start)",
+    ),
+    sig(
+        "eps_hat",
+        "m",
+        "estimated contour error of the cross-coupled PD (0 without cross-coupling)",
+    ),
+];
+
 /// The position of `name` in `signals`.
 pub fn position(signals: &[Signal], name: &str) -> Option<usize> {
     signals.iter().position(|s| s.name == name)

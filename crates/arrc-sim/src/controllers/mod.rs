@@ -13,6 +13,7 @@
 
 mod arc;
 mod arrc;
+mod cross_coupled;
 mod dtrc;
 mod pid;
 pub mod settings;
@@ -27,6 +28,7 @@ use serde_json::Value;
 
 pub use arc::{ArcSettings, FirstOrderArcSettings, FourierSettings};
 pub use arrc::{ArrcQSettings, ArrcSettings, FirstOrderArrcSettings, RECOMMENDED_Q};
+pub use cross_coupled::CrossCoupling;
 pub use dtrc::{DtrcLoopSettings, DtrcSettings};
 pub use pid::PidSettings;
 pub use settings::Flat;

@@ -17,21 +17,17 @@
 //! for ([`run`] keeps every sample, [`run_with`] what [`Recording`] says), so a run that only
 //! logs to disk needs memory independent of its length.
 
-use arrc_core::{MotorInput, Status};
-
 use crate::controllers::{ControllerKind, ControllerSettings, LoopInfo, SimController};
 use crate::error::{Result, SimError};
+use crate::run::axis::{Axis, PlantSide};
 use crate::run::metrics::{Metrics, MetricsAccumulator};
 use crate::run::sink::{Layout, Sink};
 use crate::run::trace::{Trace, TraceSink};
 use crate::scenario::Scenario;
 use crate::signals::{loop_index as li, LOOP_SIGNALS};
 use crate::world::disturbance::DisturbanceSet;
-use crate::world::faults::{ActiveFaults, FaultCounts, FaultSchedule};
-use crate::world::first_order::FirstOrderPlant;
-use crate::world::plant::Plant;
-use crate::world::sensors::Sensors;
-use crate::world::system::System;
+use crate::world::faults::FaultCounts;
+use crate::world::xy::EncoderMap;
 
 /// Changes applied to a scenario for one run.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -150,63 +146,6 @@ pub fn loop_info(scenario: &Scenario) -> LoopInfo {
     }
 }
 
-/// The plant side of the loop: the motor with its sensors, or system (1).
-enum PlantSide {
-    Motor(Box<Plant>, Box<Sensors>),
-    FirstOrder(FirstOrderPlant),
-}
-
-impl PlantSide {
-    fn new(scenario: &Scenario) -> Result<Self> {
-        Ok(match scenario.system {
-            System::Motor => PlantSide::Motor(
-                Box::new(scenario.build_plant()?),
-                Box::new(scenario.build_sensors()?),
-            ),
-            System::FirstOrder => PlantSide::FirstOrder(scenario.build_first_order()?),
-        })
-    }
-
-    /// `(x1, x2, y, v)` at the start of the sample, with the reading faults of `faults`.
-    fn measure(&mut self, faults: &ActiveFaults, stuck: &mut Option<f64>) -> (f64, f64, f64, f64) {
-        match self {
-            PlantSide::Motor(p, s) => {
-                let (x1, x2) = (p.x1(), p.x2());
-                let m = s.measure_faulty(x1, faults);
-                (x1, x2, m.y, m.v)
-            }
-            PlantSide::FirstOrder(p) => {
-                // No encoder: the faults act on y = x directly (see crate::world::faults).
-                let x = p.x();
-                let mut y = x;
-                if faults.stuck {
-                    y = *stuck.get_or_insert(y);
-                } else {
-                    *stuck = None;
-                }
-                if faults.glitch {
-                    y += faults.offset_m;
-                }
-                let v = if faults.dropout {
-                    y = f64::NAN;
-                    f64::NAN
-                } else {
-                    0.0
-                };
-                (x, 0.0, y, v)
-            }
-        }
-    }
-
-    /// Integrates one sample; returns the input applied.
-    fn step(&mut self, u: f64, d: f64, ts: f64) -> f64 {
-        match self {
-            PlantSide::Motor(p, _) => p.step(u, d, ts).u_applied,
-            PlantSide::FirstOrder(p) => p.step(u, d, ts).u_applied,
-        }
-    }
-}
-
 /// Runs `scenario` with `controller`, handing every sample to the online metrics, to
 /// `recording.sinks`, and to a trace if `recording.trace_every` asks for one.
 pub fn run_with(
@@ -283,7 +222,7 @@ struct Counts {
     faults: FaultCounts,
 }
 
-/// The sample loop of [`run_with`].
+/// The sample loop of [`run_with`]: one [`Axis`] stepped `n` times.
 #[allow(clippy::too_many_arguments)] // the parts of one loop, borrowed separately
 fn run_samples(
     scenario: &Scenario,
@@ -296,62 +235,18 @@ fn run_samples(
     recording: &mut Recording<'_>,
 ) -> Result<Counts> {
     let n = scenario.samples();
-    let mut control = vec![0.0_f64; ctrl.width()];
+    let mut axis = Axis::new(scenario, plant, dist, ctrl.width(), EncoderMap::IDENTITY);
     let mut lv = [0.0_f64; LOOP_SIGNALS.len()];
-    let mut counts = Counts::default();
-    let mut schedule = FaultSchedule::new(&scenario.faults, scenario.sample_rate_hz);
-    let mut stuck = None;
     for k in 0..n {
         let t = scenario.time(k);
         let r = scenario.reference.eval(t);
-        let faults = if schedule.is_empty() {
-            ActiveFaults::default()
-        } else {
-            schedule.at(k)
-        };
-        let (x1, x2, y, v) = plant.measure(&faults, &mut stuck);
-        let input = MotorInput {
-            t,
-            y,
-            v,
-            y_d: r.y_d,
-            v_d: r.v_d,
-            a_d: r.a_d,
-        };
-        // missed-samples: the controller is not stepped, `control` keeps the last output.
-        if !faults.missed {
-            match ctrl.step(&input, &mut control) {
-                Status::HeldNonFinite => counts.held += 1,
-                Status::Ok => {}
-                Status::Saturated => counts.saturated += 1,
-                Status::Rejected => counts.rejected += 1,
-            }
-        }
-        let u = control.first().copied().unwrap_or(0.0);
-        let d = dist.value(t);
-        let u_plant = match faults.u_max {
-            Some(m) if u > m => m,
-            Some(m) if u < -m => -m,
-            _ => u,
-        };
-        let u_applied = plant.step(u_plant, d, info.ts);
-        lv[li::T] = t;
-        lv[li::Y_D] = r.y_d;
-        lv[li::V_D] = r.v_d;
-        lv[li::A_D] = r.a_d;
-        lv[li::Y] = y;
-        lv[li::V] = v;
-        lv[li::X1] = x1;
-        lv[li::X2] = x2;
-        lv[li::E1] = x1 - r.y_d;
-        lv[li::D] = d;
-        lv[li::U_APPLIED] = u_applied;
+        let u = axis.step(ctrl, k, t, &r, info.ts, &mut lv);
         metrics.push(t, lv[li::E1], u);
         if let Some(tr) = trace.as_deref_mut() {
-            tr.sample(k, &lv, &control, &faults)?;
+            tr.sample(k, &lv, &axis.control, &axis.faults)?;
         }
         for s in recording.sinks.iter_mut() {
-            s.sample(k, &lv, &control, &faults)?;
+            s.sample(k, &lv, &axis.control, &axis.faults)?;
         }
         if k % 1000 == 999 {
             if let Some(p) = recording.progress.as_mut() {
@@ -361,6 +256,10 @@ fn run_samples(
             }
         }
     }
-    counts.faults = schedule.counts();
-    Ok(counts)
+    Ok(Counts {
+        held: axis.counts.held,
+        saturated: axis.counts.saturated,
+        rejected: axis.counts.rejected,
+        faults: axis.fault_counts(),
+    })
 }

@@ -11,9 +11,11 @@
 
 pub(crate) mod overrides;
 pub(crate) mod profile;
+pub(crate) mod xy;
 
 pub use overrides::*;
 pub use profile::*;
+pub use xy::*;
 
 use std::collections::BTreeMap;
 use std::path::Path;

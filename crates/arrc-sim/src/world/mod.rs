@@ -2,6 +2,7 @@
 //! the sensors, the disturbances, the desired trajectories, the faults, and the seeded noise
 //! they draw from, and the plausible range of each of their values.
 
+pub(crate) mod contour;
 pub(crate) mod disturbance;
 pub(crate) mod faults;
 pub(crate) mod first_order;
@@ -11,7 +12,9 @@ pub(crate) mod ranges;
 pub(crate) mod reference;
 pub(crate) mod sensors;
 pub(crate) mod system;
+pub(crate) mod xy;
 
+pub use contour::*;
 pub use disturbance::*;
 pub use faults::*;
 pub use first_order::*;
@@ -20,3 +23,4 @@ pub use plant::*;
 pub use reference::*;
 pub use sensors::*;
 pub use system::System;
+pub use xy::*;

@@ -15,6 +15,7 @@ mod plant;
 mod scenario;
 mod sensors;
 mod sweep;
+mod xy;
 
 /// A fresh, empty directory under cargo's per-target temporary directory.
 pub fn temp_dir(name: &str) -> std::path::PathBuf {

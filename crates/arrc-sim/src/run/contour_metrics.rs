@@ -1,0 +1,374 @@
+//! The contouring metrics of an X-Y run (docs/model.md § Contour metrics), computed online per
+//! revolution from the tool's **true** position, and for a circle the figures of the circular
+//! test (ISO 230-4):
+//!
+//! * revolution `j`: the samples whose contour phase (revolutions done, from the smooth start)
+//!   is in `[j, j + 1)`; it is complete when a later sample exists (the run's last revolution
+//!   may be partial);
+//! * per revolution: max |ε| and RMS ε of the contour error ε, max |e_x| and max |e_y| of the
+//!   axes' tracking errors `x1 − y_d` (axis coordinates);
+//! * circles only:
+//!   - **circular deviation** G (ISO 230-4 "circular deviation"): the range `max r − min r` of
+//!     the radii about the least-squares circle's centre (the algebraic Kåsa fit, equal to the
+//!     geometric least-squares circle to second order in the deviations);
+//!   - **radial deviation** (ISO 230-4 "radial deviation", about the nominal centre): the
+//!     largest and smallest `r − R`, with r about the nominal centre;
+//!   - **reversal spikes** (ISO 230-4 "reversal spike", one per axis reversal): at 0° and 180°
+//!     (about the nominal centre, from +X, CCW) the X axis reverses, at 90° and 270° the Y axis;
+//!     the spike is the contour error within ±5° of the reversal that lies farthest from the
+//!     revolution's median contour error, minus that median (signed: positive outwards);
+//!   - the **radial profile**: the mean radial deviation in 360 bins of 1°, kept for the first
+//!     and the last complete revolution; [`circular_hysteresis`] of a CW and a CCW run (ISO
+//!     230-4 "circular hysteresis") is the largest difference of their last profiles over the
+//!     bins both have.
+
+use serde::{Deserialize, Serialize};
+
+use crate::controllers::MAX_MEMORY;
+use crate::error::{Result, SimError};
+use crate::world::contour::Contour;
+
+/// Half-width of the window about each axis reversal, degrees.
+pub const REVERSAL_WINDOW_DEG: f64 = 5.0;
+/// Number of bins of a radial profile (1° each).
+pub const PROFILE_BINS: usize = 360;
+
+/// The circular-test figures of one revolution of a circle (see the module docs), m.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct CircleFigures {
+    /// The least-squares circle's centre, m.
+    pub lsq_centre: [f64; 2],
+    /// Circular deviation: range of the radii about the least-squares centre, m.
+    pub circular_deviation: f64,
+    /// Largest radial deviation `r − R` about the nominal centre, m.
+    pub radial_max: f64,
+    /// Smallest radial deviation `r − R` about the nominal centre, m.
+    pub radial_min: f64,
+    /// Reversal spikes at 0° (X), 90° (Y), 180° (X), 270° (Y), against the median, m.
+    pub reversal_spikes: [f64; 4],
+    /// The revolution's median contour error, m.
+    pub median_error: f64,
+}
+
+impl CircleFigures {
+    /// The reversal spike of largest magnitude (signed), m.
+    pub fn largest_spike(&self) -> f64 {
+        self.reversal_spikes
+            .iter()
+            .copied()
+            .fold(0.0, |a, s| if s.abs() > a.abs() { s } else { a })
+    }
+}
+
+/// The metrics of one revolution.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RevolutionMetrics {
+    /// Revolution index j, from 0.
+    pub index: usize,
+    /// Time of its first sample, s.
+    pub start_time: f64,
+    /// Number of samples.
+    pub samples: usize,
+    /// Whether it is complete.
+    pub complete: bool,
+    /// max |ε|, m.
+    pub max_contour_error: f64,
+    /// RMS ε, m.
+    pub rms_contour_error: f64,
+    /// max |e_x| (X axis tracking error), m.
+    pub max_e_x: f64,
+    /// max |e_y|, m.
+    pub max_e_y: f64,
+    /// The circular-test figures (circles only).
+    pub circle: Option<CircleFigures>,
+}
+
+/// The contour metrics of a run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ContourMetrics {
+    /// One entry per revolution (the last possibly partial).
+    pub per_revolution: Vec<RevolutionMetrics>,
+    /// Radial profile (mean `r − R` per 1° bin from +X, CCW; NaN where no sample fell) of the
+    /// first complete revolution (circles only), m.
+    pub first_profile: Option<Vec<f64>>,
+    /// Radial profile of the last complete revolution (circles only), m.
+    pub last_profile: Option<Vec<f64>>,
+}
+
+/// Circular hysteresis of two runs of the same circle (CW and CCW): the largest difference of
+/// their last complete revolutions' radial profiles over the bins both have, m; `None` when
+/// either has no profile.
+pub fn circular_hysteresis(cw: &ContourMetrics, ccw: &ContourMetrics) -> Option<f64> {
+    let (a, b) = (cw.last_profile.as_ref()?, ccw.last_profile.as_ref()?);
+    a.iter()
+        .zip(b)
+        .filter(|(x, y)| x.is_finite() && y.is_finite())
+        .map(|(x, y)| (x - y).abs())
+        .fold(None, |m: Option<f64>, d| Some(m.map_or(d, |m| m.max(d))))
+}
+
+/// One sample of the current revolution (circles).
+#[derive(Debug, Clone, Copy)]
+struct CircleSample {
+    /// Position relative to the nominal centre, m.
+    rel: [f64; 2],
+    /// Angle about the nominal centre in [0, 360) degrees.
+    angle_deg: f64,
+    /// Contour error (= radial deviation about the nominal centre), m.
+    error: f64,
+}
+
+/// The online accumulator of [`ContourMetrics`].
+#[derive(Debug)]
+pub struct ContourAccumulator {
+    circle: Option<([f64; 2], f64)>,
+    current: Option<usize>,
+    start_time: f64,
+    samples: usize,
+    max_err: f64,
+    sum_sq: f64,
+    max_ex: f64,
+    max_ey: f64,
+    buffer: Vec<CircleSample>,
+    scratch: Vec<f64>,
+    out: ContourMetrics,
+}
+
+impl ContourAccumulator {
+    /// For a run of `contour` with `samples_per_rev` samples a revolution (circles keep one
+    /// revolution's samples, refused beyond [`MAX_MEMORY`]).
+    pub fn new(contour: &Contour, samples_per_rev: f64) -> Result<Self> {
+        let circle = contour.circle();
+        let cap = if circle.is_some() {
+            let n = samples_per_rev.ceil() + 1.0;
+            if !(n <= MAX_MEMORY as f64) {
+                return Err(SimError::Inconsistent {
+                    field: "contour.period".into(),
+                    reason: format!(
+                        "{n} samples a revolution; the circular test keeps at most {MAX_MEMORY}"
+                    ),
+                });
+            }
+            n as usize
+        } else {
+            0
+        };
+        let mut buffer = Vec::new();
+        let mut scratch = Vec::new();
+        let oom = |_| SimError::OutOfMemory {
+            what: format!("the circular test's revolution ({cap} samples)"),
+        };
+        buffer.try_reserve_exact(cap).map_err(oom)?;
+        scratch.try_reserve_exact(cap).map_err(oom)?;
+        Ok(Self {
+            circle,
+            current: None,
+            start_time: 0.0,
+            samples: 0,
+            max_err: 0.0,
+            sum_sq: 0.0,
+            max_ex: 0.0,
+            max_ey: 0.0,
+            buffer,
+            scratch,
+            out: ContourMetrics {
+                per_revolution: Vec::new(),
+                first_profile: None,
+                last_profile: None,
+            },
+        })
+    }
+
+    /// One sample: time, contour phase (revolutions), the tool's true position, its contour
+    /// error, and the axes' tracking errors.
+    #[inline]
+    pub fn push(&mut self, t: f64, phase: f64, p: [f64; 2], error: f64, e_x: f64, e_y: f64) {
+        let j = phase.max(0.0).floor() as usize;
+        if self.current != Some(j) {
+            if self.current.is_some() {
+                self.close(true);
+            }
+            self.current = Some(j);
+            self.start_time = t;
+        }
+        self.samples += 1;
+        self.max_err = self.max_err.max(error.abs());
+        self.sum_sq += error * error;
+        self.max_ex = self.max_ex.max(e_x.abs());
+        self.max_ey = self.max_ey.max(e_y.abs());
+        if let Some((c, _)) = self.circle {
+            if self.buffer.len() < self.buffer.capacity() {
+                let rel = [p[0] - c[0], p[1] - c[1]];
+                let a = rel[1].atan2(rel[0]).to_degrees();
+                self.buffer.push(CircleSample {
+                    rel,
+                    angle_deg: if a < 0.0 { a + 360.0 } else { a },
+                    error,
+                });
+            }
+        }
+    }
+
+    fn close(&mut self, complete: bool) {
+        let Some(index) = self.current else { return };
+        let circle = if self.circle.is_some() {
+            self.figures()
+        } else {
+            None
+        };
+        if complete && self.circle.is_some() {
+            let profile = self.profile();
+            if self.out.first_profile.is_none() {
+                self.out.first_profile = Some(profile.clone());
+            }
+            self.out.last_profile = Some(profile);
+        }
+        let n = self.samples.max(1) as f64;
+        self.out.per_revolution.push(RevolutionMetrics {
+            index,
+            start_time: self.start_time,
+            samples: self.samples,
+            complete,
+            max_contour_error: self.max_err,
+            rms_contour_error: (self.sum_sq / n).sqrt(),
+            max_e_x: self.max_ex,
+            max_e_y: self.max_ey,
+            circle,
+        });
+        self.samples = 0;
+        self.max_err = 0.0;
+        self.sum_sq = 0.0;
+        self.max_ex = 0.0;
+        self.max_ey = 0.0;
+        self.buffer.clear();
+    }
+
+    /// The circle figures of the buffered revolution (`None` with fewer than 3 samples).
+    fn figures(&mut self) -> Option<CircleFigures> {
+        let b = &self.buffer;
+        if b.len() < 3 {
+            return None;
+        }
+        let lsq = kasa_centre(b.iter().map(|s| s.rel))?;
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        let (mut rmin, mut rmax) = (f64::INFINITY, f64::NEG_INFINITY);
+        for s in b {
+            let r = (s.rel[0] - lsq[0]).hypot(s.rel[1] - lsq[1]);
+            lo = lo.min(r);
+            hi = hi.max(r);
+            rmin = rmin.min(s.error);
+            rmax = rmax.max(s.error);
+        }
+        self.scratch.clear();
+        self.scratch.extend(b.iter().map(|s| s.error));
+        let mid = self.scratch.len() / 2;
+        let (_, m, _) = self.scratch.select_nth_unstable_by(mid, f64::total_cmp);
+        let median = *m;
+        let mut spikes = [0.0_f64; 4];
+        for (i, spike) in spikes.iter_mut().enumerate() {
+            let at = 90.0 * i as f64;
+            for s in b {
+                let mut d = (s.angle_deg - at).abs();
+                if d > 180.0 {
+                    d = 360.0 - d;
+                }
+                if d <= REVERSAL_WINDOW_DEG && (s.error - median).abs() > spike.abs() {
+                    *spike = s.error - median;
+                }
+            }
+        }
+        Some(CircleFigures {
+            lsq_centre: [
+                lsq[0] + self.circle.map_or(0.0, |c| c.0[0]),
+                lsq[1] + self.circle.map_or(0.0, |c| c.0[1]),
+            ],
+            circular_deviation: hi - lo,
+            radial_max: rmax,
+            radial_min: rmin,
+            reversal_spikes: spikes,
+            median_error: median,
+        })
+    }
+
+    fn profile(&self) -> Vec<f64> {
+        let mut sum = vec![0.0; PROFILE_BINS];
+        let mut count = vec![0u32; PROFILE_BINS];
+        for s in &self.buffer {
+            let bin = (s.angle_deg.floor() as usize).min(PROFILE_BINS - 1);
+            sum[bin] += s.error;
+            count[bin] += 1;
+        }
+        sum.iter()
+            .zip(&count)
+            .map(|(s, &c)| if c > 0 { s / f64::from(c) } else { f64::NAN })
+            .collect()
+    }
+
+    /// The metrics (the current revolution closed as partial, unless the run ended exactly at
+    /// its end).
+    pub fn finish(mut self) -> ContourMetrics {
+        self.close(false);
+        self.out
+    }
+}
+
+/// Centre of the algebraic (Kåsa) least-squares circle through `points`: minimises
+/// `Σ (x² + y² + D x + E y + F)²`; `None` when the points are collinear.
+pub fn kasa_centre(points: impl Iterator<Item = [f64; 2]>) -> Option<[f64; 2]> {
+    // Normal equations of [x y 1]·[D E F]ᵀ = −(x² + y²).
+    let mut a = [[0.0_f64; 3]; 3];
+    let mut b = [0.0_f64; 3];
+    for p in points {
+        let row = [p[0], p[1], 1.0];
+        let rhs = -(p[0] * p[0] + p[1] * p[1]);
+        for i in 0..3 {
+            for j in 0..3 {
+                a[i][j] += row[i] * row[j];
+            }
+            b[i] += row[i] * rhs;
+        }
+    }
+    let sol = solve3(a, b)?;
+    Some([-0.5 * sol[0], -0.5 * sol[1]])
+}
+
+/// Solves the 3×3 system by Gaussian elimination with partial pivoting.
+fn solve3(mut a: [[f64; 3]; 3], mut b: [f64; 3]) -> Option<[f64; 3]> {
+    for col in 0..3 {
+        let pivot = (col..3).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))?;
+        if a[pivot][col].abs() < 1e-300 {
+            return None;
+        }
+        a.swap(col, pivot);
+        b.swap(col, pivot);
+        for row in col + 1..3 {
+            let f = a[row][col] / a[col][col];
+            for k in col..3 {
+                a[row][k] -= f * a[col][k];
+            }
+            b[row] -= f * b[col];
+        }
+    }
+    let mut x = [0.0; 3];
+    for i in (0..3).rev() {
+        let s: f64 = (i + 1..3).map(|k| a[i][k] * x[k]).sum();
+        x[i] = (b[i] - s) / a[i][i];
+    }
+    x.iter().all(|v| v.is_finite()).then_some(x)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn kasa_finds_an_offset_circle() {
+        let pts = (0..100).map(|i| {
+            let a = i as f64 * 0.0628;
+            [0.003 + 0.01 * a.cos(), -0.002 + 0.01 * a.sin()]
+        });
+        let c = kasa_centre(pts).unwrap();
+        assert!((c[0] - 0.003).abs() < 1e-12 && (c[1] + 0.002).abs() < 1e-12);
+        assert!(kasa_centre([[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]].into_iter()).is_none());
+    }
+}
