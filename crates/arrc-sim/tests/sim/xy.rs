@@ -300,33 +300,43 @@ fn harmonic2(profile: &[f64]) -> f64 {
 fn a_simulated_out_of_square_stage_shows_its_ellipse_at_45_degrees() {
     let mut s = XyScenario::preset("circle").unwrap();
     s.duration_s = 3.0;
-    s.geometry.squareness_rad = 1e-3;
-    let mut figures = Vec::new();
-    for dir in [Direction::Ccw, Direction::Cw] {
-        if let Contour::Circle { direction, .. } = &mut s.contour {
-            *direction = dir;
+    let mut hysteresis = Vec::new();
+    for alpha in [0.0, 1e-3] {
+        s.geometry.squareness_rad = alpha;
+        let mut figures = Vec::new();
+        for dir in [Direction::Cw, Direction::Ccw] {
+            if let Contour::Circle { direction, .. } = &mut s.contour {
+                *direction = dir;
+            }
+            let r = run_xy(
+                &s,
+                XyControllers::both(ControllerKind::Arc),
+                &RunOptions::default(),
+                XyRecording::default(),
+            )
+            .unwrap();
+            if alpha > 0.0 {
+                let last = r.contour.last_profile.clone().unwrap();
+                let axis = ellipse_axis_deg(&last);
+                assert!((axis - 45.0).abs() < 5.0, "{dir:?}: ellipse at {axis}°");
+                // The 2φ harmonic of the radial profile: R α / 2 = 5 µm from the geometry
+                // (the controller's own contour error has little of it).
+                let amplitude = harmonic2(&last);
+                assert!(
+                    (amplitude - 5e-6).abs() < 1e-6,
+                    "{dir:?}: 2φ amplitude {amplitude}"
+                );
+            }
+            figures.push(r.contour);
         }
-        let r = run_xy(
-            &s,
-            XyControllers::both(ControllerKind::Arc),
-            &RunOptions::default(),
-            XyRecording::default(),
-        )
-        .unwrap();
-        let last = r.contour.last_profile.clone().unwrap();
-        let axis = ellipse_axis_deg(&last);
-        assert!((axis - 45.0).abs() < 5.0, "{dir:?}: ellipse at {axis}°");
-        // The 2φ harmonic of the radial profile: R α / 2 = 5 µm from the geometry (the
-        // controller's own contour error has little of it).
-        let amplitude = harmonic2(&last);
-        assert!(
-            (amplitude - 5e-6).abs() < 1e-6,
-            "{dir:?}: 2φ amplitude {amplitude}"
-        );
-        figures.push(r.contour);
+        hysteresis.push(circular_hysteresis(&figures[0], &figures[1]).unwrap());
     }
-    let h = circular_hysteresis(&figures[1], &figures[0]).unwrap();
-    assert!(h.is_finite() && h < 1e-5, "hysteresis {h}");
+    // The axes move the same with or without the squareness error (it is in the tool's
+    // geometry only), and the ellipse is the same both ways: the hysteresis is the loop's own.
+    assert!(
+        (hysteresis[1] - hysteresis[0]).abs() < 1e-6,
+        "hysteresis {hysteresis:?}"
+    );
 }
 
 #[test]
