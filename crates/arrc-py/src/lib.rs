@@ -19,6 +19,7 @@ mod error;
 mod log;
 mod sim;
 mod sweep;
+mod xy;
 
 use pyo3::prelude::*;
 use pyo3::types::PyDict;

@@ -100,6 +100,10 @@ fn keep_every_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<u64> {
 /// with levels joined by `__` or `.` (`plant__mass=0.03`), through `arrc_sim::apply_override`
 /// (the path of the CLI's `--set`). The same samples as `arrc-sim run`. The GIL is released
 /// while it runs; Ctrl-C raises KeyboardInterrupt.
+///
+/// An X-Y scenario (`circle`, `figure8`, a file with `[contour]`) returns a
+/// `types.SimpleNamespace` of both axes' arrays (`x`, `y`, `x_d`, `y_d`, `u_x`, `u_y`, ...) and
+/// `contour_error` instead (crates/arrc-py/src/xy.rs).
 #[pyfunction]
 #[pyo3(signature = (scenario, controller, *, seed=None, duration=None, profile=None, keep_every=None, **overrides))]
 #[allow(clippy::too_many_arguments)]
@@ -112,7 +116,16 @@ fn simulate(
     profile: Option<&Bound<'_, PyAny>>,
     keep_every: Option<&Bound<'_, PyAny>>,
     overrides: Option<&Bound<'_, PyDict>>,
-) -> PyResult<PySimResult> {
+) -> PyResult<Py<PyAny>> {
+    // X-Y scenarios (`circle`, `figure8`, a file with `[contour]`): crates/arrc-py/src/xy.rs.
+    if let Some(xy) = crate::xy::xy_scenario(scenario)? {
+        let profile = profile_arg(profile)? != arrc_sim::Profile::Ideal;
+        let (seed, duration) = (seed_arg(seed)?, opt_f64(duration, "duration")?);
+        let every = keep_every_arg(keep_every)?;
+        return crate::xy::simulate_xy(
+            py, &xy, controller, seed, duration, profile, every, overrides,
+        );
+    }
     let controller: String = arg(controller, "controller", "a str (arc, arrc, dtrc, pid)")?;
     let duration = opt_f64(duration, "duration")?;
     let keep_every = keep_every_arg(keep_every)?;
@@ -174,7 +187,8 @@ fn simulate(
         return Err(e);
     }
     let result = result.map_err(PySimError)?;
-    PySimResult::new(py, result, options.seed.unwrap_or(sc.seed))
+    let result = PySimResult::new(py, result, options.seed.unwrap_or(sc.seed))?;
+    Ok(Py::new(py, result)?.into_any())
 }
 
 /// The result of `arrc.simulate`: every recorded signal by its name (numpy, read-only, built on

@@ -63,7 +63,7 @@ impl CrossCoupling {
         velocity: [f64; 2],
     ) -> (f64, [f64; 2]) {
         let speed = d.x.v_d.hypot(d.y.v_d);
-        if !(speed > 0.0) {
+        if speed.is_nan() || speed <= 0.0 {
             return (0.0, [0.0; 2]);
         }
         let n = [d.y.v_d / speed, -d.x.v_d / speed];

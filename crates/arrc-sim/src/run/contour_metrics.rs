@@ -141,7 +141,7 @@ impl ContourAccumulator {
         let circle = contour.circle();
         let cap = if circle.is_some() {
             let n = samples_per_rev.ceil() + 1.0;
-            if !(n <= MAX_MEMORY as f64) {
+            if n.is_nan() || n > MAX_MEMORY as f64 {
                 return Err(SimError::Inconsistent {
                     field: "contour.period".into(),
                     reason: format!(
@@ -321,11 +321,11 @@ pub fn kasa_centre(points: impl Iterator<Item = [f64; 2]>) -> Option<[f64; 2]> {
     for p in points {
         let row = [p[0], p[1], 1.0];
         let rhs = -(p[0] * p[0] + p[1] * p[1]);
-        for i in 0..3 {
-            for j in 0..3 {
-                a[i][j] += row[i] * row[j];
+        for ((a_i, b_i), r_i) in a.iter_mut().zip(b.iter_mut()).zip(row) {
+            for (a_ij, r_j) in a_i.iter_mut().zip(row) {
+                *a_ij += r_i * r_j;
             }
-            b[i] += row[i] * rhs;
+            *b_i += r_i * rhs;
         }
     }
     let sol = solve3(a, b)?;
@@ -333,6 +333,7 @@ pub fn kasa_centre(points: impl Iterator<Item = [f64; 2]>) -> Option<[f64; 2]> {
 }
 
 /// Solves the 3×3 system by Gaussian elimination with partial pivoting.
+#[allow(clippy::needless_range_loop)] // row and column indices of one matrix
 fn solve3(mut a: [[f64; 3]; 3], mut b: [f64; 3]) -> Option<[f64; 3]> {
     for col in 0..3 {
         let pivot = (col..3).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))?;
