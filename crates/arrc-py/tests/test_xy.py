@@ -2,10 +2,15 @@
 
 from __future__ import annotations
 
+import importlib.util
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 
 import arrc
+import arrc.ballbar
 
 
 def test_circle_returns_both_axes_and_the_contour_error() -> None:
@@ -47,3 +52,16 @@ def test_bad_x_y_arguments_are_refused() -> None:
         arrc.simulate("circle", "arc", duration=0.1, k_s1=3.0)
     with pytest.raises(ValueError, match="duration"):
         arrc.simulate("circle", "arc", duration=-1.0)
+
+
+@pytest.mark.skipif(importlib.util.find_spec("matplotlib") is None,
+                    reason="matplotlib not installed (pip install 'arrc[plot]')")
+def test_ballbar_cli(tmp_path) -> None:
+    out = tmp_path / "figs"
+    proc = subprocess.run([sys.executable, "-m", "arrc.ballbar", str(out)], check=True,
+                          capture_output=True, text=True, timeout=900)
+    printed = [line.strip() for line in proc.stdout.splitlines() if line.strip()]
+    assert printed == [str(out / n) for n in arrc.ballbar.FILES]
+    for n in arrc.ballbar.FILES:
+        data = (out / n).read_bytes()
+        assert data.startswith(b"\x89PNG") and len(data) > 10_000, n
