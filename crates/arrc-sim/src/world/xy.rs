@@ -67,7 +67,7 @@ impl XyGeometry {
     /// Checks every value (errors name `geometry.<field>` and the allowed range).
     pub fn validate(&self) -> Result<()> {
         let check = |field: &str, v: f64, max: f64| -> Result<()> {
-            finite(&format!("geometry.{field}"), v)?;
+            finite(format!("geometry.{field}"), v)?;
             if v.abs() > max {
                 return Err(SimError::Inconsistent {
                     field: format!("geometry.{field}"),
