@@ -21,7 +21,7 @@ use crate::run::contour_metrics::{ContourAccumulator, ContourMetrics};
 use crate::run::metrics::{Metrics, MetricsAccumulator};
 use crate::run::sink::{Layout, Sink};
 use crate::run::trace::{Trace, TraceSink};
-use crate::scenario::{AxisName, XyScenario};
+use crate::scenario::{on_axis, AxisName, XyScenario};
 use crate::signals::{
     contour_index as ci, loop_index as li, Signal, CONTOUR_SIGNALS, LOOP_SIGNALS,
 };
@@ -202,9 +202,9 @@ pub fn run_xy(
     let mut dists = Vec::with_capacity(2);
     let mut traces = Vec::with_capacity(2);
     let mut params = Vec::with_capacity(2);
-    for (s, &kind) in axes.iter().zip(&kinds) {
+    for ((s, &kind), axis) in axes.iter().zip(&kinds).zip(AxisName::BOTH) {
         let st = s.controller.settings(kind, s.system)?;
-        ctrls.push(st.build(&loop_info(s))?);
+        ctrls.push(st.build(&loop_info(s)).map_err(|e| on_axis(e, axis))?);
         params.push(st.to_json()?.to_string());
         settings.push(st);
         plants.push(PlantSide::new(s)?);

@@ -18,12 +18,15 @@
 //! mass = 0.06
 //! initial_position = 0.01
 //! [x.controller.arrc-q]
-//! k_s1 = 2.0
+//! k = 30.0
 //! [[y.faults]]
 //! kind = "encoder-glitch"
 //! t_s = 2.5
+//! duration_s = 1e-4
 //! offset_m = 1e-5
 //! ```
+//!
+//! A whole example: `examples/scenarios/circle-cw.toml`.
 //!
 //! The loop runs each axis as the single-axis [`Scenario`] that [`XyScenario::axis`] builds (so
 //! every check and default of a single axis applies to each), with the contour's period as the
@@ -319,7 +322,7 @@ impl XyScenario {
 }
 
 /// `err` of an axis's single-axis scenario, its field named on the X-Y scenario.
-fn on_axis(err: SimError, axis: AxisName) -> SimError {
+pub(crate) fn on_axis(err: SimError, axis: AxisName) -> SimError {
     let rename = |field: String| -> String {
         let per_axis = ["plant", "sensors", "disturbances", "faults", "controller"];
         if per_axis.iter().any(|p| field.starts_with(p)) {

@@ -379,3 +379,53 @@ fn x_y_controller_names_parse_and_bad_ones_are_refused() {
     let e = XyControllers::parse("nope").unwrap_err().to_string();
     assert!(e.contains("pid-cc") && e.contains("nope"), "{e}");
 }
+
+#[test]
+fn the_example_x_y_scenario_loads_and_its_faults_name_their_axis() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/scenarios/circle-cw.toml"
+    );
+    let s = XyScenario::from_file(path).unwrap();
+    assert_eq!(s.contour.period(), 2.0);
+    assert!(s.x.faults.is_empty() && s.y.faults.len() == 1);
+    let r = run_xy(
+        &s,
+        XyControllers::both(ControllerKind::ArrcQ),
+        &RunOptions {
+            seed: None,
+            duration_s: Some(3.5),
+        },
+        XyRecording::default(),
+    )
+    .unwrap();
+    assert_eq!(r.x.faults.total(), 0);
+    assert_eq!(r.y.faults.total(), 1, "the glitch is on Y only");
+    // A bad value names its axis.
+    let text = std::fs::read_to_string(path)
+        .unwrap()
+        .replace("t_s = 3.0", "t_s = -3.0");
+    let e = XyScenario::from_toml_str(&text).unwrap_err().to_string();
+    assert!(e.contains("y.faults[0]"), "{e}");
+    // A feed rate whose period is no whole number of samples: refused for a learning
+    // controller, naming the contour's period.
+    let mut s = s;
+    s.contour = Contour::Circle {
+        centre: [0.0; 2],
+        radius: 0.02,
+        period: None,
+        feed_rate: Some(0.05),
+        direction: Direction::Cw,
+        start_angle: 0.0,
+        ramp_s: 0.5,
+    };
+    let e = run_xy(
+        &s,
+        XyControllers::both(ControllerKind::ArrcQ),
+        &RunOptions::default(),
+        XyRecording::default(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("contour.period"), "{e}");
+}
