@@ -21,6 +21,7 @@ mod log;
 mod plant;
 mod sim;
 mod sweep;
+mod xy;
 
 use pyo3::prelude::*;
 use pyo3::types::PyDict;

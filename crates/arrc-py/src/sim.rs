@@ -110,6 +110,10 @@ fn keep_every_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<u64> {
 /// cogging off, only the mass and damping of (43) remain), through `arrc_sim::apply_override`
 /// (the path of the CLI's `--set`). The same samples as `arrc-sim run`. The GIL is released
 /// while it runs; Ctrl-C raises KeyboardInterrupt.
+///
+/// An X-Y scenario (`circle`, `figure8`, a file with `[contour]`) returns a
+/// `types.SimpleNamespace` of both axes' arrays (`x`, `y`, `x_d`, `y_d`, `u_x`, `u_y`, ...) and
+/// `contour_error` instead (crates/arrc-py/src/xy.rs).
 #[pyfunction]
 #[pyo3(signature = (scenario, controller, *, seed=None, duration=None, profile=None, keep_every=None, **overrides))]
 #[allow(clippy::too_many_arguments)]
@@ -122,7 +126,16 @@ fn simulate(
     profile: Option<&Bound<'_, PyAny>>,
     keep_every: Option<&Bound<'_, PyAny>>,
     overrides: Option<&Bound<'_, PyDict>>,
-) -> PyResult<PySimResult> {
+) -> PyResult<Py<PyAny>> {
+    // X-Y scenarios (`circle`, `figure8`, a file with `[contour]`): crates/arrc-py/src/xy.rs.
+    if let Some(xy) = crate::xy::xy_scenario(scenario)? {
+        let profile = profile_arg(profile)? != arrc_sim::Profile::Ideal;
+        let (seed, duration) = (seed_arg(seed)?, opt_f64(duration, "duration")?);
+        let every = keep_every_arg(keep_every)?;
+        return crate::xy::simulate_xy(
+            py, &xy, controller, seed, duration, profile, every, overrides,
+        );
+    }
     let duration = opt_f64(duration, "duration")?;
     let keep_every = keep_every_arg(keep_every)?;
     let profile = profile_arg(profile)?;
@@ -218,7 +231,7 @@ fn simulate(
     let result = result.map_err(PySimError)?;
     let mut r = PySimResult::new(py, result, options.seed.unwrap_or(sc.seed))?;
     r.label = label.map(|(l, _)| l);
-    Ok(r)
+    Ok(Py::new(py, r)?.into_any())
 }
 
 /// The `controller` argument of `simulate`.
