@@ -50,6 +50,14 @@ pub enum ParamError {
         /// The smallest value allowed.
         min: usize,
     },
+    /// The parameter is finite but outside its plausible range ([`ranges`]): no stage this
+    /// crate controls has such a value, and using it would give absurd outputs.
+    OutOfRange {
+        /// Parameter name.
+        name: &'static str,
+        /// The allowed interval with its unit (`(0, 1e9]`).
+        range: &'static str,
+    },
     /// Any other inconsistency, with a short reason.
     Invalid {
         /// Parameter name.
@@ -82,6 +90,9 @@ impl fmt::Display for ParamError {
             ParamError::TooSmall { name, min } => {
                 write!(f, "parameter `{name}` must be at least {min}")
             }
+            ParamError::OutOfRange { name, range } => {
+                write!(f, "parameter `{name}` must be in {range}")
+            }
             ParamError::Invalid { name, reason } => write!(f, "parameter `{name}`: {reason}"),
         }
     }
@@ -89,10 +100,117 @@ impl fmt::Display for ParamError {
 
 impl core::error::Error for ParamError {}
 
+/// The plausible ranges of the controller parameters, one per kind of parameter: a value
+/// outside is refused with [`ParamError::OutOfRange`] even when it is finite (`k = 1e300` would
+/// make `u` infinite, `ts = 1e-300` every rate meaningless). The paper's values and every
+/// default lie well inside.
+pub mod ranges {
+    /// `(lo, hi, text)` of one kind of parameter; `lo = 0` with `lo_open` means `> 0`.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct Range {
+        /// Smallest value allowed.
+        pub lo: f64,
+        /// Whether `lo` itself is refused.
+        pub lo_open: bool,
+        /// Largest value allowed.
+        pub hi: f64,
+        /// The interval in words, for messages and docs.
+        pub text: &'static str,
+    }
+
+    /// Feedback gains (`l1`, `k`, `k_e`, `k_a`, `k_s1`, `kp`, `k_r`): `(0, 1e9]`.
+    pub const GAIN: Range = Range {
+        lo: 0.0,
+        lo_open: true,
+        hi: 1e9,
+        text: "(0, 1e9]",
+    };
+    /// Gains that may be zero (`ki`, `kd`, `kd_ref`), adaptation rates Γ, `d_max`, `h`,
+    /// `integral_limit`: `[0, 1e9]`.
+    pub const GAIN0: Range = Range {
+        lo: 0.0,
+        lo_open: false,
+        hi: 1e9,
+        text: "[0, 1e9]",
+    };
+    /// The robust term's ε (49): `[1e-6, 1e9]`.
+    pub const EPSILON: Range = Range {
+        lo: 1e-6,
+        lo_open: false,
+        hi: 1e9,
+        text: "[1e-6, 1e9]",
+    };
+    /// A sample period `ts`, s: `[1e-7, 10]` (10 MHz to 0.1 Hz).
+    pub const TS: Range = Range {
+        lo: 1e-7,
+        lo_open: false,
+        hi: 10.0,
+        text: "[1e-7, 10] s",
+    };
+    /// An output limit `u_max`: `(0, 1e6]`.
+    pub const U_MAX: Range = Range {
+        lo: 0.0,
+        lo_open: true,
+        hi: 1e6,
+        text: "(0, 1e6]",
+    };
+    /// A speed, a velocity scale, a frequency (`v_max`, `sign_velocity_scale`, `omega`):
+    /// `[1e-9, 1e9]`.
+    pub const SCALE: Range = Range {
+        lo: 1e-9,
+        lo_open: false,
+        hi: 1e9,
+        text: "[1e-9, 1e9]",
+    };
+    /// The learning guard's ratio: `[1, 1e9]`.
+    pub const RATIO: Range = Range {
+        lo: 1.0,
+        lo_open: false,
+        hi: 1e9,
+        text: "[1, 1e9]",
+    };
+}
+
 /// Validation helpers shared by the parameter structs.
 pub(crate) mod check {
+    use super::ranges::Range;
     use super::ParamError;
-    use crate::real::{finite, Real};
+    use crate::real::{c, finite, Real};
+
+    /// `x` finite and in `range`.
+    pub fn in_range<T: Real>(name: &'static str, x: T, range: Range) -> Result<(), ParamError> {
+        finite_val(name, x)?;
+        let lo: T = c(range.lo);
+        // Zero and negative values keep their own errors (`> 0`, `>= 0`).
+        let must_be_positive = range.lo_open || range.lo > 0.0;
+        if x < T::zero() || (x == T::zero() && must_be_positive) {
+            return Err(if must_be_positive {
+                ParamError::NotPositive { name }
+            } else {
+                ParamError::Negative { name }
+            });
+        }
+        let below = if range.lo_open { x <= lo } else { x < lo };
+        if below || x > c(range.hi) {
+            return Err(ParamError::OutOfRange {
+                name,
+                range: range.text,
+            });
+        }
+        Ok(())
+    }
+
+    /// An optional value: in `range` when given.
+    pub fn optional_in_range<T: Real>(
+        name: &'static str,
+        x: Option<T>,
+        range: Range,
+    ) -> Result<(), ParamError> {
+        match x {
+            Some(x) => in_range(name, x, range),
+            None => Ok(()),
+        }
+    }
 
     /// `x` finite.
     pub fn finite_val<T: Real>(name: &'static str, x: T) -> Result<(), ParamError> {
@@ -120,14 +238,6 @@ pub(crate) mod check {
             Ok(())
         } else {
             Err(ParamError::Negative { name })
-        }
-    }
-
-    /// An optional limit: finite and `> 0` when given.
-    pub fn optional_positive<T: Real>(name: &'static str, x: Option<T>) -> Result<(), ParamError> {
-        match x {
-            Some(x) => positive(name, x),
-            None => Ok(()),
         }
     }
 

@@ -89,6 +89,6 @@ mod serde_vec;
 
 pub use controller::*;
 pub use design::{check_gains, require_gains, Gammas, Margins, MotorGains};
-pub use error::ParamError;
+pub use error::{ranges, ParamError};
 pub use memory::{memory_len, PeriodMemory, QTaps};
-pub use real::{c, finite, Real, SignFn};
+pub use real::{c, finite, plausible, Real, SignFn, MAX_SIGNAL};

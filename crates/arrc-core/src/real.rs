@@ -22,6 +22,18 @@ pub fn finite<T: Real>(x: T) -> bool {
     x.is_finite()
 }
 
+/// The largest magnitude of a signal a controller acts on or returns (a reading, a reference,
+/// an error, `u`): `1e9` in its unit (m, m/s, m/s², V). No stage produces a larger reading and
+/// no actuator takes a larger command; a sample beyond it is held like a non-finite one, so
+/// that a finite outlier (`y = 1e300`) neither gives an absurd `u` nor is learned.
+pub const MAX_SIGNAL: f64 = 1e9;
+
+/// `x` finite and `|x| <= MAX_SIGNAL`.
+#[inline(always)]
+pub fn plausible<T: Real>(x: T) -> bool {
+    x.is_finite() && x.abs() <= c(MAX_SIGNAL)
+}
+
 /// The sign function used by the friction regressor: exact `sgn` (with `sgn(0) = 0`) or the smooth
 /// `tanh(v / v_s)` that removes the discontinuity at zero velocity (docs/model.md § Readings, 3).
 #[derive(Debug, Clone, Copy, PartialEq)]

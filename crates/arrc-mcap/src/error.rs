@@ -21,7 +21,7 @@ pub enum Error {
         source: std::io::Error,
     },
     /// A log may not be written at this path (not a regular file, or a protected file).
-    #[error("refusing to write the log to `{}`: {reason}", path.display())]
+    #[error("refusing to write `{}`: {reason}", path.display())]
     UnsafeTarget {
         /// The path that was refused.
         path: PathBuf,

@@ -216,6 +216,7 @@ pub use reader::{
     read_metadata_bytes, read_metadata_from, Cancel, Column, LogData, Metadata, ReadOptions,
     TopicData, BYTES_NAME, POLL_BYTES, POLL_RECORDS,
 };
+pub use safe_file::{check_target, remove_temporaries, ReplacingFile};
 pub use schema::{FieldShape, FieldSpec, TopicSpec};
 pub use writer::{
     Compression, LogWriter, Precision, WriteOptions, DEFAULT_CHUNK_SIZE, ZSTD_LEVEL,

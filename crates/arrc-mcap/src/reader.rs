@@ -204,6 +204,15 @@ pub fn open_log(path: &Path) -> Result<File> {
         path: path.to_path_buf(),
         source,
     };
+    // Checked before the open too: opening a FIFO blocks until a writer comes.
+    let before = std::fs::metadata(path).map_err(|e| io_err("cannot open the log", e))?;
+    if !before.is_file() && !before.is_dir() {
+        return Err(Error::Corrupt {
+            log: path.display().to_string(),
+            offset: 0,
+            reason: "not a regular file (a FIFO, socket or device)".into(),
+        });
+    }
     let file = File::open(path).map_err(|e| io_err("cannot open the log", e))?;
     let meta = file
         .metadata()

@@ -12,10 +12,17 @@
 //!   symlink points to.)
 //! * Two writers of one path each have their own temporary; each rename is atomic, so the path
 //!   ends up holding one complete file, the last one renamed.
+//! * Every live temporary is listed in a process-wide registry until it is renamed or dropped,
+//!   so that a signal handler can remove them before the process exits
+//!   ([`remove_temporaries`]; a killed process cannot run destructors).
+//!
+//! The log writer uses this module; [`ReplacingFile`] gives the same rules to any other file
+//! (arrc-sim's sweep table).
 
 use std::fs::{self, File};
-use std::io;
+use std::io::{self, Write};
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 
 use tempfile::NamedTempFile;
 
@@ -62,15 +69,82 @@ fn kind(ft: fs::FileType) -> &'static str {
     }
 }
 
+/// The paths of the live temporaries of this process (see [`remove_temporaries`]).
+static LIVE: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+fn live() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
+    LIVE.lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
+/// Removes every temporary file this process has open for a log or a [`ReplacingFile`] and
+/// not yet renamed; returns how many it removed. For a signal handler's thread (SIGINT,
+/// SIGTERM, SIGHUP) just before the process exits: the targets keep their previous content.
+pub fn remove_temporaries() -> usize {
+    let paths = std::mem::take(&mut *live());
+    paths.iter().filter(|p| fs::remove_file(p).is_ok()).count()
+}
+
+/// A temporary beside its target, listed in [`LIVE`] while it exists.
+pub(crate) struct Temp {
+    file: Option<NamedTempFile>,
+}
+
+impl Temp {
+    fn new(file: NamedTempFile) -> Temp {
+        live().push(file.path().to_path_buf());
+        Temp { file: Some(file) }
+    }
+
+    fn unregister(&self) {
+        if let Some(f) = &self.file {
+            let mut l = live();
+            if let Some(i) = l.iter().position(|p| p == f.path()) {
+                l.swap_remove(i);
+            }
+        }
+    }
+
+    pub(crate) fn as_file(&self) -> &File {
+        // Always `Some` until `persist` or `drop` takes it.
+        self.file
+            .as_ref()
+            .map(NamedTempFile::as_file)
+            .unwrap_or_else(|| unreachable!())
+    }
+}
+
+impl Write for Temp {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        match &mut self.file {
+            Some(f) => f.write(buf),
+            None => Err(io::Error::other("the temporary is gone")),
+        }
+    }
+
+    fn flush(&mut self) -> io::Result<()> {
+        match &mut self.file {
+            Some(f) => f.flush(),
+            None => Ok(()),
+        }
+    }
+}
+
+impl Drop for Temp {
+    fn drop(&mut self) {
+        self.unregister();
+    }
+}
+
 /// Checks that `path` may be replaced: missing, or a regular file (not a symlink) that is not
 /// one of `protect`.
-pub(crate) fn check_target(path: &Path, protect: &[PathBuf]) -> Result<()> {
+pub fn check_target(path: &Path, protect: &[PathBuf]) -> Result<()> {
     let meta = match fs::symlink_metadata(path) {
         Ok(m) => m,
         Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(()),
         Err(source) => {
             return Err(Error::Io {
-                action: "cannot inspect the log path",
+                action: "cannot inspect the target path",
                 path: path.to_path_buf(),
                 source,
             })
@@ -119,7 +193,7 @@ fn parent_dir(path: &Path) -> &Path {
 }
 
 /// Checks `path` and creates the temporary beside it.
-pub(crate) fn create_temp(path: &Path, protect: &[PathBuf]) -> Result<NamedTempFile> {
+pub(crate) fn create_temp(path: &Path, protect: &[PathBuf]) -> Result<Temp> {
     check_target(path, protect)?;
     let name = path
         .file_name()
@@ -137,8 +211,9 @@ pub(crate) fn create_temp(path: &Path, protect: &[PathBuf]) -> Result<NamedTempF
     }
     builder
         .tempfile_in(parent_dir(path))
+        .map(Temp::new)
         .map_err(|source| Error::Io {
-            action: storage_action(&source, "cannot create a temporary log file beside"),
+            action: storage_action(&source, "cannot create a temporary file beside"),
             path: path.to_path_buf(),
             source,
         })
@@ -147,22 +222,27 @@ pub(crate) fn create_temp(path: &Path, protect: &[PathBuf]) -> Result<NamedTempF
 /// The error action for an I/O error while writing the log of `path`: disk full is named.
 pub(crate) fn storage_action(e: &io::Error, otherwise: &'static str) -> &'static str {
     if e.kind() == io::ErrorKind::StorageFull || e.kind() == io::ErrorKind::QuotaExceeded {
-        "no space left on device while writing the log"
+        "no space left on device while writing"
     } else {
         otherwise
     }
 }
 
 /// Syncs `tmp`, checks `path` again and renames `tmp` over it; then syncs the directory.
-pub(crate) fn persist(tmp: NamedTempFile, path: &Path, protect: &[PathBuf]) -> Result<()> {
+pub(crate) fn persist(mut tmp: Temp, path: &Path, protect: &[PathBuf]) -> Result<()> {
     tmp.as_file().sync_all().map_err(|source| Error::Io {
-        action: storage_action(&source, "cannot sync the log file"),
+        action: storage_action(&source, "cannot sync the file"),
         path: path.to_path_buf(),
         source,
     })?;
     check_target(path, protect)?;
-    tmp.persist(path).map_err(|e| Error::Io {
-        action: "cannot move the finished log to",
+    // Out of the registry before the rename: a signal handler then never removes the target.
+    tmp.unregister();
+    let Some(file) = tmp.file.take() else {
+        return Err(refuse(path, "its temporary is gone"));
+    };
+    file.persist(path).map_err(|e| Error::Io {
+        action: "cannot move the finished file to",
         path: path.to_path_buf(),
         source: e.error,
     })?;
@@ -171,4 +251,57 @@ pub(crate) fn persist(tmp: NamedTempFile, path: &Path, protect: &[PathBuf]) -> R
         let _ = dir.sync_all();
     }
     Ok(())
+}
+
+/// Any file written like a log: to a temporary beside `path` (the rules of this module),
+/// renamed over `path` by [`ReplacingFile::commit`] only when complete; dropped without
+/// `commit`, the temporary is removed and `path` is untouched.
+pub struct ReplacingFile {
+    out: io::BufWriter<Temp>,
+    path: PathBuf,
+    protect: Vec<PathBuf>,
+}
+
+impl std::fmt::Debug for ReplacingFile {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ReplacingFile")
+            .field("path", &self.path)
+            .finish_non_exhaustive()
+    }
+}
+
+impl ReplacingFile {
+    /// Checks `path` (a missing path or a regular file that is not one of `protect`, by device
+    /// and inode) and creates its temporary ([`Error::UnsafeTarget`], [`Error::Io`]).
+    pub fn create(path: impl AsRef<Path>, protect: &[PathBuf]) -> Result<ReplacingFile> {
+        let path = path.as_ref();
+        let tmp = create_temp(path, protect)?;
+        Ok(ReplacingFile {
+            out: io::BufWriter::with_capacity(1 << 16, tmp),
+            path: path.to_path_buf(),
+            protect: protect.to_vec(),
+        })
+    }
+
+    /// Flushes and syncs the temporary, checks `path` again and renames the temporary over it.
+    pub fn commit(self) -> Result<PathBuf> {
+        let ReplacingFile { out, path, protect } = self;
+        let tmp = out.into_inner().map_err(|e| Error::Io {
+            action: storage_action(e.error(), "cannot write"),
+            path: path.clone(),
+            source: e.into_error(),
+        })?;
+        persist(tmp, &path, &protect)?;
+        Ok(path)
+    }
+}
+
+impl Write for ReplacingFile {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        self.out.write(buf)
+    }
+
+    fn flush(&mut self) -> io::Result<()> {
+        self.out.flush()
+    }
 }

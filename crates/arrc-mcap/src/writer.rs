@@ -10,8 +10,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{mpsc, Arc};
 use std::thread;
 
+use crate::safe_file::Temp;
 use serde::{Deserialize, Serialize};
-use tempfile::NamedTempFile;
 
 use crate::error::{Error, Result};
 use crate::records::{
@@ -184,7 +184,7 @@ impl Default for WriteOptions {
 
 /// The output file with the count and CRC of the bytes written.
 struct Out {
-    file: BufWriter<NamedTempFile>,
+    file: BufWriter<Temp>,
     pos: u64,
     crc: crc32fast::Hasher,
 }

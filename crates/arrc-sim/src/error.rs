@@ -228,11 +228,35 @@ pub fn compact(v: f64) -> String {
     }
 }
 
-/// `text` on one line: line breaks and runs of white space folded to one space, and anything
-/// past 500 characters elided (a parser's message may quote a whole input line; a 100 MB
-/// one-line input gives a 500-character message).
+/// Control characters (but `\n`, `\t`) as they are printed: every other control character, and
+/// the invisible Unicode format characters that reorder or hide text (bidi overrides and
+/// isolates, zero-width characters), is written as its escape (`\u{1b}`), so that printing a
+/// scenario's name or a hostile argument cannot retitle the terminal or clear the screen.
+pub fn printable(text: &str) -> String {
+    let hostile = |c: char| {
+        (c.is_control() && c != '\n' && c != '\t')
+            || matches!(c, '\u{200b}'..='\u{200f}' | '\u{202a}'..='\u{202e}' | '\u{2066}'..='\u{2069}' | '\u{feff}')
+    };
+    if !text.chars().any(hostile) {
+        return text.to_string();
+    }
+    let mut out = String::with_capacity(text.len() + 8);
+    for c in text.chars() {
+        if hostile(c) {
+            out.extend(c.escape_unicode());
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
+/// `text` on one line: line breaks and runs of white space folded to one space, control
+/// characters escaped ([`printable`]), and anything past 500 characters elided (a parser's
+/// message may quote a whole input line; a 100 MB one-line input gives a 500-character
+/// message).
 pub fn one_line(text: &str) -> String {
-    elide(text, 500)
+    elide(&printable(text), 500)
 }
 
 /// [`one_line`] with at most `max` characters kept.
@@ -268,6 +292,8 @@ mod tests {
     #[test]
     fn elide_folds_white_space_and_counts_what_it_drops() {
         assert_eq!(one_line(" a\n  b\tc "), "a b c");
+        assert_eq!(one_line("x\u{1b}[2J\u{7}y"), "x\\u{1b}[2J\\u{7}y");
+        assert_eq!(printable("a\nb\u{202e}c"), "a\nb\\u{202e}c");
         assert_eq!(elide("abc def", 7), "abc def");
         assert_eq!(elide("abc def", 5), "abc d... (2 more characters)");
         let big = "x".repeat(1_000_000);

@@ -56,7 +56,7 @@ pub mod sweep;
 mod world;
 
 pub use controllers::*;
-pub use error::{compact, one_line, ParseDetail, Result, SimError};
+pub use error::{compact, one_line, printable, ParseDetail, Result, SimError};
 pub use experiments::*;
 pub use run::*;
 pub use scenario::*;

@@ -49,7 +49,7 @@ enum Command {
         #[arg(long)]
         seed: Option<u64>,
         /// Duration in seconds (replaces the scenario's).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         duration: Option<f64>,
         /// Write the run to this MCAP file.
         #[arg(long)]
@@ -149,6 +149,7 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
+    install_signal_cleanup();
     let result = match cli.command {
         Command::Run {
             scenario,
@@ -215,9 +216,30 @@ fn main() -> ExitCode {
     }
 }
 
-/// Writes to stdout; a closed pipe (`arrc-sim run ... | head`) becomes an error, not a panic.
+/// On SIGINT, SIGTERM or SIGHUP: removes the temporaries of the logs and tables being written
+/// (their targets keep their previous content) and exits with 128 + the signal's number.
+fn install_signal_cleanup() {
+    use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+    let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP]) else {
+        return;
+    };
+    std::thread::spawn(move || {
+        if let Some(sig) = signals.forever().next() {
+            let removed = arrc_sim::mcap_log::remove_temporaries();
+            eprintln!(
+                "arrc-sim: stopped by signal {sig}; {removed} unfinished file(s) removed, \
+                 the targets are as they were"
+            );
+            std::process::exit(128 + sig);
+        }
+    });
+}
+
+/// Writes to stdout, control characters escaped ([`arrc_sim::printable`]); a closed pipe
+/// (`arrc-sim run ... | head`) becomes an error, not a panic.
 fn emit(text: &str) -> Result<(), SimError> {
     use std::io::Write;
+    let text = arrc_sim::printable(text);
     let mut o = std::io::stdout().lock();
     o.write_all(text.as_bytes())
         .and_then(|()| o.flush())
@@ -261,13 +283,21 @@ fn parse_set(item: &str) -> Result<(String, toml::Value), SimError> {
         field: "--set".into(),
         reason,
     };
+    if item.chars().any(char::is_control) {
+        return Err(bad(format!(
+            "`{}` has a control character (a line break?); one KEY=VALUE per --set",
+            arrc_sim::one_line(item)
+        )));
+    }
     let (k, v) = item
         .split_once('=')
         .ok_or_else(|| bad(format!("`{}` is not KEY=VALUE", arrc_sim::one_line(item))))?;
     let doc = format!("v = {v}");
+    // Exactly one value: a document with more keys than `v` is not one TOML value.
     let value = doc
         .parse::<toml::Table>()
         .ok()
+        .filter(|t| t.len() == 1)
         .and_then(|mut t| t.remove("v"))
         .unwrap_or_else(|| toml::Value::String(v.to_string()));
     Ok((k.trim().to_string(), value))
@@ -281,7 +311,7 @@ fn progress_bar(total: u64, label: &str) -> Option<ProgressBar> {
     if let Ok(style) = ProgressStyle::with_template("{msg:24} [{bar:40}] {pos}/{len} samples") {
         pb.set_style(style);
     }
-    pb.set_message(label.to_string());
+    pb.set_message(arrc_sim::printable(label));
     Some(pb)
 }
 
@@ -388,8 +418,18 @@ fn cmd_run(
             if p.complete { "" } else { "  (partial)" }
         );
     }
-    let conv = if !m.converged {
+    let start = m.per_period.first().map_or(0.0, |p| p.start_time);
+    let conv = if !m.per_period.iter().any(|p| p.complete) {
+        "n/a (no complete period: the run is shorter than one period)".to_string()
+    } else if !m.converged {
         "n/c (not converged: the last period's error is over 1.5x the first's)".to_string()
+    } else if m.convergence_time <= start {
+        // The rule found no sample above twice the final error: nothing to converge from
+        // (a constant error, a stuck sensor), which is not a convergence at t = 0.
+        format!(
+            "none needed (|e1| never above twice the final {:.3} um)",
+            m.final_error * 1e6
+        )
     } else {
         format!("{:.4} s", m.convergence_time)
     };
@@ -501,15 +541,30 @@ fn cmd_paper(out_dir: &Path, profile: Profile, log: &LogArgs) -> Result<(), SimE
         path: out_dir.to_path_buf(),
         source,
     })?;
+    // The manifest of a previous run goes first: until the new one is written, last, the
+    // folder says that its logs are not a complete set.
+    let manifest = out_dir.join(PAPER_MANIFEST);
+    if std::fs::symlink_metadata(&manifest).is_ok_and(|m| m.is_file()) {
+        std::fs::remove_file(&manifest).map_err(|source| SimError::Io {
+            action: "cannot remove the previous manifest",
+            path: manifest.clone(),
+            source,
+        })?;
+    }
     let mut rows = Vec::new();
     let mut log_error = None;
+    let mut logs = Vec::new();
     for e in paper_experiments() {
         let scenario = arrc_sim::prepare(&e.scenario(profile)?, &RunOptions::default())?;
         let sink = LogSink::new(out_dir.join(e.file_name()), log_options(log, None));
         let label = format!("{} {}", e.scenario, e.label);
         let (result, logged) = run_logged(&scenario, e.controller, &label, Some(sink))?;
-        if let Some(Err(err)) = logged {
-            log_error.get_or_insert(err);
+        match logged {
+            Some(Err(err)) => {
+                log_error.get_or_insert(err);
+            }
+            Some(Ok(path)) => logs.push(path),
+            None => {}
         }
         rows.push((e, result));
     }
@@ -518,7 +573,79 @@ fn cmd_paper(out_dir: &Path, profile: Profile, log: &LogArgs) -> Result<(), SimE
     if let Some(err) = log_error {
         return Err(err);
     }
+    write_manifest(&manifest, profile, &logs)?;
     out!("logs: {}/*.mcap ({} files)", out_dir.display(), rows.len());
+    Ok(())
+}
+
+/// The file `arrc-sim paper` writes last in its folder.
+const PAPER_MANIFEST: &str = "manifest.toml";
+
+/// The manifest of one `paper` run: its profile and each log's name, size and CRC32, written
+/// (safely, like the logs) after every log is complete. A folder without it, or whose logs do
+/// not match it, holds logs of an interrupted run or of several runs.
+fn write_manifest(path: &Path, profile: Profile, logs: &[PathBuf]) -> Result<(), SimError> {
+    use std::io::Write;
+    let mut text = format!(
+        "# Written by arrc-sim paper after its last log was complete: these logs are of one run.\n\
+         profile = \"{}\"\n",
+        profile.name()
+    );
+    for log in logs {
+        let bytes = std::fs::read(log).map_err(|source| SimError::Io {
+            action: "cannot read back the log",
+            path: log.clone(),
+            source,
+        })?;
+        let name = log
+            .file_name()
+            .map(|n| n.to_string_lossy())
+            .unwrap_or_default();
+        text.push_str(&format!(
+            "\n[[log]]\nfile = {}\nbytes = {}\ncrc32 = \"{:08x}\"\n",
+            toml::Value::String(name.into_owned()),
+            bytes.len(),
+            crc32fast::hash(&bytes)
+        ));
+    }
+    let mut f = arrc_sim::mcap_log::ReplacingFile::create(path, &[])?;
+    f.write_all(text.as_bytes())
+        .map_err(|source| SimError::Io {
+            action: "cannot write the manifest",
+            path: path.to_path_buf(),
+            source,
+        })?;
+    f.commit()?;
+    Ok(())
+}
+
+/// Refuses a table path that is one of the sweep's own logs (`--logs DIR --out
+/// DIR/run-0001.mcap`).
+fn refuse_log_name(out: &Path, logs: &Path, total: usize) -> Result<(), SimError> {
+    let name = out.file_name().and_then(|n| n.to_str()).unwrap_or("");
+    let is_log = name
+        .strip_prefix("run-")
+        .and_then(|r| r.strip_suffix(".mcap"))
+        .and_then(|d| d.parse::<usize>().ok())
+        .is_some_and(|i| i < total && arrc_sim::sweep::log_file_name(i, total) == name);
+    let parent = match out.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    let same_dir = match (std::fs::canonicalize(parent), std::fs::canonicalize(logs)) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => parent == logs,
+    };
+    if is_log && same_dir {
+        return Err(SimError::Inconsistent {
+            field: "--out".into(),
+            reason: format!(
+                "`{}` is the log of run {} of this sweep in --logs; write the table elsewhere",
+                arrc_sim::one_line(&out.display().to_string()),
+                name.trim_start_matches("run-").trim_end_matches(".mcap")
+            ),
+        });
+    }
     Ok(())
 }
 
@@ -539,7 +666,7 @@ fn cmd_sweep(
         {
             pb.set_style(style);
         }
-        pb.set_message(format!("sweep {}", spec.display()));
+        pb.set_message(arrc_sim::printable(&format!("sweep {}", spec.display())));
         pb
     });
     let tick = |done: usize, _total: usize| {
@@ -548,31 +675,61 @@ fn cmd_sweep(
         }
         true
     };
+    let jobs = jobs.map(|j| usize::try_from(j).unwrap_or(usize::MAX));
+    let protect = sweep.protected().to_vec();
+    // Refused before any run: too many jobs, a table that would replace the spec, the
+    // scenario, one of the run logs, or a symlink, FIFO, ...
+    sweep.worker_threads(jobs)?;
+    if let Some(path) = out {
+        arrc_sim::mcap_log::check_target(path, &protect)?;
+        if let Some(dir) = &logs {
+            refuse_log_name(path, dir, total)?;
+        }
+    }
     let options = SweepOptions {
-        jobs: jobs.map(|j| usize::try_from(j).unwrap_or(usize::MAX)),
+        jobs,
         logs,
         // The table is protected too; the sweep adds its spec and scenario files.
         log_options: log_options(log, out.map(Path::to_path_buf)),
         progress: Some(&tick),
     };
-    let rows = sweep.run(&options)?;
+    let (rows, failed) = sweep.run_partial(&options);
     if let Some(pb) = &pb {
         pb.finish_and_clear();
     }
-    match out {
-        Some(path) => {
-            write_csv_file(path, sweep.keys(), &rows)?;
-            eprintln!("arrc-sim: {} runs -> {}", rows.len(), path.display());
+    let failed = match (out, failed) {
+        (Some(path), None) => match write_csv_file(path, sweep.keys(), &rows, &protect) {
+            Ok(path) => {
+                eprintln!(
+                    "arrc-sim: {} runs -> {}",
+                    rows.len(),
+                    arrc_sim::one_line(&path.display().to_string())
+                );
+                return Ok(());
+            }
+            Err(e) => Some(e),
+        },
+        (_, failed) => failed,
+    };
+    // Standard output: the table, or when something failed the rows of every finished run
+    // (none is lost to a table that cannot be written or a run that failed later).
+    if out.is_none() || (failed.is_some() && !rows.is_empty()) {
+        let mut text = Vec::new();
+        write_csv(&mut text, sweep.keys(), &rows).map_err(|source| SimError::Io {
+            action: "cannot write the sweep table",
+            path: PathBuf::from("-"),
+            source,
+        })?;
+        emit(&String::from_utf8_lossy(&text))?;
+        if failed.is_some() {
+            eprintln!(
+                "arrc-sim: the {} of {total} runs that finished are on standard output",
+                rows.len()
+            );
         }
-        None => {
-            let mut text = Vec::new();
-            write_csv(&mut text, sweep.keys(), &rows).map_err(|source| SimError::Io {
-                action: "cannot write the sweep table",
-                path: PathBuf::from("-"),
-                source,
-            })?;
-            emit(&String::from_utf8_lossy(&text))?;
-        }
+    }
+    if let Some(e) = failed {
+        return Err(e);
     }
     Ok(())
 }

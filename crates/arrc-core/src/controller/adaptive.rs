@@ -8,7 +8,7 @@ use super::output::saturate;
 use super::ControlOutput;
 use crate::basis::Basis;
 use crate::projection::project_step;
-use crate::real::{finite, Real};
+use crate::real::{finite, plausible, Real};
 use crate::robust::{h_bound, u_s2};
 
 /// The fields of an ARC parameter struct that the law reads, whatever the form.
@@ -83,8 +83,9 @@ impl<T: Real, P: AdaptiveParams<T, N>, B: Basis<T, N>, const N: usize> AdaptiveC
         let u_s1 = form.u_s1(e, s);
         let u_s2 = u_s2(h, a.epsilon, s);
         let u = u_a + u_s1 + u_s2;
-        // A finite sum has finite parts, so `u` and `s` cover the whole rule.
-        if !(finite(u) && finite(s)) {
+        // A finite sum has finite parts, so `u` and `s` cover the whole rule; a `u` beyond
+        // `MAX_SIGNAL` is no command (a gain or a reading absurd for the stage).
+        if !(plausible(u) && finite(s)) {
             return ControlOutput::held();
         }
         project_step(

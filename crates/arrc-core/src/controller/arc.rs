@@ -6,7 +6,7 @@ use super::adaptive::{Adaptation, AdaptiveCore, AdaptiveParams};
 use super::form::Motor;
 use super::{ControlOutput, MotorInput};
 use crate::basis::Basis;
-use crate::error::{check, ParamError};
+use crate::error::{check, ranges, ParamError};
 use crate::real::{c, Real};
 
 /// Parameters of the motor-form ARC (49) with the adaptation law `θ̂̇ = Proj(ΓΦξ)` (39).
@@ -109,7 +109,7 @@ pub(crate) fn check_adaptation<T: Real, const N: usize>(
     for (i, ((&lo, &hi), (&th, &g))) in bounds.zip(theta_hat0.iter().zip(gamma.iter())).enumerate()
     {
         check::bounds(("theta_min", "theta_max", "theta_hat0"), i, lo, hi, th)?;
-        check::non_negative("gamma", g)?;
+        check::in_range("gamma", g, ranges::GAIN0)?;
     }
     Ok(())
 }
@@ -117,7 +117,7 @@ pub(crate) fn check_adaptation<T: Real, const N: usize>(
 /// Validates an optional override of `h`.
 pub(crate) fn check_h<T: Real>(h: Option<T>) -> Result<(), ParamError> {
     match h {
-        Some(h) => check::non_negative("h", h),
+        Some(h) => check::in_range("h", h, ranges::GAIN0),
         None => Ok(()),
     }
 }
@@ -125,15 +125,15 @@ pub(crate) fn check_h<T: Real>(h: Option<T>) -> Result<(), ParamError> {
 impl<T: Real, const N: usize> ArcParams<T, N> {
     /// Checks every field; the error names the first offending one.
     pub fn validate(&self) -> Result<(), ParamError> {
-        check::positive("l1", self.l1)?;
-        check::positive("k", self.k)?;
-        check::positive("k_e", self.k_e)?;
-        check::positive("k_a", self.k_a)?;
-        check::positive("epsilon", self.epsilon)?;
-        check::non_negative("d_max", self.d_max)?;
-        check::positive("ts", self.ts)?;
+        check::in_range("l1", self.l1, ranges::GAIN)?;
+        check::in_range("k", self.k, ranges::GAIN)?;
+        check::in_range("k_e", self.k_e, ranges::GAIN)?;
+        check::in_range("k_a", self.k_a, ranges::GAIN)?;
+        check::in_range("epsilon", self.epsilon, ranges::EPSILON)?;
+        check::in_range("d_max", self.d_max, ranges::GAIN0)?;
+        check::in_range("ts", self.ts, ranges::TS)?;
         check_h(self.h)?;
-        check::optional_positive("u_max", self.u_max)?;
+        check::optional_in_range("u_max", self.u_max, ranges::U_MAX)?;
         check_adaptation(
             &self.theta_min,
             &self.theta_max,

@@ -7,7 +7,7 @@ use super::arc::{check_adaptation, check_h};
 use super::form::FirstOrder;
 use super::{ControlOutput, FirstOrderInput};
 use crate::basis::Basis;
-use crate::error::{check, ParamError};
+use crate::error::{check, ranges, ParamError};
 use crate::real::{c, Real};
 
 /// Parameters of the first-order ARC (38)-(39).
@@ -86,12 +86,12 @@ impl<T: Real, const N: usize> Default for FirstOrderArcParams<T, N> {
 impl<T: Real, const N: usize> FirstOrderArcParams<T, N> {
     /// Checks every field; the error names the first offending one.
     pub fn validate(&self) -> Result<(), ParamError> {
-        check::positive("k_s1", self.k_s1)?;
-        check::positive("epsilon", self.epsilon)?;
-        check::non_negative("d_max", self.d_max)?;
-        check::positive("ts", self.ts)?;
+        check::in_range("k_s1", self.k_s1, ranges::GAIN)?;
+        check::in_range("epsilon", self.epsilon, ranges::EPSILON)?;
+        check::in_range("d_max", self.d_max, ranges::GAIN0)?;
+        check::in_range("ts", self.ts, ranges::TS)?;
         check_h(self.h)?;
-        check::optional_positive("u_max", self.u_max)?;
+        check::optional_in_range("u_max", self.u_max, ranges::U_MAX)?;
         check_adaptation(
             &self.theta_min,
             &self.theta_max,

@@ -5,7 +5,7 @@ use super::form::Motor;
 use super::guard::ratio_in_use;
 use super::repetitive::{Learning, LearningParams, RepetitiveCore};
 use super::{ControlOutput, MotorInput};
-use crate::error::{check, ParamError};
+use crate::error::{check, ranges, ParamError};
 use crate::memory::{PeriodMemory, QTaps};
 use crate::real::{c, Real};
 
@@ -133,12 +133,12 @@ pub(crate) fn check_learning<T: Real>(
 impl<T: Real> ArrcParams<T> {
     /// Checks every field; the error names the first offending one.
     pub fn validate(&self) -> Result<(), ParamError> {
-        check::positive("l1", self.l1)?;
-        check::positive("k", self.k)?;
-        check::positive("k_e", self.k_e)?;
-        check::positive("k_a", self.k_a)?;
-        check::positive("epsilon", self.epsilon)?;
-        check::non_negative("d_max", self.d_max)?;
+        check::in_range("l1", self.l1, ranges::GAIN)?;
+        check::in_range("k", self.k, ranges::GAIN)?;
+        check::in_range("k_e", self.k_e, ranges::GAIN)?;
+        check::in_range("k_a", self.k_a, ranges::GAIN)?;
+        check::in_range("epsilon", self.epsilon, ranges::EPSILON)?;
+        check::in_range("d_max", self.d_max, ranges::GAIN0)?;
         check_learning(
             self.gamma,
             self.phi_min,

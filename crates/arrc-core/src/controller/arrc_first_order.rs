@@ -5,7 +5,7 @@ use super::form::FirstOrder;
 use super::guard::ratio_in_use;
 use super::repetitive::{Learning, LearningParams, RepetitiveCore};
 use super::{ControlOutput, FirstOrderInput};
-use crate::error::{check, ParamError};
+use crate::error::{check, ranges, ParamError};
 use crate::memory::{PeriodMemory, QTaps};
 use crate::real::{c, Real};
 
@@ -93,9 +93,9 @@ impl<T: Real> FirstOrderArrcParams<T> {
 
     /// Checks every field; the error names the first offending one.
     pub fn validate(&self) -> Result<(), ParamError> {
-        check::positive("k_s1", self.k_s1)?;
-        check::positive("epsilon", self.epsilon)?;
-        check::non_negative("d_max", self.d_max)?;
+        check::in_range("k_s1", self.k_s1, ranges::GAIN)?;
+        check::in_range("epsilon", self.epsilon, ranges::EPSILON)?;
+        check::in_range("d_max", self.d_max, ranges::GAIN0)?;
         check_learning(
             self.gamma,
             self.phi_min,

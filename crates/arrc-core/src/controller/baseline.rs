@@ -2,8 +2,8 @@
 
 use super::output::saturate;
 use super::{MotorInput, Status};
-use crate::error::{check, ParamError};
-use crate::real::{c, finite, Real};
+use crate::error::{check, ranges, ParamError};
+use crate::real::{c, finite, plausible, Real};
 
 /// Gains of the baseline feedback
 ///
@@ -73,13 +73,13 @@ impl<T: Real> Default for BaselineParams<T> {
 impl<T: Real> BaselineParams<T> {
     /// Checks every field; the error names the first offending one.
     pub fn validate(&self) -> Result<(), ParamError> {
-        check::positive("kp", self.kp)?;
-        check::non_negative("ki", self.ki)?;
-        check::non_negative("kd", self.kd)?;
-        check::non_negative("kd_ref", self.kd_ref)?;
-        check::non_negative("integral_limit", self.integral_limit)?;
-        check::optional_positive("u_max", self.u_max)?;
-        check::positive("ts", self.ts)
+        check::in_range("kp", self.kp, ranges::GAIN)?;
+        check::in_range("ki", self.ki, ranges::GAIN0)?;
+        check::in_range("kd", self.kd, ranges::GAIN0)?;
+        check::in_range("kd_ref", self.kd_ref, ranges::GAIN0)?;
+        check::in_range("integral_limit", self.integral_limit, ranges::GAIN0)?;
+        check::optional_in_range("u_max", self.u_max, ranges::U_MAX)?;
+        check::in_range("ts", self.ts, ranges::TS)
     }
 
     /// Designs the PD so that its nominal closed loop on `M ÿ = u − B ẏ` has the poles and zero
@@ -89,7 +89,7 @@ impl<T: Real> BaselineParams<T> {
     pub fn matched(a: [T; 3], b: [T; 2], mass: T, damping: T, ts: T) -> Result<Self, ParamError> {
         check::positive("mass", mass)?;
         check::non_negative("damping", damping)?;
-        check::positive("ts", ts)?;
+        check::in_range("ts", ts, ranges::TS)?;
         let [a0, a1, a2] = a;
         check::positive("a[0]", a0)?;
         let (a1, a2) = (a1 / a0, a2 / a0);
@@ -213,7 +213,7 @@ impl<T: Real> Baseline<T> {
     /// Non-finite input returns `u = 0` flagged [`Status::HeldNonFinite`]; the integral is kept.
     /// `u` is limited to `±u_max` when set.
     pub fn step_reference(&mut self, y: T, v: T, r: T, r_dot: T) -> BaselineOutput<T> {
-        if !(finite(y) && finite(v) && finite(r) && finite(r_dot)) {
+        if !(plausible(y) && plausible(v) && plausible(r) && plausible(r_dot)) {
             return BaselineOutput::held();
         }
         let p = &self.params;
@@ -230,7 +230,7 @@ impl<T: Real> Baseline<T> {
             u_i = p.ki * self.integral;
         }
         let u = u_p + u_i + u_d;
-        if !finite(u) {
+        if !plausible(u) {
             return BaselineOutput::held();
         }
         let (u, status) = saturate(u, p.u_max);

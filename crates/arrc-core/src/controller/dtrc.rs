@@ -2,8 +2,8 @@
 //! a zero-phase Q filter).
 
 use super::guard::{ratio_in_use, LearningGuard};
-use crate::error::{check, ParamError};
-use crate::real::{c, finite, Real};
+use crate::error::{check, ranges, ParamError};
+use crate::real::{c, finite, plausible, Real};
 
 /// Coefficients of (53). `Default` is the paper's:
 /// `A = 1 − 1.96 q⁻¹ + 0.9608 q⁻²`, `B = 0.0151 q⁻¹ − 0.01431 q⁻²`, `Q = (q + 2 + q⁻¹)/4`,
@@ -87,8 +87,8 @@ impl<T: Real> DtrcParams<T> {
             });
         }
         super::guard::check_limit_and_ratio(self.u_max, self.outlier_ratio)?;
-        check::optional_positive("v_max", self.v_max)?;
-        check::positive("k_r", self.k_r)
+        check::optional_in_range("v_max", self.v_max, ranges::SCALE)?;
+        check::in_range("k_r", self.k_r, ranges::GAIN)
     }
 }
 
@@ -162,7 +162,9 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> Dtrc<T, S> {
     /// it nor an outlier nor any sample within one period of the fault's first sample is
     /// stored: the memory keeps the previous period's values.
     pub fn step(&mut self, e: T) -> T {
-        if !finite(e) {
+        // A finite error beyond `MAX_SIGNAL` (`y = 1e300`) is held like a non-finite one:
+        // never learned, so never replayed.
+        if !plausible(e) {
             return self.step_held();
         }
         let learn = self.guard.admits(e);

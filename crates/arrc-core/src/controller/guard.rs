@@ -1,6 +1,6 @@
 //! The fault rule of the learning controllers (ARRC, DTRC): learn only what repeats.
 
-use crate::error::{check, ParamError};
+use crate::error::{check, ranges, ParamError};
 use crate::real::{c, Real};
 
 /// Checks an output limit (`> 0`, finite) and a learning guard ratio (`≥ 1`, finite), both
@@ -9,17 +9,8 @@ pub(crate) fn check_limit_and_ratio<T: Real>(
     u_max: Option<T>,
     outlier_ratio: Option<T>,
 ) -> Result<(), ParamError> {
-    check::optional_positive("u_max", u_max)?;
-    if let Some(r) = outlier_ratio {
-        check::finite_val("outlier_ratio", r)?;
-        if r < T::one() {
-            return Err(ParamError::Invalid {
-                name: "outlier_ratio",
-                reason: "must be >= 1 (a multiple of the previous period's largest error)",
-            });
-        }
-    }
-    Ok(())
+    check::optional_in_range("u_max", u_max, ranges::U_MAX)?;
+    check::optional_in_range("outlier_ratio", outlier_ratio, ranges::RATIO)
 }
 
 /// The ratio the guard uses when only an output limit is set.

@@ -1,7 +1,7 @@
 //! The per-sample inputs of the controllers.
 
 use crate::basis::BasisInput;
-use crate::real::{finite, Real};
+use crate::real::{plausible, Real};
 
 /// One sample of the linear-motor loop (43): measurement and desired trajectory.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -21,14 +21,15 @@ pub struct MotorInput<T> {
 }
 
 impl<T: Real> MotorInput<T> {
-    /// `true` when every field is finite.
+    /// `true` when every field is finite and within [`MAX_SIGNAL`](crate::MAX_SIGNAL)
+    /// ([`plausible`]).
     pub fn is_finite(&self) -> bool {
-        finite(self.t)
-            && finite(self.y)
-            && finite(self.v)
-            && finite(self.y_d)
-            && finite(self.v_d)
-            && finite(self.a_d)
+        plausible(self.t)
+            && plausible(self.y)
+            && plausible(self.v)
+            && plausible(self.y_d)
+            && plausible(self.v_d)
+            && plausible(self.a_d)
     }
 
     /// The signals a basis sees.
@@ -56,9 +57,9 @@ pub struct FirstOrderInput<T> {
 }
 
 impl<T: Real> FirstOrderInput<T> {
-    /// `true` when every field is finite.
+    /// `true` when every field is finite and within [`MAX_SIGNAL`](crate::MAX_SIGNAL).
     pub fn is_finite(&self) -> bool {
-        finite(self.t) && finite(self.x) && finite(self.x_d) && finite(self.x_d_dot)
+        plausible(self.t) && plausible(self.x) && plausible(self.x_d) && plausible(self.x_d_dot)
     }
 
     /// The signals a basis sees: `v = x`, `v_d = x_d`, `a_d = ẋ_d`.

@@ -12,6 +12,7 @@ mod closed_loop_first_order;
 mod dtrc;
 mod f32_vs_f64;
 mod faults;
+mod hostile;
 mod memory;
 mod projection;
 mod qfilter;

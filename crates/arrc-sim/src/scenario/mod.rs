@@ -23,7 +23,7 @@ use serde::{Deserialize, Serialize};
 use crate::controllers::{ControllerKind, Controllers};
 use crate::error::{positive, ParseDetail, Result, SimError};
 use crate::world::disturbance::{Disturbance, DisturbanceSet};
-use crate::world::faults::Fault;
+use crate::world::faults::{Fault, MAX_FAULTS};
 use crate::world::first_order::{FirstOrderParams, FirstOrderPlant};
 use crate::world::plant::{Plant, PlantParams};
 use crate::world::reference::Reference;
@@ -156,6 +156,56 @@ fn first_order_controllers() -> Result<Controllers> {
         System::FirstOrder,
         BTreeMap::from([(ControllerKind::Arc, arc), (ControllerKind::Arrc, arrc)]),
     )
+}
+
+/// Largest scenario or sweep spec file read, bytes (16 MiB; a scenario with the most faults
+/// allowed, [`MAX_FAULTS`](crate::MAX_FAULTS), is well under 1 MiB).
+pub const MAX_INPUT_FILE_BYTES: u64 = 16 << 20;
+
+/// The text of a scenario or sweep spec file: a regular file (checked before it is opened, so a
+/// FIFO does not block and `/dev/zero` is not read) of at most [`MAX_INPUT_FILE_BYTES`],
+/// read with that bound whatever its size claims. Errors are [`SimError::Io`] with `action`.
+pub fn read_input_file(path: &Path, action: &'static str) -> Result<String> {
+    use std::io::Read;
+    let io = |source| SimError::Io {
+        action,
+        path: path.to_path_buf(),
+        source,
+    };
+    let refuse = |what: String| io(std::io::Error::new(std::io::ErrorKind::InvalidInput, what));
+    let meta = std::fs::metadata(path).map_err(io)?;
+    if !meta.is_file() {
+        return Err(refuse(format!(
+            "not a regular file ({}); a scenario or spec is a TOML file",
+            if meta.is_dir() {
+                "a directory"
+            } else {
+                "a FIFO, socket or device"
+            }
+        )));
+    }
+    let too_big = |n: u64| {
+        refuse(format!(
+            "{n} bytes or more; at most {MAX_INPUT_FILE_BYTES} bytes are read"
+        ))
+    };
+    if meta.len() > MAX_INPUT_FILE_BYTES {
+        return Err(too_big(meta.len()));
+    }
+    let file = std::fs::File::open(path).map_err(io)?;
+    let mut bytes = Vec::new();
+    file.take(MAX_INPUT_FILE_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(io)?;
+    if bytes.len() as u64 > MAX_INPUT_FILE_BYTES {
+        return Err(too_big(bytes.len() as u64));
+    }
+    String::from_utf8(bytes).map_err(|e| {
+        refuse(format!(
+            "not UTF-8 text (invalid byte at offset {})",
+            e.utf8_error().valid_up_to()
+        ))
+    })
 }
 
 impl Scenario {
@@ -363,14 +413,11 @@ impl Scenario {
         Ok(scenario)
     }
 
-    /// Reads, parses and validates a scenario file.
+    /// Reads, parses and validates a scenario file (a regular file of at most
+    /// [`MAX_INPUT_FILE_BYTES`]).
     pub fn from_file(path: impl AsRef<Path>) -> Result<Scenario> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| SimError::Io {
-            action: "cannot read scenario file",
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text = read_input_file(path, "cannot read scenario file")?;
         Self::parse(&text, Some(path))
     }
 
@@ -424,6 +471,16 @@ impl Scenario {
             let prefix = format!("disturbances[{i}]");
             d.validate(&prefix)?;
             crate::world::ranges::check_disturbance(&prefix, d)?;
+        }
+        if self.faults.len() > MAX_FAULTS {
+            return Err(SimError::Inconsistent {
+                field: "faults".into(),
+                reason: format!(
+                    "{} faults; at most {MAX_FAULTS} in one scenario (each is checked every \
+                     sample)",
+                    self.faults.len()
+                ),
+            });
         }
         for (i, f) in self.faults.iter().enumerate() {
             f.validate(&format!("faults[{i}]"), self.sample_rate_hz)?;

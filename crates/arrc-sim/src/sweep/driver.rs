@@ -12,7 +12,11 @@ use crate::scenario::overrides::apply_override;
 use crate::scenario::Scenario;
 
 use super::plan::Sweep;
-use super::point::{run_point_on, PointRow};
+use super::point::{run_point_logged, PointRow};
+
+/// Most worker threads a sweep may ask for (`--jobs`); a sweep never starts more threads than
+/// it has runs.
+pub const MAX_JOBS: usize = 1024;
 
 /// One row of a sweep's table: the run's index, its grid values and its [`PointRow`].
 #[derive(Debug, Clone, PartialEq)]
@@ -28,7 +32,8 @@ pub struct SweepRow {
 /// How a sweep runs.
 #[derive(Default)]
 pub struct SweepOptions<'a> {
-    /// Worker threads (`None`: one per core). The rows do not depend on it.
+    /// Worker threads (`None`: one per core), at most [`MAX_JOBS`]; no more than the sweep
+    /// has runs are started. The rows do not depend on it.
     pub jobs: Option<usize>,
     /// Folder for one MCAP log per run, `run-<index>.mcap` (created if missing).
     pub logs: Option<PathBuf>,
@@ -54,17 +59,41 @@ impl Sweep {
     /// point alone. The first failing run (in grid order) stops the sweep with
     /// [`SimError::SweepRun`].
     pub fn run(&self, options: &SweepOptions<'_>) -> Result<Vec<SweepRow>> {
-        let jobs = match options.jobs {
-            Some(0) => {
-                return Err(SimError::InvalidParameter {
+        match self.run_partial(options) {
+            (rows, None) => Ok(rows),
+            (_, Some(e)) => Err(e),
+        }
+    }
+
+    /// The number of worker threads for `jobs` ([`SweepOptions::jobs`]): refused when 0 or
+    /// over [`MAX_JOBS`], and never more than the runs.
+    pub fn worker_threads(&self, jobs: Option<usize>) -> Result<usize> {
+        let jobs = match jobs {
+            Some(n) if n == 0 || n > MAX_JOBS => {
+                return Err(SimError::OutOfRange {
                     field: "jobs".into(),
-                    value: 0.0,
-                    allowed: "an integer >= 1",
+                    value: n as f64,
+                    range: format!("an integer in [1, {MAX_JOBS}]"),
                 })
             }
             Some(n) => n,
             None => std::thread::available_parallelism().map_or(1, |n| n.get()),
         };
+        Ok(jobs.min(self.len()).max(1))
+    }
+
+    /// [`Sweep::run`] that keeps what finished: the rows of every run that completed (in grid
+    /// order; a run whose log failed keeps its row), and the first error in grid order, if
+    /// any (after which no new run starts).
+    pub fn run_partial(&self, options: &SweepOptions<'_>) -> (Vec<SweepRow>, Option<SimError>) {
+        match self.run_inner(options) {
+            Ok(done) => done,
+            Err(e) => (Vec::new(), Some(e)),
+        }
+    }
+
+    fn run_inner(&self, options: &SweepOptions<'_>) -> Result<(Vec<SweepRow>, Option<SimError>)> {
+        let jobs = self.worker_threads(options.jobs)?;
         if let Some(dir) = &options.logs {
             std::fs::create_dir_all(dir).map_err(|source| SimError::Io {
                 action: "cannot create the log folder",
@@ -87,7 +116,8 @@ impl Sweep {
         let logs = options.logs.as_deref();
         // Each grid point's scenario is built once, shared by its seeds' runs, and dropped
         // when they are done: at most a few per job are alive.
-        let results: Vec<Option<Result<SweepRow>>> = pool.install(|| {
+        type Done = Option<Result<(SweepRow, Option<SimError>)>>;
+        let results: Vec<Done> = pool.install(|| {
             (0..self.points())
                 .into_par_iter()
                 .with_max_len(1)
@@ -116,7 +146,7 @@ impl Sweep {
                             }),
                             Err(_) => return None,
                         };
-                        if r.is_err() {
+                        if !matches!(r, Ok((_, None))) {
                             stop.store(true, Ordering::Relaxed);
                         }
                         let n = done.fetch_add(1, Ordering::Relaxed) + 1;
@@ -131,21 +161,29 @@ impl Sweep {
                 .collect()
         });
         let mut rows = Vec::with_capacity(total);
+        let mut first = None;
         let mut skipped = false;
         for r in results {
             match r {
-                Some(Ok(row)) => rows.push(row),
-                Some(Err(e)) => return Err(e),
+                Some(Ok((row, log_error))) => {
+                    rows.push(row);
+                    if let Some(e) = log_error {
+                        first.get_or_insert(e);
+                    }
+                }
+                Some(Err(e)) => {
+                    first.get_or_insert(e);
+                }
                 None => skipped = true,
             }
         }
-        if skipped {
-            return Err(SimError::SweepCancelled {
+        if skipped && first.is_none() {
+            first = Some(SimError::SweepCancelled {
                 done: done.load(Ordering::Relaxed),
                 total,
             });
         }
-        Ok(rows)
+        Ok((rows, first))
     }
 
     /// The scenario of grid point `g` (`run / seeds().len()`): the base with its grid values.
@@ -163,14 +201,15 @@ impl Sweep {
         Ok(s)
     }
 
-    /// Runs `run` on its point's scenario (grid values applied), with its seed and log.
+    /// Runs `run` on its point's scenario (grid values applied), with its seed and log: the
+    /// row, and the log's error if the run finished but its log did not.
     fn run_prepared(
         &self,
         run: usize,
         scenario: &Scenario,
         logs: Option<&Path>,
         log_options: &LogOptions,
-    ) -> Result<SweepRow> {
+    ) -> Result<(SweepRow, Option<SimError>)> {
         let fail = |source: SimError| SimError::SweepRun {
             run,
             point: self.label(run),
@@ -187,7 +226,7 @@ impl Sweep {
             o.write.protect.extend(self.protected().iter().cloned());
             LogSink::new(dir.join(log_file_name(run, self.len())), o)
         });
-        let row = run_point_on(
+        let (row, logged) = run_point_logged(
             scenario,
             self.controller(),
             &[],
@@ -197,11 +236,12 @@ impl Sweep {
             None,
         )
         .map_err(fail)?;
-        Ok(SweepRow {
+        let row = SweepRow {
             run,
             values: overrides.into_iter().map(|(_, v)| v).collect(),
             row,
-        })
+        };
+        Ok((row, logged.and_then(Result::err).map(fail)))
     }
 
     /// Run `run` alone (with its log in `logs`, if given): the same row as in [`Sweep::run`].
@@ -219,6 +259,9 @@ impl Sweep {
                 point: self.label(run),
                 source: Box::new(source),
             })?;
-        self.run_prepared(run, &scenario, logs, log_options)
+        match self.run_prepared(run, &scenario, logs, log_options)? {
+            (row, None) => Ok(row),
+            (_, Some(e)) => Err(e),
+        }
     }
 }

@@ -72,7 +72,7 @@ mod point;
 mod spec;
 mod table;
 
-pub use driver::{log_file_name, SweepOptions, SweepRow};
+pub use driver::{log_file_name, SweepOptions, SweepRow, MAX_JOBS};
 pub use plan::{Sweep, MAX_RUNS};
 pub use point::{run_point, run_point_on, Point, PointRow};
 pub use spec::{ScenarioSource, SweepSpec};

@@ -174,6 +174,25 @@ pub fn run_point_on(
     log: Option<LogSink>,
     progress: Option<&mut dyn FnMut(u64, u64) -> bool>,
 ) -> Result<PointRow> {
+    let (row, logged) =
+        run_point_logged(base, controller, overrides, seed, duration_s, log, progress)?;
+    match logged {
+        Some(Err(e)) => Err(e),
+        _ => Ok(row),
+    }
+}
+
+/// [`run_point_on`] that keeps the row of a run whose log failed: the row, and the log's
+/// path or error when a log was given.
+pub(crate) fn run_point_logged(
+    base: &Scenario,
+    controller: ControllerKind,
+    overrides: &[(String, toml::Value)],
+    seed: Option<u64>,
+    duration_s: Option<f64>,
+    log: Option<LogSink>,
+    progress: Option<&mut dyn FnMut(u64, u64) -> bool>,
+) -> Result<(PointRow, Option<Result<std::path::PathBuf>>)> {
     let options = RunOptions { seed, duration_s };
     let changed;
     let scenario = if overrides.is_empty() {
@@ -199,11 +218,9 @@ pub fn run_point_on(
         recording.sinks.push(l);
     }
     let r = run_with(scenario, controller, &options, recording)?;
-    if let Some(l) = log {
-        l.finish()?;
-    }
-    Ok(PointRow {
+    let row = PointRow {
         seed: r.scenario.seed,
         scalars: RunScalars::new(&r.metrics, r.held, r.saturated, r.rejected),
-    })
+    };
+    Ok((row, log.map(LogSink::finish)))
 }

@@ -89,11 +89,7 @@ impl SweepSpec {
     /// Reads and parses a spec file.
     pub fn from_file(path: impl AsRef<Path>) -> Result<SweepSpec> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| SimError::Io {
-            action: "cannot read the sweep spec",
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text = crate::scenario::read_input_file(path, "cannot read the sweep spec")?;
         Self::from_toml_str(&text, Some(path))
     }
 }

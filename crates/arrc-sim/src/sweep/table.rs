@@ -50,18 +50,28 @@ pub fn write_csv(mut out: impl Write, keys: &[String], rows: &[SweepRow]) -> std
     out.flush()
 }
 
-/// [`write_csv`] to a file, replacing it.
+/// [`write_csv`] to a file, written like the MCAP logs
+/// ([`ReplacingFile`](crate::mcap_log::ReplacingFile)): to a temporary beside `path`, renamed
+/// over it only when complete, so an interrupted or failed write leaves the previous file as it
+/// was and two writers leave one complete table. Only a missing path or a regular file that is
+/// none of `protect` (the spec and scenario files, by device and inode) is replaced; a
+/// symlink, FIFO, directory or device is refused ([`SimError::Log`]).
 pub fn write_csv_file(
     path: impl AsRef<std::path::Path>,
     keys: &[String],
     rows: &[SweepRow],
-) -> Result<()> {
+    protect: &[std::path::PathBuf],
+) -> Result<std::path::PathBuf> {
     let path = path.as_ref();
-    let io = |source| SimError::Io {
-        action: "cannot write the sweep table",
+    let mut file = crate::mcap_log::ReplacingFile::create(path, protect)?;
+    write_csv(&mut file, keys, rows).map_err(|source| SimError::Io {
+        action: if source.kind() == std::io::ErrorKind::StorageFull {
+            "no space left on device while writing the sweep table"
+        } else {
+            "cannot write the sweep table"
+        },
         path: path.to_path_buf(),
         source,
-    };
-    let f = std::fs::File::create(path).map_err(io)?;
-    write_csv(std::io::BufWriter::new(f), keys, rows).map_err(io)
+    })?;
+    Ok(file.commit()?)
 }

@@ -36,6 +36,10 @@
 
 use serde::{Deserialize, Serialize};
 
+/// Most faults one scenario may have: the loop checks every fault at every sample, so their
+/// count multiplies the run's time (200 000 faults made 1 s of simulation take 17 s).
+pub const MAX_FAULTS: usize = 1000;
+
 use crate::error::Result;
 use crate::world::ranges::{check, Range};
 

@@ -7,6 +7,7 @@ mod design;
 mod disturbance;
 mod faults;
 mod fuzz_props;
+mod hostile;
 mod mcap_corrupt;
 mod mcap_roundtrip;
 mod mcap_safe;
