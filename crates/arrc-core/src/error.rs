@@ -98,6 +98,22 @@ impl fmt::Display for ParamError {
     }
 }
 
+impl ParamError {
+    /// The parameter the error is about (as spelled in the parameter struct).
+    pub fn name(&self) -> &'static str {
+        match *self {
+            ParamError::NotFinite { name }
+            | ParamError::NotPositive { name }
+            | ParamError::Negative { name }
+            | ParamError::BoundsInverted { name, .. }
+            | ParamError::InitialOutsideBounds { name, .. }
+            | ParamError::TooSmall { name, .. }
+            | ParamError::OutOfRange { name, .. }
+            | ParamError::Invalid { name, .. } => name,
+        }
+    }
+}
+
 impl core::error::Error for ParamError {}
 
 /// The plausible ranges of the controller parameters, one per kind of parameter: a value
@@ -162,12 +178,12 @@ pub mod ranges {
         hi: 1e9,
         text: "[1e-9, 1e9]",
     };
-    /// The learning guard's ratio: `[1, 1e9]`.
+    /// The learning guard's ratio: finite and `>= 1` (a huge ratio is the guard off).
     pub const RATIO: Range = Range {
         lo: 1.0,
         lo_open: false,
-        hi: 1e9,
-        text: "[1, 1e9]",
+        hi: f64::MAX,
+        text: "[1, 1.8e308] (finite)",
     };
 }
 

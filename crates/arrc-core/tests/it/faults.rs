@@ -254,7 +254,8 @@ fn without_the_guard_a_glitch_is_learned() {
 
 /// A DTRC loop with `u_max = 10 V` fed one `y = 1e300` sample never outputs more than 10 V,
 /// and one period later its output is that of the run without the outlier (RMS within 2×);
-/// the paper's filter (no limit, no guard) is poisoned by the same sample.
+/// so does the paper's filter (no limit, no guard): a reading beyond `MAX_SIGNAL` is held like
+/// a non-finite one, never learned.
 #[test]
 fn dtrc_outlier_1e300_is_not_learned() {
     let fault = Fault::Outlier {
@@ -274,11 +275,11 @@ fn dtrc_outlier_1e300_is_not_learned() {
     assert!(a <= 2.0 * b && b <= 2.0 * a, "RMS {a} vs {b}");
     let paper = track(dtrc(None, None), PERIODS, fault);
     let p = rms(&paper.u[window]);
-    println!("the paper's DTRC: RMS u one period later {p:e} V (0: every sample held)");
-    assert!(
-        !(p <= 2.0 * b && b <= 2.0 * p),
-        "the unguarded filter must be poisoned: {p}"
-    );
+    println!("the paper's DTRC: RMS u one period later {p:e} V");
+    assert!(paper.u.iter().all(|u| u.is_finite() && u.abs() < 1e3));
+    let clean = track(dtrc(None, None), PERIODS, Fault::None);
+    let c = rms(&clean.u[K0 + 1 + P..K0 + 1 + 2 * P]);
+    assert!(p <= 2.0 * c && c <= 2.0 * p, "the unguarded filter learned it: {p} vs {c}");
 }
 
 /// On a fault-free run the limit (never reached here) and the guard change nothing: the
@@ -480,7 +481,10 @@ fn limits_are_validated() {
         ];
         for e in errs {
             match e {
-                Err(ParamError::Invalid { name, .. }) | Err(NotFinite { name }) => {
+                Err(ParamError::OutOfRange { name, .. })
+                | Err(ParamError::NotPositive { name })
+                | Err(ParamError::Negative { name })
+                | Err(NotFinite { name }) => {
                     assert_eq!(name, "outlier_ratio")
                 }
                 other => panic!("outlier_ratio = {bad}: {other:?}"),

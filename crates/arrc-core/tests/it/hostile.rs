@@ -7,14 +7,7 @@ use arrc_core::{
 };
 
 fn name_of(e: ParamError) -> &'static str {
-    match e {
-        ParamError::OutOfRange { name, .. }
-        | ParamError::NotPositive { name }
-        | ParamError::Negative { name }
-        | ParamError::NotFinite { name }
-        | ParamError::Invalid { name, .. } => name,
-        other => panic!("{other:?}"),
-    }
+    e.name()
 }
 
 #[test]
@@ -61,7 +54,7 @@ fn absurd_finite_parameters_are_refused_naming_the_parameter() {
     };
     assert_eq!(name_of(p.validate().unwrap_err()), "v_max");
     let p = DtrcParams {
-        outlier_ratio: Some(1e300),
+        outlier_ratio: Some(0.5),
         ..dtrc
     };
     assert_eq!(name_of(p.validate().unwrap_err()), "outlier_ratio");

@@ -15,6 +15,7 @@ fn name_of(e: &ParamError) -> &'static str {
         | ParamError::BoundsInverted { name, .. }
         | ParamError::InitialOutsideBounds { name, .. }
         | ParamError::TooSmall { name, .. }
+        | ParamError::OutOfRange { name, .. }
         | ParamError::Invalid { name, .. } => name,
     }
 }

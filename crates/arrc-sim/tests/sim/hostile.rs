@@ -306,3 +306,138 @@ fn sigint_sigterm_and_sighup_remove_the_temporaries() {
         interrupted_run_leaves_nothing(signal);
     }
 }
+
+fn run_args(args: &[&str]) -> Output {
+    cli().arg("run").args(args).output().unwrap()
+}
+
+#[test]
+fn absurd_controller_parameters_are_refused_naming_them() {
+    for (controller, set, name) in [
+        ("arc", "k=1e300", "k"),
+        ("arc", "epsilon=1e-300", "epsilon"),
+        ("pid", "kp=1e300", "kp"),
+    ] {
+        let o = run_args(&["--scenario", "tracking", "--controller", controller, "--set", set]);
+        assert!(!o.status.success(), "{set} accepted: {}", text(&o.stdout));
+        let err = text(&o.stderr);
+        assert!(err.contains(&format!("`{name}`")) && err.contains("1e"), "{err}");
+    }
+}
+
+#[test]
+fn special_and_oversized_scenario_and_spec_files_are_refused_at_once() {
+    let dir = crate::temp_dir("hostile-input-files");
+    let fifo = dir.join("s.toml");
+    assert!(Command::new("mkfifo").arg(&fifo).status().unwrap().success());
+    let big = dir.join("big.toml");
+    let f = std::fs::File::create(&big).unwrap();
+    f.set_len(3 << 30).unwrap(); // sparse: 3 GiB, nothing on disk
+    let fifo = fifo.to_str().unwrap();
+    let big = big.to_str().unwrap();
+    for path in ["/dev/zero", "/dev/urandom", fifo, big] {
+        let start = std::time::Instant::now();
+        let o = run_args(&["--scenario", path, "--controller", "arc"]);
+        assert!(start.elapsed().as_secs() < 20, "{path} took {:?}", start.elapsed());
+        assert!(!o.status.success());
+        let err = text(&o.stderr);
+        assert!(
+            err.contains("not a regular file") || err.contains("at most 16777216 bytes"),
+            "{path}: {err}"
+        );
+        let o = cli().args(["sweep", path]).output().unwrap();
+        assert!(!o.status.success());
+        assert!(text(&o.stderr).contains(path), "{}", text(&o.stderr));
+    }
+}
+
+#[test]
+fn control_characters_are_escaped_in_everything_printed() {
+    let dir = crate::temp_dir("hostile-escapes");
+    let mut s = arrc_sim::Scenario::preset("tracking").unwrap();
+    s.name = "evil\u{1b}]0;owned\u{7}\u{1b}[2J".into();
+    s.duration_s = 0.05;
+    let path = dir.join("evil.toml");
+    std::fs::write(&path, s.to_toml_string().unwrap()).unwrap();
+    let o = run_args(&["--scenario", path.to_str().unwrap(), "--controller", "arc"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let out = text(&o.stdout);
+    assert!(!out.contains('\u{1b}') && !out.contains('\u{7}'), "{out:?}");
+    assert!(out.contains("evil\\u{1b}]0;owned"), "{out}");
+    let o = run_args(&["--scenario", "tracking", "--controller", "arc", "--set", "\u{1b}[2J=1"]);
+    assert!(!o.status.success());
+    let err = text(&o.stderr);
+    assert!(!err.contains('\u{1b}') && err.contains("\\u{1b}[2J"), "{err:?}");
+}
+
+#[test]
+fn a_set_with_a_line_break_is_refused_and_faults_are_capped() {
+    let o = run_args(&["--scenario", "tracking", "--controller", "arc", "--set", "k=1.0\nfoo=2"]);
+    assert!(!o.status.success(), "{}", text(&o.stdout));
+    assert!(text(&o.stderr).contains("--set"), "{}", text(&o.stderr));
+    let dir = crate::temp_dir("hostile-faults");
+    let mut s = arrc_sim::Scenario::preset("tracking-faults").unwrap();
+    let one = s.faults[0];
+    s.faults = vec![one; arrc_sim::MAX_FAULTS + 1];
+    let path = dir.join("many.toml");
+    std::fs::write(&path, s.to_toml_string().unwrap()).unwrap();
+    let start = std::time::Instant::now();
+    let o = run_args(&["--scenario", path.to_str().unwrap(), "--controller", "arc"]);
+    assert!(start.elapsed().as_secs() < 20);
+    assert!(!o.status.success());
+    let err = text(&o.stderr);
+    assert!(err.contains("faults") && err.contains("at most 1000"), "{err}");
+}
+
+#[test]
+fn messages_name_the_right_thing() {
+    // A negative duration is a value, not an unknown flag.
+    let o = run_args(&["--scenario", "tracking", "--controller", "arc", "--duration", "-1"]);
+    assert!(!o.status.success());
+    let err = text(&o.stderr);
+    assert!(err.contains("duration") && !err.contains("unexpected argument"), "{err}");
+    // A run shorter than one period reports no convergence time.
+    let o = run_args(&["--scenario", "tracking", "--controller", "arc", "--duration", "0.5"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let out = text(&o.stdout);
+    assert!(out.contains("convergence n/a") && !out.contains("convergence 0.0000 s"), "{out}");
+    // A sensor stuck from the start: a constant error is nothing that converged.
+    let o = run_args(&[
+        "--scenario", "regulation", "--controller", "arc", "--duration", "0.3",
+        "--set", "faults=[{kind = \"sensor-stuck\", t_s = 0.0, duration_s = 1.0}]",
+    ]);
+    let out = text(&o.stdout);
+    assert!(!out.contains("convergence 0.0000 s"), "{out}{}", text(&o.stderr));
+}
+
+#[test]
+fn an_interrupted_paper_leaves_no_manifest_and_no_temporary() {
+    let dir = crate::temp_dir("hostile-paper");
+    let manifest = dir.join("manifest.toml");
+    std::fs::write(&manifest, "profile = \"paper\"\n").unwrap();
+    let mut child = cli()
+        .args(["paper", "--out-dir"])
+        .arg(&dir)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let temp = || {
+        std::fs::read_dir(&dir)
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .any(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
+    };
+    let start = std::time::Instant::now();
+    while !temp() && start.elapsed().as_secs() < 60 {
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    assert!(Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap()
+        .success());
+    assert!(!child.wait().unwrap().success());
+    assert!(!manifest.exists(), "the previous run's manifest is still there");
+    assert!(!temp(), "a temporary is left");
+}
