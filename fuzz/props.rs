@@ -87,6 +87,37 @@ pub fn scenario_set(preset: usize, controller: usize, lines: &str) {
     }
 }
 
+/// **Sweep spec.** For any text: `SweepSpec::from_toml_str` and `Sweep::from_spec` (no file,
+/// so a `scenario` path is refused unless it names a preset) do not panic; an error is one
+/// bounded line; a sweep they accept has between 1 and `MAX_RUNS` runs, one key per value list,
+/// every run's point (first, last and a few between) with one value per key and a seed from the
+/// seeds, and no point past the end.
+pub fn sweep_spec(text: &str) {
+    use arrc_sim::sweep::{Sweep, SweepSpec, MAX_RUNS};
+    let spec = match SweepSpec::from_toml_str(text, None) {
+        Ok(s) => s,
+        Err(e) => return one_bounded_line(&e),
+    };
+    let sweep = match Sweep::from_spec(&spec, None) {
+        Ok(s) => s,
+        Err(e) => return one_bounded_line(&e),
+    };
+    let n = sweep.len();
+    assert!((1..=MAX_RUNS).contains(&n), "{n} runs");
+    assert_eq!(sweep.keys().len(), sweep.values().len());
+    for run in [0, 1, n / 2, n.saturating_sub(1)] {
+        if run >= n {
+            continue;
+        }
+        let Some((values, seed)) = sweep.point(run) else {
+            panic!("no point for run {run} of {n}");
+        };
+        assert_eq!(values.len(), sweep.keys().len());
+        assert!(sweep.seeds().contains(&seed), "seed {seed} of run {run}");
+    }
+    assert!(sweep.point(n).is_none(), "a point past the end");
+}
+
 /// **MCAP reader.** For any bytes: `arrc_mcap::read_log_bytes` (default limits, read in
 /// place, no file) does not panic and either decodes or returns a typed one-line error; its
 /// metadata-only pass agrees on whether the log is valid when the columns are.

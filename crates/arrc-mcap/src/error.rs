@@ -57,6 +57,17 @@ pub enum Error {
         /// The limit and the size asked for.
         reason: String,
     },
+    /// The memory for what an MCAP log declares could not be allocated (the allocation is
+    /// fallible: the process goes on). Python raises `MemoryError`.
+    #[error("MCAP log `{log}` (at byte {offset}): out of memory: {reason}")]
+    OutOfMemory {
+        /// The log concerned.
+        log: String,
+        /// Byte offset in the log of the record concerned.
+        offset: u64,
+        /// What could not be allocated.
+        reason: String,
+    },
     /// A topic of an MCAP log has a message encoding the reader does not decode (and
     /// `skip_unsupported` is off).
     #[error("MCAP log `{log}`: topic `{topic}` has message encoding `{encoding}` (schema encoding `{schema_encoding}`); only `protobuf` and `json` are decoded (skip_unsupported leaves such topics out)")]

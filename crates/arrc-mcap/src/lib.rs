@@ -210,7 +210,7 @@ mod wire;
 mod writer;
 
 pub use error::{Error, Result};
-pub use limits::{ReadLimits, RATIO_FREE_BYTES};
+pub use limits::{ReadLimits, OUTPUT_FREE_BYTES, RATIO_FREE_BYTES};
 pub use reader::{
     open_log, read_log, read_log_bytes, read_log_from, read_log_with, read_metadata,
     read_metadata_bytes, read_metadata_from, Cancel, Column, LogData, Metadata, ReadOptions,

@@ -238,6 +238,8 @@ pub fn open_log(path: &Path) -> Result<File> {
 enum E {
     Corrupt(String),
     Limit(String),
+    /// The memory for what the log declares is not there (a fallible allocation failed).
+    Alloc(String),
     /// (topic, message encoding, schema encoding).
     Unsupported(String, String, String),
 }
@@ -263,6 +265,11 @@ fn at(log: &str, offset: u64, e: E) -> Error {
             offset,
             reason,
         },
+        E::Alloc(reason) => Error::OutOfMemory {
+            log,
+            offset,
+            reason,
+        },
         E::Unsupported(topic, encoding, schema_encoding) => Error::UnsupportedEncoding {
             log,
             topic,
@@ -277,6 +284,8 @@ fn at(log: &str, offset: u64, e: E) -> Error {
 struct Budget {
     used: u64,
     max: u64,
+    /// Which limit `max` is, in words.
+    why: String,
 }
 
 impl Budget {
@@ -284,17 +293,33 @@ impl Budget {
         self.used = self.used.saturating_add((values as u64).saturating_mul(8));
         if self.used > self.max {
             return Err(E::Limit(format!(
-                "the columns would exceed ReadLimits::max_output_bytes = {} bytes",
-                self.max
+                "the columns would exceed {} bytes ({})",
+                self.max, self.why
             )));
         }
         Ok(())
+    }
+
+    /// Bounds the output by what a log of `len` bytes can plausibly hold too
+    /// ([`ReadLimits::max_output_ratio`]).
+    fn plausible_for(&mut self, len: u64, limits: &ReadLimits) {
+        let by_size = len
+            .saturating_mul(limits.max_output_ratio)
+            .saturating_add(crate::limits::OUTPUT_FREE_BYTES);
+        if by_size < self.max {
+            self.max = by_size;
+            self.why = format!(
+                "ReadLimits::max_output_ratio = {} times the log's {len} bytes, plus {} bytes",
+                limits.max_output_ratio,
+                crate::limits::OUTPUT_FREE_BYTES
+            );
+        }
     }
 }
 
 fn reserve<T>(v: &mut Vec<T>, n: usize) -> R<()> {
     v.try_reserve(n).map_err(|_| {
-        E::Limit(format!(
+        E::Alloc(format!(
             "cannot allocate memory for {} more values",
             v.len().saturating_add(n)
         ))
@@ -939,6 +964,7 @@ impl<'o> State<'o> {
             budget: Budget {
                 used: 0,
                 max: options.limits.max_output_bytes,
+                why: "ReadLimits::max_output_bytes".into(),
             },
             decompressed: 0,
             zstd: None,
@@ -1201,7 +1227,7 @@ impl<'o> State<'o> {
         // Reuse the buffer: only its growth is zero-filled.
         dec.truncate(size);
         dec.try_reserve_exact(size - dec.len())
-            .map_err(|_| E::Limit(format!("cannot allocate {size} bytes for a chunk")))?;
+            .map_err(|_| E::Alloc(format!("cannot allocate {size} bytes for a chunk")))?;
         dec.resize(size, 0);
         match compression {
             "zstd" => {
@@ -1361,7 +1387,11 @@ impl<S: Read> Src<'_, S> {
         let n = usize::try_from(n).unwrap_or(usize::MAX);
         out.truncate(n);
         out.try_reserve_exact(n - out.len())
-            .map_err(|_| limit(format!("cannot allocate {n} bytes for a record")))?;
+            .map_err(|_| Error::OutOfMemory {
+                log: self.log.clone(),
+                offset,
+                reason: format!("cannot allocate {n} bytes for a record"),
+            })?;
         out.resize(n, 0);
         for piece in out.chunks_mut(POLL_BYTES as usize) {
             self.fill(piece)?;
@@ -1410,6 +1440,7 @@ fn scan<S: Read + Seek>(
         .seek(SeekFrom::End(0))
         .map_err(read_err)?
         .saturating_sub(start);
+    state.budget.plausible_for(len, &state.options.limits);
     if len < MIN_FILE {
         return Err(corrupt(
             0,

@@ -84,6 +84,7 @@ fn log_error(e: &arrc_mcap::Error, msg: String) -> PyErr {
             CorruptLogError::new_err(msg)
         }
         L::Cancelled { .. } => PyKeyboardInterrupt::new_err(msg),
+        L::OutOfMemory { .. } => PyMemoryError::new_err(msg),
         _ => ArrcError::new_err(msg),
     }
 }

@@ -33,12 +33,13 @@ use pyo3::types::PyDict;
 /// corrupt or truncated log raises `arrc.CorruptLogError`, a missing file FileNotFoundError;
 /// Ctrl-C raises KeyboardInterrupt and stops the reader.
 #[pyfunction]
-#[pyo3(signature = (path, *, topics=None, skip_unsupported=None))]
+#[pyo3(signature = (path, *, topics=None, skip_unsupported=None, max_output_bytes=None))]
 fn read_mcap<'py>(
     py: Python<'py>,
     path: &Bound<'py, PyAny>,
     topics: Option<&Bound<'py, PyAny>>,
     skip_unsupported: Option<&Bound<'py, PyAny>>,
+    max_output_bytes: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let source = log::source_arg(path, "path")?;
     let topics: Option<Vec<String>> = match topics {
@@ -49,7 +50,18 @@ fn read_mcap<'py>(
         Some(s) if !s.is_none() => convert::arg(s, "skip_unsupported", "a bool")?,
         _ => false,
     };
-    log::read_mcap(py, source, topics, skip_unsupported)
+    let mut limits = arrc_mcap::ReadLimits::default();
+    if let Some(m) = max_output_bytes.filter(|m| !m.is_none()) {
+        let what = "an int >= 1 (bytes of columns at most; default 4 GiB, and 100x the log)";
+        let n: u64 = convert::arg(m, "max_output_bytes", what)?;
+        if n == 0 {
+            return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                "argument `max_output_bytes` must be {what}, got 0"
+            )));
+        }
+        limits.max_output_bytes = n;
+    }
+    log::read_mcap(py, source, topics, skip_unsupported, limits)
 }
 
 /// The metadata records of an MCAP log (a path, bytes or a binary file object, as for

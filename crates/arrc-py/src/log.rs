@@ -222,9 +222,10 @@ pub fn read_mcap<'py>(
     source: Source,
     topics: Option<Vec<String>>,
     skip_unsupported: bool,
+    limits: ReadLimits,
 ) -> PyResult<Bound<'py, PyDict>> {
     let options = ReadOptions {
-        limits: ReadLimits::default(),
+        limits,
         skip_unsupported,
         topics,
     };
@@ -257,8 +258,12 @@ pub fn write_mcap(
     path: PathBuf,
     compression: Option<String>,
     precision: Option<String>,
+    protect: Vec<PathBuf>,
 ) -> PyResult<()> {
-    let mut options = WriteOptions::default();
+    let mut options = WriteOptions {
+        protect,
+        ..WriteOptions::default()
+    };
     if let Some(c) = compression {
         options.compression = c
             .parse()

@@ -23,6 +23,17 @@ fn presets() -> Vec<&'static str> {
     Scenario::preset_names().to_vec()
 }
 
+/// The scenario file `obj` names, if it is one (not a preset): the file a log must not
+/// replace.
+fn scenario_file(obj: &Bound<'_, PyAny>) -> Option<PathBuf> {
+    if let Ok(name) = obj.extract::<String>() {
+        if Scenario::preset_names().contains(&name.as_str()) {
+            return None;
+        }
+    }
+    obj.extract::<PathBuf>().ok().filter(|p| p.is_file())
+}
+
 /// A preset name, or a path (str or os.PathLike) of a scenario TOML file.
 pub(crate) fn load_scenario(obj: &Bound<'_, PyAny>) -> PyResult<Scenario> {
     let allowed = Scenario::preset_names().join(", ");
@@ -117,6 +128,7 @@ fn simulate(
     let duration = opt_f64(duration, "duration")?;
     let keep_every = keep_every_arg(keep_every)?;
     let profile = profile_arg(profile)?;
+    let origin = scenario_file(scenario);
     let mut sc = profile.apply(load_scenario(scenario)?);
     let kind: ControllerKind = controller.parse().map_err(PySimError)?;
     if let Some(overrides) = overrides {
@@ -174,7 +186,7 @@ fn simulate(
         return Err(e);
     }
     let result = result.map_err(PySimError)?;
-    PySimResult::new(py, result, options.seed.unwrap_or(sc.seed))
+    PySimResult::new(py, result, options.seed.unwrap_or(sc.seed), origin)
 }
 
 /// The result of `arrc.simulate`: every recorded signal by its name (numpy, read-only, built on
@@ -186,6 +198,8 @@ pub struct PySimResult {
     metrics: Py<PyDict>,
     scenario_toml: String,
     seed: u64,
+    /// The scenario file the run was loaded from: `to_mcap` refuses to replace it.
+    origin: Option<PathBuf>,
 }
 
 /// Aliases of trace columns: the Python result's `e` is the signal table's `e1`
@@ -193,7 +207,12 @@ pub struct PySimResult {
 const ALIASES: [(&str, &str); 1] = [("e", "e1")];
 
 impl PySimResult {
-    fn new(py: Python<'_>, result: RunResult, seed: u64) -> PyResult<Self> {
+    fn new(
+        py: Python<'_>,
+        result: RunResult,
+        seed: u64,
+        origin: Option<PathBuf>,
+    ) -> PyResult<Self> {
         let metrics_json = serde_json::to_value(&result.metrics)
             .map_err(|e| PyValueError::new_err(format!("metrics: {e}")))?;
         let metrics = json_to_py(py, &metrics_json)?.cast_into::<PyDict>()?;
@@ -204,6 +223,7 @@ impl PySimResult {
             metrics: metrics.unbind(),
             scenario_toml,
             seed,
+            origin,
         })
     }
 
@@ -424,7 +444,8 @@ impl PySimResult {
             "a str (\"zstd\", \"lz4\", \"none\")",
         )?;
         let precision = text(precision, "precision", "a str (\"f64\", \"f32\")")?;
-        crate::log::write_mcap(py, &self.result, path, compression, precision)
+        let protect = self.origin.iter().cloned().collect();
+        crate::log::write_mcap(py, &self.result, path, compression, precision, protect)
     }
 
     fn __len__(&self) -> usize {

@@ -279,7 +279,10 @@ fn dtrc_outlier_1e300_is_not_learned() {
     assert!(paper.u.iter().all(|u| u.is_finite() && u.abs() < 1e3));
     let clean = track(dtrc(None, None), PERIODS, Fault::None);
     let c = rms(&clean.u[K0 + 1 + P..K0 + 1 + 2 * P]);
-    assert!(p <= 2.0 * c && c <= 2.0 * p, "the unguarded filter learned it: {p} vs {c}");
+    assert!(
+        p <= 2.0 * c && c <= 2.0 * p,
+        "the unguarded filter learned it: {p} vs {c}"
+    );
 }
 
 /// On a fault-free run the limit (never reached here) and the guard change nothing: the

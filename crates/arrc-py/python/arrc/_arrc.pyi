@@ -344,7 +344,11 @@ def presets() -> list[str]:
     """The scenario preset names."""
 
 def read_mcap(
-    path: _Log, *, topics: Optional[Sequence[str]] = None, skip_unsupported: bool = False
+    path: _Log,
+    *,
+    topics: Optional[Sequence[str]] = None,
+    skip_unsupported: bool = False,
+    max_output_bytes: Optional[int] = None,
 ) -> dict[str, dict[str, Any]]:
     """Reads an MCAP log by the project's reader (the crate arrc-mcap): ``{topic: {field:
     array, "log_time": int64 ns}}``; scalar fields 1-D float64, vector fields 2-D (samples ×
@@ -353,7 +357,10 @@ def read_mcap(
     truncated log raises ``arrc.CorruptLogError`` (a ``ValueError``), a missing file
     ``FileNotFoundError``; a channel that is neither protobuf nor JSON raises
     ``arrc.CorruptLogError`` unless ``skip_unsupported=True``. Ctrl-C raises
-    ``KeyboardInterrupt`` and stops the reader (it runs on the calling thread)."""
+    ``KeyboardInterrupt`` and stops the reader (it runs on the calling thread). The columns
+    returned are at most ``max_output_bytes`` (default 4 GiB) and at most 100 times the log's
+    size plus 64 MiB (what a log can plausibly hold; a decompression bomb stops there with
+    ``arrc.CorruptLogError``); memory that cannot be allocated raises ``MemoryError``."""
 
 def read_metadata(path: _Log) -> dict[str, dict[str, str]]:
     """The metadata records of an MCAP log (a path, bytes or a binary file object, as for

@@ -124,6 +124,48 @@ pub struct LoopInfo {
 }
 
 impl LoopInfo {
+    /// Checks the loop's values against plausible ranges, naming the one that is wrong (`ts`,
+    /// `period`, `nominal_mass`, `nominal_damping`: Python's loop arguments) before any
+    /// controller is built from them: `ts` in [1e-7, 10] s, the period in [ts, 1e7] s, the
+    /// nominal mass in (0, 1e3] and the damping in [0, 1e6] (the scenario's `plant` ranges).
+    pub fn validate(&self) -> Result<()> {
+        let check = |field: &str, value: f64, ok: bool, range: &str| {
+            if value.is_finite() && ok {
+                Ok(())
+            } else {
+                Err(SimError::OutOfRange {
+                    field: field.into(),
+                    value,
+                    range: range.into(),
+                })
+            }
+        };
+        check(
+            "ts",
+            self.ts,
+            (1e-7..=10.0).contains(&self.ts),
+            "[1e-7, 10] s",
+        )?;
+        check(
+            "period",
+            self.period_s,
+            self.period_s >= self.ts && self.period_s <= 1e7,
+            "[ts, 1e7] s",
+        )?;
+        check(
+            "nominal_mass",
+            self.nominal_mass,
+            self.nominal_mass > 0.0 && self.nominal_mass <= 1e3,
+            "(0, 1e3] V·s²/m",
+        )?;
+        check(
+            "nominal_damping",
+            self.nominal_damping,
+            (0.0..=1e6).contains(&self.nominal_damping),
+            "[0, 1e6] V·s/m",
+        )
+    }
+
     /// Samples per period, refused unless it is a whole number ≥ 1.
     pub fn period_samples(&self) -> Result<usize> {
         let n = self.period_s / self.ts;

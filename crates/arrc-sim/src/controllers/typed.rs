@@ -114,6 +114,7 @@ impl ControllerSettings {
 
     /// Builds the controller for `info`'s loop.
     pub fn build(&self, info: &LoopInfo) -> Result<Box<dyn SimController>> {
+        info.validate()?;
         self.typed.build(self.kind().name(), info)
     }
 }

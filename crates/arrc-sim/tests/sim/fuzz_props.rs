@@ -1,6 +1,6 @@
 //! The properties of the cargo-fuzz targets (`fuzz/props.rs`, see `fuzz/README.md`) as proptest
 //! tests, so that plain `cargo test` on stable checks them too: the scenario loader (TOML text,
-//! mutated presets, `--set`), the MCAP reader (random bytes, mutated real logs) and controller
+//! mutated presets, `--set`), the sweep spec (`sweep_spec`), the MCAP reader (random bytes, mutated real logs) and controller
 //! `step` (f64 and f32, any bit pattern).
 
 #[allow(dead_code)]
@@ -105,6 +105,41 @@ fn mutated_toml() -> impl Strategy<Value = String> {
         })
 }
 
+/// A sweep spec over a preset: some of its fields, a `[set]` and a `[grid]` of keys and tokens.
+fn sweep_text() -> impl Strategy<Value = String> {
+    (
+        0..16usize,
+        0..8usize,
+        proptest::option::of(token()),
+        proptest::option::of(token()),
+        proptest::collection::vec((set_key(), proptest::collection::vec(token(), 0..4)), 0..3),
+        proptest::collection::vec((set_key(), token()), 0..2),
+    )
+        .prop_map(|(p, c, seeds, duration, grid, set)| {
+            let names = Scenario::preset_names();
+            let mut t = format!(
+                "scenario = \"{}\"\ncontroller = \"{}\"\n",
+                names[p % names.len()],
+                ControllerKind::ALL[c % ControllerKind::ALL.len()]
+            );
+            if let Some(s) = seeds {
+                t.push_str(&format!("seeds = {s}\n"));
+            }
+            if let Some(d) = duration {
+                t.push_str(&format!("duration_s = {d}\n"));
+            }
+            t.push_str("[set]\n");
+            for (k, v) in set {
+                t.push_str(&format!("\"{k}\" = {v}\n"));
+            }
+            t.push_str("[grid]\n");
+            for (k, vs) in grid {
+                t.push_str(&format!("\"{k}\" = [{}]\n", vs.join(", ")));
+            }
+            t
+        })
+}
+
 fn set_key() -> impl Strategy<Value = String> {
     prop_oneof![
         Just("plant.mass".to_string()),
@@ -135,6 +170,16 @@ proptest! {
     #[test]
     fn scenario_toml_of_mutated_presets(text in mutated_toml()) {
         props::scenario_toml(&text);
+    }
+
+    #[test]
+    fn sweep_spec_of_mutated_specs(spec in sweep_text()) {
+        props::sweep_spec(&spec);
+    }
+
+    #[test]
+    fn sweep_spec_of_arbitrary_text(text in "(?s).{0,200}") {
+        props::sweep_spec(&text);
     }
 
     #[test]

@@ -318,10 +318,20 @@ fn absurd_controller_parameters_are_refused_naming_them() {
         ("arc", "epsilon=1e-300", "epsilon"),
         ("pid", "kp=1e300", "kp"),
     ] {
-        let o = run_args(&["--scenario", "tracking", "--controller", controller, "--set", set]);
+        let o = run_args(&[
+            "--scenario",
+            "tracking",
+            "--controller",
+            controller,
+            "--set",
+            set,
+        ]);
         assert!(!o.status.success(), "{set} accepted: {}", text(&o.stdout));
         let err = text(&o.stderr);
-        assert!(err.contains(&format!("`{name}`")) && err.contains("1e"), "{err}");
+        assert!(
+            err.contains(&format!("`{name}`")) && err.contains("1e"),
+            "{err}"
+        );
     }
 }
 
@@ -329,7 +339,11 @@ fn absurd_controller_parameters_are_refused_naming_them() {
 fn special_and_oversized_scenario_and_spec_files_are_refused_at_once() {
     let dir = crate::temp_dir("hostile-input-files");
     let fifo = dir.join("s.toml");
-    assert!(Command::new("mkfifo").arg(&fifo).status().unwrap().success());
+    assert!(Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .unwrap()
+        .success());
     let big = dir.join("big.toml");
     let f = std::fs::File::create(&big).unwrap();
     f.set_len(3 << 30).unwrap(); // sparse: 3 GiB, nothing on disk
@@ -338,7 +352,11 @@ fn special_and_oversized_scenario_and_spec_files_are_refused_at_once() {
     for path in ["/dev/zero", "/dev/urandom", fifo, big] {
         let start = std::time::Instant::now();
         let o = run_args(&["--scenario", path, "--controller", "arc"]);
-        assert!(start.elapsed().as_secs() < 20, "{path} took {:?}", start.elapsed());
+        assert!(
+            start.elapsed().as_secs() < 20,
+            "{path} took {:?}",
+            start.elapsed()
+        );
         assert!(!o.status.success());
         let err = text(&o.stderr);
         assert!(
@@ -364,15 +382,32 @@ fn control_characters_are_escaped_in_everything_printed() {
     let out = text(&o.stdout);
     assert!(!out.contains('\u{1b}') && !out.contains('\u{7}'), "{out:?}");
     assert!(out.contains("evil\\u{1b}]0;owned"), "{out}");
-    let o = run_args(&["--scenario", "tracking", "--controller", "arc", "--set", "\u{1b}[2J=1"]);
+    let o = run_args(&[
+        "--scenario",
+        "tracking",
+        "--controller",
+        "arc",
+        "--set",
+        "\u{1b}[2J=1",
+    ]);
     assert!(!o.status.success());
     let err = text(&o.stderr);
-    assert!(!err.contains('\u{1b}') && err.contains("\\u{1b}[2J"), "{err:?}");
+    assert!(
+        !err.contains('\u{1b}') && err.contains("\\u{1b}[2J"),
+        "{err:?}"
+    );
 }
 
 #[test]
 fn a_set_with_a_line_break_is_refused_and_faults_are_capped() {
-    let o = run_args(&["--scenario", "tracking", "--controller", "arc", "--set", "k=1.0\nfoo=2"]);
+    let o = run_args(&[
+        "--scenario",
+        "tracking",
+        "--controller",
+        "arc",
+        "--set",
+        "k=1.0\nfoo=2",
+    ]);
     assert!(!o.status.success(), "{}", text(&o.stdout));
     assert!(text(&o.stderr).contains("--set"), "{}", text(&o.stderr));
     let dir = crate::temp_dir("hostile-faults");
@@ -386,28 +421,61 @@ fn a_set_with_a_line_break_is_refused_and_faults_are_capped() {
     assert!(start.elapsed().as_secs() < 20);
     assert!(!o.status.success());
     let err = text(&o.stderr);
-    assert!(err.contains("faults") && err.contains("at most 1000"), "{err}");
+    assert!(
+        err.contains("faults") && err.contains("at most 1000"),
+        "{err}"
+    );
 }
 
 #[test]
 fn messages_name_the_right_thing() {
     // A negative duration is a value, not an unknown flag.
-    let o = run_args(&["--scenario", "tracking", "--controller", "arc", "--duration", "-1"]);
+    let o = run_args(&[
+        "--scenario",
+        "tracking",
+        "--controller",
+        "arc",
+        "--duration",
+        "-1",
+    ]);
     assert!(!o.status.success());
     let err = text(&o.stderr);
-    assert!(err.contains("duration") && !err.contains("unexpected argument"), "{err}");
+    assert!(
+        err.contains("duration") && !err.contains("unexpected argument"),
+        "{err}"
+    );
     // A run shorter than one period reports no convergence time.
-    let o = run_args(&["--scenario", "tracking", "--controller", "arc", "--duration", "0.5"]);
+    let o = run_args(&[
+        "--scenario",
+        "tracking",
+        "--controller",
+        "arc",
+        "--duration",
+        "0.5",
+    ]);
     assert!(o.status.success(), "{}", text(&o.stderr));
     let out = text(&o.stdout);
-    assert!(out.contains("convergence n/a") && !out.contains("convergence 0.0000 s"), "{out}");
+    assert!(
+        out.contains("convergence n/a") && !out.contains("convergence 0.0000 s"),
+        "{out}"
+    );
     // A sensor stuck from the start: a constant error is nothing that converged.
     let o = run_args(&[
-        "--scenario", "regulation", "--controller", "arc", "--duration", "0.3",
-        "--set", "faults=[{kind = \"sensor-stuck\", t_s = 0.0, duration_s = 1.0}]",
+        "--scenario",
+        "regulation",
+        "--controller",
+        "arc",
+        "--duration",
+        "0.3",
+        "--set",
+        "faults=[{kind = \"sensor-stuck\", t_s = 0.0, duration_s = 1.0}]",
     ]);
     let out = text(&o.stdout);
-    assert!(!out.contains("convergence 0.0000 s"), "{out}{}", text(&o.stderr));
+    assert!(
+        !out.contains("convergence 0.0000 s"),
+        "{out}{}",
+        text(&o.stderr)
+    );
 }
 
 #[test]
@@ -438,6 +506,9 @@ fn an_interrupted_paper_leaves_no_manifest_and_no_temporary() {
         .unwrap()
         .success());
     assert!(!child.wait().unwrap().success());
-    assert!(!manifest.exists(), "the previous run's manifest is still there");
+    assert!(
+        !manifest.exists(),
+        "the previous run's manifest is still there"
+    );
     assert!(!temp(), "a temporary is left");
 }
