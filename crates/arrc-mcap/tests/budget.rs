@@ -25,8 +25,8 @@ fn constant_log(n: u64) -> Vec<u8> {
     };
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("c.mcap");
-    let mut w = LogWriter::create(&path, &[spec], &BTreeMap::new(), &WriteOptions::default())
-        .unwrap();
+    let mut w =
+        LogWriter::create(&path, &[spec], &BTreeMap::new(), &WriteOptions::default()).unwrap();
     let row = [0.0; 19];
     for k in 0..n {
         w.write(0, k, &row).unwrap();
@@ -69,6 +69,10 @@ fn the_columns_are_bounded_by_what_the_log_can_hold() {
         ..ReadOptions::default()
     };
     let e = read_log_bytes(&bytes, &small).unwrap_err();
-    assert!(e.to_string().contains("1048576 bytes (ReadLimits::max_output_bytes)"), "{e}");
+    assert!(
+        e.to_string()
+            .contains("1048576 bytes (ReadLimits::max_output_bytes)"),
+        "{e}"
+    );
     assert_eq!(ReadLimits::default().max_output_bytes, 4 << 30);
 }

@@ -15,7 +15,7 @@ import arrc
 def _scenario_file(tmp_path: pathlib.Path) -> pathlib.Path:
     r = arrc.simulate("tracking", "arc", duration=0.05)
     path = tmp_path / "my2.toml"
-    path.write_text(r.scenario_toml)
+    path.write_text(r.scenario)
     return path
 
 

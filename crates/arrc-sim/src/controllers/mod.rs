@@ -127,7 +127,8 @@ impl LoopInfo {
     /// Checks the loop's values against plausible ranges, naming the one that is wrong (`ts`,
     /// `period`, `nominal_mass`, `nominal_damping`: Python's loop arguments) before any
     /// controller is built from them: `ts` in [1e-7, 10] s, the period in [ts, 1e7] s, the
-    /// nominal mass in (0, 1e3] and the damping in [0, 1e6] (the scenario's `plant` ranges).
+    /// nominal mass in [1e-6, 1e3] and the damping in [0, 1e6] (about the scenario's `plant`
+    /// ranges).
     pub fn validate(&self) -> Result<()> {
         let check = |field: &str, value: f64, ok: bool, range: &str| {
             if value.is_finite() && ok {
@@ -155,8 +156,8 @@ impl LoopInfo {
         check(
             "nominal_mass",
             self.nominal_mass,
-            self.nominal_mass > 0.0 && self.nominal_mass <= 1e3,
-            "(0, 1e3] V·s²/m",
+            (1e-6..=1e3).contains(&self.nominal_mass),
+            "[1e-6, 1e3] V·s²/m",
         )?;
         check(
             "nominal_damping",
