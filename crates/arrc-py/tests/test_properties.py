@@ -162,7 +162,9 @@ def test_finite_inputs_keep_estimates_in_bounds(name, data) -> None:
 
     # NaN (or inf) in any input it reads at some samples: held, u = 0, the estimate unchanged
     hit = data.draw(hnp.arrays(bool, n))
-    arrays = data.draw(finite_inputs(n, 1e3))  # no u past f64's range: only the NaN are held
+    # Readings of at most 1 (m, m/s, m/s²): no u past arrc-core's MAX_SIGNAL = 1e9 (a 1 km error
+    # would be), so only the NaN are held.
+    arrays = data.draw(finite_inputs(n, 1.0))
     which = data.draw(st.lists(st.integers(0, 5), min_size=n, max_size=n))
     bad = np.zeros(n, dtype=bool)
     for i in np.flatnonzero(hit):
