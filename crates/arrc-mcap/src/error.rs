@@ -21,7 +21,7 @@ pub enum Error {
         source: std::io::Error,
     },
     /// A log may not be written at this path (not a regular file, or a protected file).
-    #[error("refusing to write the log to `{}`: {reason}", path.display())]
+    #[error("refusing to write `{}`: {reason}", path.display())]
     UnsafeTarget {
         /// The path that was refused.
         path: PathBuf,
@@ -55,6 +55,17 @@ pub enum Error {
         /// Byte offset in the log of the record concerned.
         offset: u64,
         /// The limit and the size asked for.
+        reason: String,
+    },
+    /// The memory for what an MCAP log declares could not be allocated (the allocation is
+    /// fallible: the process goes on). Python raises `MemoryError`.
+    #[error("MCAP log `{log}` (at byte {offset}): out of memory: {reason}")]
+    OutOfMemory {
+        /// The log concerned.
+        log: String,
+        /// Byte offset in the log of the record concerned.
+        offset: u64,
+        /// What could not be allocated.
         reason: String,
     },
     /// A topic of an MCAP log has a message encoding the reader does not decode (and

@@ -210,12 +210,13 @@ mod wire;
 mod writer;
 
 pub use error::{Error, Result};
-pub use limits::{ReadLimits, RATIO_FREE_BYTES};
+pub use limits::{ReadLimits, OUTPUT_FREE_BYTES, RATIO_FREE_BYTES};
 pub use reader::{
     open_log, read_log, read_log_bytes, read_log_from, read_log_with, read_metadata,
     read_metadata_bytes, read_metadata_from, Cancel, Column, LogData, Metadata, ReadOptions,
     TopicData, BYTES_NAME, POLL_BYTES, POLL_RECORDS,
 };
+pub use safe_file::{check_target, remove_temporaries, ReplacingFile};
 pub use schema::{FieldShape, FieldSpec, TopicSpec};
 pub use writer::{
     Compression, LogWriter, Precision, WriteOptions, DEFAULT_CHUNK_SIZE, ZSTD_LEVEL,

@@ -24,6 +24,17 @@ fn presets() -> Vec<&'static str> {
     Scenario::preset_names().to_vec()
 }
 
+/// The scenario file `obj` names, if it is one (not a preset): the file a log must not
+/// replace.
+fn scenario_file(obj: &Bound<'_, PyAny>) -> Option<PathBuf> {
+    if let Ok(name) = obj.extract::<String>() {
+        if Scenario::preset_names().contains(&name.as_str()) {
+            return None;
+        }
+    }
+    obj.extract::<PathBuf>().ok().filter(|p| p.is_file())
+}
+
 /// A preset name, or a path (str or os.PathLike) of a scenario TOML file.
 pub(crate) fn load_scenario(obj: &Bound<'_, PyAny>) -> PyResult<Scenario> {
     let allowed = Scenario::preset_names().join(", ");
@@ -139,6 +150,7 @@ fn simulate(
     let duration = opt_f64(duration, "duration")?;
     let keep_every = keep_every_arg(keep_every)?;
     let profile = profile_arg(profile)?;
+    let origin = scenario_file(scenario);
     let mut sc = profile.apply(load_scenario(scenario)?);
     let chosen = Chosen::read(controller)?;
     let kind = chosen.kind(&sc)?;
@@ -229,7 +241,7 @@ fn simulate(
         return Err(e);
     }
     let result = result.map_err(PySimError)?;
-    let mut r = PySimResult::new(py, result, options.seed.unwrap_or(sc.seed))?;
+    let mut r = PySimResult::new(py, result, options.seed.unwrap_or(sc.seed), origin)?;
     r.label = label.map(|(l, _)| l);
     Ok(Py::new(py, r)?.into_any())
 }
@@ -355,6 +367,8 @@ pub struct PySimResult {
     seed: u64,
     /// "python" for a run of a Python controller (whose `result.settings` are a placeholder).
     label: Option<String>,
+    /// The scenario file the run was loaded from: `to_mcap` refuses to replace it.
+    origin: Option<PathBuf>,
 }
 
 /// Aliases of trace columns: the Python result's `e` is the signal table's `e1`
@@ -362,7 +376,12 @@ pub struct PySimResult {
 const ALIASES: [(&str, &str); 1] = [("e", "e1")];
 
 impl PySimResult {
-    fn new(py: Python<'_>, result: RunResult, seed: u64) -> PyResult<Self> {
+    fn new(
+        py: Python<'_>,
+        result: RunResult,
+        seed: u64,
+        origin: Option<PathBuf>,
+    ) -> PyResult<Self> {
         let metrics_json = serde_json::to_value(&result.metrics)
             .map_err(|e| PyValueError::new_err(format!("metrics: {e}")))?;
         let metrics = json_to_py(py, &metrics_json)?.cast_into::<PyDict>()?;
@@ -374,6 +393,7 @@ impl PySimResult {
             scenario_toml,
             seed,
             label: None,
+            origin,
         })
     }
 
@@ -656,7 +676,8 @@ impl PySimResult {
             "a str (\"zstd\", \"lz4\", \"none\")",
         )?;
         let precision = text(precision, "precision", "a str (\"f64\", \"f32\")")?;
-        crate::log::write_mcap(py, &self.result, path, compression, precision)
+        let protect = self.origin.iter().cloned().collect();
+        crate::log::write_mcap(py, &self.result, path, compression, precision, protect)
     }
 
     /// The kept samples as a pandas DataFrame indexed by time `t` (s): one column per signal

@@ -61,7 +61,7 @@ mod world;
 
 pub use contouring::*;
 pub use controllers::*;
-pub use error::{compact, one_line, ParseDetail, Result, SimError};
+pub use error::{compact, one_line, printable, ParseDetail, Result, SimError};
 pub use experiments::*;
 pub use run::*;
 pub use scenario::*;
