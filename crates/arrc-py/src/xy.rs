@@ -38,11 +38,10 @@ pub(crate) fn xy_scenario(obj: &Bound<'_, PyAny>) -> PyResult<Option<XyScenario>
     let Ok(path) = obj.extract::<PathBuf>() else {
         return Ok(None);
     };
-    match std::fs::read_to_string(&path) {
-        Ok(text) if XyScenario::is_xy_text(&text) => {
-            Ok(Some(XyScenario::from_file(&path).map_err(PySimError)?))
-        }
-        _ => Ok(None),
+    if XyScenario::is_xy_file(&path) {
+        Ok(Some(XyScenario::from_file(&path).map_err(PySimError)?))
+    } else {
+        Ok(None)
     }
 }
 

@@ -516,7 +516,7 @@ fn cmd_run(
 fn is_xy(name: &str) -> bool {
     XyScenario::preset_names().contains(&name)
         || (!Scenario::preset_names().contains(&name)
-            && std::fs::read_to_string(name).is_ok_and(|t| XyScenario::is_xy_text(&t)))
+            && XyScenario::is_xy_file(std::path::Path::new(name)))
 }
 
 /// `arrc-sim run` on an X-Y scenario: the per-revolution contour table and each axis's

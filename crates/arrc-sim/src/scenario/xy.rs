@@ -240,15 +240,19 @@ impl XyScenario {
         Ok(s)
     }
 
-    /// Reads, parses and validates an X-Y scenario file.
+    /// Reads, parses and validates an X-Y scenario file (a regular file of at most
+    /// [`MAX_INPUT_FILE_BYTES`](crate::scenario::MAX_INPUT_FILE_BYTES), as a single-axis one).
     pub fn from_file(path: impl AsRef<Path>) -> Result<XyScenario> {
-        let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| SimError::Io {
-            action: "cannot read scenario file",
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text = crate::scenario::read_input_file(path.as_ref(), "cannot read scenario file")?;
         Self::from_toml_str(&text)
+    }
+
+    /// Whether the file at `path` is an X-Y scenario: a readable scenario file (regular, of
+    /// bounded size) with a `[contour]` table. Anything else is left to the single-axis
+    /// reader, which names what is wrong with it.
+    pub fn is_xy_file(path: &Path) -> bool {
+        crate::scenario::read_input_file(path, "cannot read scenario file")
+            .is_ok_and(|t| Self::is_xy_text(&t))
     }
 
     /// Whether TOML `text` is an X-Y scenario (it has a `[contour]` table).
