@@ -73,7 +73,7 @@ mod spec;
 mod table;
 
 pub use driver::{log_file_name, SweepOptions, SweepRow, MAX_JOBS};
-pub use plan::{Sweep, MAX_RUNS};
+pub use plan::{row_bytes, Sweep, MAX_RUNS};
 pub use point::{run_point, run_point_on, Point, PointRow};
 pub use spec::{ScenarioSource, SweepSpec};
 pub use table::{csv_header, value_cell, write_csv, write_csv_file};

@@ -15,8 +15,31 @@ use crate::scenario::Scenario;
 use super::point::Point;
 use super::spec::{ScenarioSource, SweepSpec};
 
-/// Most runs one sweep may have (grid points × seeds).
-pub const MAX_RUNS: usize = 10_000_000;
+/// Most runs one sweep may have (grid points × seeds). Every point is checked before the
+/// first run and every run keeps a row until the table is written, so the count is refused
+/// (naming it and the memory its rows would take, [`row_bytes`]) before anything is built.
+pub const MAX_RUNS: usize = 100_000;
+
+/// Bytes one run's row takes while a sweep with `keys` grid keys runs (its result slot, its
+/// row and its grid values): a lower bound of the memory a sweep's plan needs per run.
+pub fn row_bytes(keys: usize) -> usize {
+    use super::driver::SweepRow;
+    std::mem::size_of::<Option<Result<(SweepRow, Option<SimError>)>>>()
+        + std::mem::size_of::<SweepRow>()
+        + keys * std::mem::size_of::<toml::Value>()
+}
+
+/// `bytes` in the largest binary unit below it (`4.2 GiB`).
+fn human_bytes(bytes: u128) -> String {
+    const UNITS: [&str; 5] = ["B", "KiB", "MiB", "GiB", "TiB"];
+    let mut v = bytes as f64;
+    let mut unit = 0;
+    while v >= 1024.0 && unit + 1 < UNITS.len() {
+        v /= 1024.0;
+        unit += 1;
+    }
+    format!("{v:.1} {}", UNITS[unit])
+}
 
 /// A sweep whose every field has been checked: the runs are the grid's Cartesian product times
 /// the seeds, numbered `0..len()` in **grid order**: the first grid key varies slowest, the last
@@ -137,17 +160,28 @@ impl Sweep {
             keys.push(key.clone());
             values.push(list.clone());
         }
-        let points = values
+        // Counted exactly (u128: at most 2^64 values per key in memory, few keys) before any
+        // point is checked or any row allocated.
+        let runs = values
             .iter()
-            .try_fold(1_usize, |n, v| n.checked_mul(v.len()))
-            .unwrap_or(usize::MAX);
-        let runs = points.saturating_mul(seeds.len());
-        if runs > MAX_RUNS {
+            .map(|v| v.len() as u128)
+            .chain([seeds.len() as u128])
+            .try_fold(1_u128, |n, len| n.checked_mul(len));
+        if runs.is_none_or(|n| n > MAX_RUNS as u128) {
+            let count = runs.map_or_else(|| "more than 2^128".to_string(), |n| n.to_string());
+            let memory = runs
+                .and_then(|n| n.checked_mul(row_bytes(values.len()) as u128))
+                .map_or_else(|| "more than 2^128 B".to_string(), human_bytes);
             return Err(err(
                 "grid",
-                format!("{runs} runs (grid points × seeds); at most {MAX_RUNS}"),
+                format!(
+                    "{count} runs (grid points × seeds) would need at least {memory} for \
+                     their rows and a check of every point; at most {MAX_RUNS} runs"
+                ),
             ));
         }
+        // At most MAX_RUNS: no overflow.
+        let points = values.iter().map(Vec::len).product::<usize>();
         let sweep = Sweep {
             base: Arc::new(base),
             controller,

@@ -512,3 +512,40 @@ fn an_interrupted_paper_leaves_no_manifest_and_no_temporary() {
     );
     assert!(!temp(), "a temporary is left");
 }
+
+#[test]
+fn a_huge_grid_is_refused_naming_its_runs_and_memory() {
+    let dir = crate::temp_dir("hostile-huge-grid");
+    let scenario = arrc_sim::Scenario::preset("tracking").unwrap();
+    std::fs::write(dir.join("s.toml"), scenario.to_toml_string().unwrap()).unwrap();
+    let list = |n: usize| {
+        (0..n)
+            .map(|i| format!("{:.4}", 1.0 + i as f64 * 1e-4))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    // 10^4 × 10^3 = 10^7 grid points: refused before any point is checked.
+    std::fs::write(
+        dir.join("sw.toml"),
+        format!(
+            "scenario = \"s.toml\"\ncontroller = \"arc\"\nduration_s = 0.05\n\
+             [grid]\nk = [{}]\nkp = [{}]\n",
+            list(10_000),
+            list(1_000)
+        ),
+    )
+    .unwrap();
+    let o = sweep(&dir, &[]);
+    assert!(!o.status.success(), "{}", text(&o.stdout));
+    let err = text(&o.stderr);
+    assert!(
+        err.contains("10000000 runs") && err.contains("GiB") && err.contains("at most 100000"),
+        "{err}"
+    );
+    // A normal sweep still runs.
+    let dir = crate::temp_dir("hostile-normal-grid");
+    two_run_sweep(&dir);
+    let o = sweep(&dir, &[]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(is_table(&text(&o.stdout), 2), "{}", text(&o.stdout));
+}
