@@ -106,7 +106,11 @@ pub struct Scenario {
     #[serde(default)]
     pub sensors: SensorParams,
     /// Faults injected into the loop, `[[faults]]` (default none; see [`Fault`]).
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    #[serde(
+        default,
+        skip_serializing_if = "Vec::is_empty",
+        deserialize_with = "crate::world::faults::deserialize_faults"
+    )]
     pub faults: Vec<Fault>,
     /// Controller settings, `[controller.<name>]`: typed and checked when the scenario is read,
     /// whichever controller runs, so a bad value is refused with its path

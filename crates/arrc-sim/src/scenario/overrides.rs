@@ -43,13 +43,22 @@ pub fn apply_override(
             .as_table_mut()
             .ok_or_else(|| bad_key(key, controller, &names))?;
     }
-    *scenario = Scenario::from_table_with(root, |e| SimError::Inconsistent {
-        field: shown(key),
-        reason: format!(
-            "{}; controller `{controller}` parameters are: {}",
-            crate::error::one_line(&e.to_string()),
-            names.join(", ")
-        ),
+    // The controller's parameter names help only when a one-level key is no scenario field
+    // (a mistyped parameter), not with a bad value (a fault's type error is about the fault).
+    let top_level = path.len() == 1;
+    *scenario = Scenario::from_table_with(root, |e| {
+        let reason = crate::error::one_line(&e.to_string());
+        SimError::Inconsistent {
+            field: shown(key),
+            reason: if top_level && e.message().starts_with("unknown field") {
+                format!(
+                    "{reason}; controller `{controller}` parameters are: {}",
+                    names.join(", ")
+                )
+            } else {
+                reason
+            },
+        }
     })?;
     Ok(())
 }

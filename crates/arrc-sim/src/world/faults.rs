@@ -43,6 +43,44 @@ pub const MAX_FAULTS: usize = 1000;
 use crate::error::Result;
 use crate::world::ranges::{check, Range};
 
+/// Reads a list of faults one by one, so that an error names the fault's index
+/// (`faults[1]: unknown variant ...`, `faults[0]: invalid type ... in `t_s``); their count is
+/// checked by [`Scenario::validate`](crate::Scenario::validate) (at most [`MAX_FAULTS`]).
+pub(crate) fn deserialize_faults<'de, D>(
+    deserializer: D,
+) -> std::result::Result<Vec<Fault>, D::Error>
+where
+    D: serde::Deserializer<'de>,
+{
+    struct Faults;
+    impl<'de> serde::de::Visitor<'de> for Faults {
+        type Value = Vec<Fault>;
+
+        fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+            f.write_str("a list of faults")
+        }
+
+        fn visit_seq<A: serde::de::SeqAccess<'de>>(
+            self,
+            mut seq: A,
+        ) -> std::result::Result<Vec<Fault>, A::Error> {
+            let mut faults = Vec::new();
+            while let Some(value) = seq.next_element::<toml::Value>()? {
+                let fault = Fault::deserialize(value).map_err(|e| {
+                    serde::de::Error::custom(format!(
+                        "faults[{}]: {}",
+                        faults.len(),
+                        crate::error::one_line(&e.to_string())
+                    ))
+                })?;
+                faults.push(fault);
+            }
+            Ok(faults)
+        }
+    }
+    deserializer.deserialize_seq(Faults)
+}
+
 /// One scheduled fault; TOML `[[faults]]` with `kind = "encoder-dropout" | "encoder-glitch" |
 /// "sensor-stuck" | "actuator-limit" | "missed-samples"`, its window `t_s` and `duration_s`
 /// (s) and the kind's own field.

@@ -549,3 +549,56 @@ fn a_huge_grid_is_refused_naming_its_runs_and_memory() {
     assert!(o.status.success(), "{}", text(&o.stderr));
     assert!(is_table(&text(&o.stdout), 2), "{}", text(&o.stdout));
 }
+
+#[test]
+fn fault_errors_name_the_fault_and_no_controller_parameters() {
+    let set = |faults: &str| {
+        let o = run_args(&[
+            "--scenario",
+            "tracking",
+            "--controller",
+            "arc",
+            "--duration",
+            "0.01",
+            "--set",
+            faults,
+        ]);
+        assert!(!o.status.success(), "{}", text(&o.stdout));
+        text(&o.stderr)
+    };
+    // A type error in a fault is about the fault, not the controller's parameters.
+    let err = set("faults=[{kind=\"encoder-glitch\", t_s=\"x\", duration_s=0.1, offset_m=0.001}]");
+    assert!(
+        err.contains("faults[0]") && !err.contains("parameters are"),
+        "{err}"
+    );
+    // An unknown kind names its fault's index.
+    let err = set(
+        "faults=[{kind=\"encoder-glitch\", t_s=0.1, duration_s=0.1, offset_m=0.001}, \
+         {kind=\"nope\", t_s=0.1, duration_s=0.1}]",
+    );
+    assert!(
+        err.contains("faults[1]") && err.contains("nope") && !err.contains("parameters are"),
+        "{err}"
+    );
+    // The same in a scenario file.
+    let dir = crate::temp_dir("hostile-fault-kind");
+    let path = dir.join("f.toml");
+    std::fs::write(
+        &path,
+        "name = \"f\"\nduration_s = 0.01\n\
+         [[faults]]\nkind = \"sensor-stuck\"\nt_s = 0.0\nduration_s = 0.1\n\
+         [[faults]]\nkind = \"zap\"\nt_s = 0.0\nduration_s = 0.1\n",
+    )
+    .unwrap();
+    let o = run_args(&["--scenario", path.to_str().unwrap(), "--controller", "arc"]);
+    assert!(!o.status.success());
+    let err = text(&o.stderr);
+    assert!(err.contains("faults[1]") && err.contains("zap"), "{err}");
+    // A mistyped parameter still lists the controller's parameters.
+    let err = set("kk=1");
+    assert!(
+        err.contains("parameters are") && err.contains("theta_max"),
+        "{err}"
+    );
+}
