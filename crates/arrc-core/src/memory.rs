@@ -185,7 +185,15 @@ impl<'de, T: Real + serde::Deserialize<'de>> serde::Deserialize<'de> for QTaps<T
                     match buf.get_mut(len) {
                         Some(slot) => *slot = q,
                         None => {
-                            return Err(serde::de::Error::invalid_length(len + 1, &self));
+                            // Count the surplus so that the message gives the length written.
+                            let mut total = len.saturating_add(1);
+                            while seq.next_element::<serde::de::IgnoredAny>()?.is_some() {
+                                total = total.saturating_add(1);
+                            }
+                            return Err(serde::de::Error::custom(format_args!(
+                                "parameter `q` has {total} taps; at most {} (an odd count 2m + 1, m <= 8)",
+                                QTaps::<f64>::CAPACITY
+                            )));
                         }
                     }
                     len += 1;

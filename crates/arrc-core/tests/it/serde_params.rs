@@ -170,5 +170,8 @@ fn q_taps_are_a_plain_list() {
     let e = from::<ArrcParams<f64>>(json!({"q": [0.3, 0.5, 0.3]})).unwrap_err();
     assert!(e.contains("sum"), "{e}");
     let e = from::<ArrcParams<f64>>(json!({"q": vec![0.01; 18]})).unwrap_err();
-    assert!(e.contains("invalid length 18"), "{e}");
+    assert!(e.contains("parameter `q` has 18 taps; at most 17"), "{e}");
+    // The count written, not where reading stopped (Python's `ARRC(q=[1.0]*100001)`).
+    let e = from::<ArrcParams<f64>>(json!({"q": vec![1.0; 100_001]})).unwrap_err();
+    assert!(e.contains("parameter `q` has 100001 taps"), "{e}");
 }

@@ -602,3 +602,26 @@ fn fault_errors_name_the_fault_and_no_controller_parameters() {
         "{err}"
     );
 }
+
+#[test]
+fn too_many_q_taps_name_q_and_the_count_written() {
+    let q = format!("q=[{}]", vec!["0.01"; 19].join(", "));
+    let o = run_args(&[
+        "--scenario",
+        "tracking",
+        "--controller",
+        "arrc",
+        "--duration",
+        "0.01",
+        "--set",
+        &q,
+    ]);
+    assert!(!o.status.success(), "{}", text(&o.stdout));
+    let err = text(&o.stderr);
+    assert!(
+        err.contains("parameter `q` has 19 taps")
+            && err.contains("at most 17")
+            && !err.contains("length 18"),
+        "{err}"
+    );
+}
