@@ -38,9 +38,14 @@ fn scenario_file(obj: &Bound<'_, PyAny>) -> Option<PathBuf> {
 /// A preset name, or a path (str or os.PathLike) of a scenario TOML file.
 pub(crate) fn load_scenario(obj: &Bound<'_, PyAny>) -> PyResult<Scenario> {
     let allowed = Scenario::preset_names().join(", ");
+    // A str that is not valid UTF-8 (a surrogate-escaped file name) is no preset: it is read
+    // as a path below (os.fsencode), not refused with a UnicodeEncodeError naming nothing.
     if let Ok(s) = obj.cast::<PyString>() {
-        let name: String = s.extract()?;
-        if Scenario::preset_names().contains(&name.as_str()) {
+        if let Some(name) = s
+            .extract::<String>()
+            .ok()
+            .filter(|n| Scenario::preset_names().contains(&n.as_str()))
+        {
             return Ok(Scenario::preset(&name).map_err(PySimError)?);
         }
     }

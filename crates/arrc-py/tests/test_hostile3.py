@@ -107,3 +107,19 @@ def test_the_default_dtrc_never_returns_or_keeps_a_1e300_outlier():
 def test_simulate_with_a_huge_gain_is_refused_not_infinite():
     with pytest.raises(arrc.ParameterError, match="`k`"):
         arrc.simulate("tracking", "arc", duration=0.05, k=1e300)
+
+
+def test_too_many_q_taps_name_q_and_the_count():
+    with pytest.raises(ValueError) as e:
+        arrc.ARRC(q=[1.0] * 100001)
+    assert "`q` has 100001 taps" in str(e.value), str(e.value)
+    assert "invalid length" not in str(e.value)
+
+
+@pytest.mark.parametrize("make", [arrc.Plant, arrc.Sensors])
+def test_a_non_utf8_scenario_path_names_the_argument(make):
+    name = b"\xff-no-such.toml".decode("utf-8", "surrogateescape")
+    with pytest.raises(ValueError) as e:
+        make(name)
+    assert "argument `scenario`" in str(e.value), str(e.value)
+    assert not isinstance(e.value, UnicodeError)
