@@ -512,3 +512,116 @@ fn an_interrupted_paper_leaves_no_manifest_and_no_temporary() {
     );
     assert!(!temp(), "a temporary is left");
 }
+
+#[test]
+fn a_huge_grid_is_refused_naming_its_runs_and_memory() {
+    let dir = crate::temp_dir("hostile-huge-grid");
+    let scenario = arrc_sim::Scenario::preset("tracking").unwrap();
+    std::fs::write(dir.join("s.toml"), scenario.to_toml_string().unwrap()).unwrap();
+    let list = |n: usize| {
+        (0..n)
+            .map(|i| format!("{:.4}", 1.0 + i as f64 * 1e-4))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    // 10^4 × 10^3 = 10^7 grid points: refused before any point is checked.
+    std::fs::write(
+        dir.join("sw.toml"),
+        format!(
+            "scenario = \"s.toml\"\ncontroller = \"arc\"\nduration_s = 0.05\n\
+             [grid]\nk = [{}]\nkp = [{}]\n",
+            list(10_000),
+            list(1_000)
+        ),
+    )
+    .unwrap();
+    let o = sweep(&dir, &[]);
+    assert!(!o.status.success(), "{}", text(&o.stdout));
+    let err = text(&o.stderr);
+    assert!(
+        err.contains("10000000 runs") && err.contains("GiB") && err.contains("at most 100000"),
+        "{err}"
+    );
+    // A normal sweep still runs.
+    let dir = crate::temp_dir("hostile-normal-grid");
+    two_run_sweep(&dir);
+    let o = sweep(&dir, &[]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(is_table(&text(&o.stdout), 2), "{}", text(&o.stdout));
+}
+
+#[test]
+fn fault_errors_name_the_fault_and_no_controller_parameters() {
+    let set = |faults: &str| {
+        let o = run_args(&[
+            "--scenario",
+            "tracking",
+            "--controller",
+            "arc",
+            "--duration",
+            "0.01",
+            "--set",
+            faults,
+        ]);
+        assert!(!o.status.success(), "{}", text(&o.stdout));
+        text(&o.stderr)
+    };
+    // A type error in a fault is about the fault, not the controller's parameters.
+    let err = set("faults=[{kind=\"encoder-glitch\", t_s=\"x\", duration_s=0.1, offset_m=0.001}]");
+    assert!(
+        err.contains("faults[0]") && !err.contains("parameters are"),
+        "{err}"
+    );
+    // An unknown kind names its fault's index.
+    let err = set(
+        "faults=[{kind=\"encoder-glitch\", t_s=0.1, duration_s=0.1, offset_m=0.001}, \
+         {kind=\"nope\", t_s=0.1, duration_s=0.1}]",
+    );
+    assert!(
+        err.contains("faults[1]") && err.contains("nope") && !err.contains("parameters are"),
+        "{err}"
+    );
+    // The same in a scenario file.
+    let dir = crate::temp_dir("hostile-fault-kind");
+    let path = dir.join("f.toml");
+    std::fs::write(
+        &path,
+        "name = \"f\"\nduration_s = 0.01\n\
+         [[faults]]\nkind = \"sensor-stuck\"\nt_s = 0.0\nduration_s = 0.1\n\
+         [[faults]]\nkind = \"zap\"\nt_s = 0.0\nduration_s = 0.1\n",
+    )
+    .unwrap();
+    let o = run_args(&["--scenario", path.to_str().unwrap(), "--controller", "arc"]);
+    assert!(!o.status.success());
+    let err = text(&o.stderr);
+    assert!(err.contains("faults[1]") && err.contains("zap"), "{err}");
+    // A mistyped parameter still lists the controller's parameters.
+    let err = set("kk=1");
+    assert!(
+        err.contains("parameters are") && err.contains("theta_max"),
+        "{err}"
+    );
+}
+
+#[test]
+fn too_many_q_taps_name_q_and_the_count_written() {
+    let q = format!("q=[{}]", vec!["0.01"; 19].join(", "));
+    let o = run_args(&[
+        "--scenario",
+        "tracking",
+        "--controller",
+        "arrc",
+        "--duration",
+        "0.01",
+        "--set",
+        &q,
+    ]);
+    assert!(!o.status.success(), "{}", text(&o.stdout));
+    let err = text(&o.stderr);
+    assert!(
+        err.contains("parameter `q` has 19 taps")
+            && err.contains("at most 17")
+            && !err.contains("length 18"),
+        "{err}"
+    );
+}
