@@ -29,8 +29,12 @@ use crate::error::PySimError;
 
 /// The X-Y scenario `obj` names (an X-Y preset, or a TOML file with `[contour]`), if it is one.
 pub(crate) fn xy_scenario(obj: &Bound<'_, PyAny>) -> PyResult<Option<XyScenario>> {
-    if let Ok(s) = obj.cast::<PyString>() {
-        let name: String = s.extract()?;
+    // A str that is not UTF-8 (a surrogate-escaped path) is no preset: it is read as a path.
+    let name = obj
+        .cast::<PyString>()
+        .ok()
+        .and_then(|s| s.extract::<String>().ok());
+    if let Some(name) = name {
         if XyScenario::preset_names().contains(&name.as_str()) {
             return Ok(Some(XyScenario::preset(&name).map_err(PySimError)?));
         }

@@ -116,7 +116,7 @@ def test_too_many_q_taps_name_q_and_the_count():
     assert "invalid length" not in str(e.value)
 
 
-@pytest.mark.parametrize("make", [arrc.Plant, arrc.Sensors])
+@pytest.mark.parametrize("make", [arrc.Plant, arrc.Sensors, lambda s: arrc.simulate(s, "arc")])
 def test_a_non_utf8_scenario_path_names_the_argument(make):
     name = b"\xff-no-such.toml".decode("utf-8", "surrogateescape")
     with pytest.raises(ValueError) as e:
