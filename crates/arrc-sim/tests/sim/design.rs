@@ -56,6 +56,29 @@ fn worst_ratio_of(
     worst
 }
 
+/// Whether |Δφ| exceeds the bound (47) of `gammas` at some sample of a run of `scenario`.
+fn bound_violated(
+    scenario: &Scenario,
+    kind: ControllerKind,
+    l1: f64,
+    gammas: &arrc_core::Gammas<f64>,
+) -> bool {
+    let plant = scenario.build_plant().unwrap();
+    let result = run(scenario, kind, &RunOptions::default(), Hooks::default()).unwrap();
+    let tr = &result.trace;
+    let (t, x1, x2) = (
+        tr.signal("t").unwrap(),
+        tr.signal("x1").unwrap(),
+        tr.signal("x2").unwrap(),
+    );
+    (0..t.len()).any(|i| {
+        let p = scenario.reference.eval(t[i]);
+        let e1 = x1[i] - p.y_d;
+        let xi = (x2[i] - p.v_d) + l1 * e1;
+        model_error(&plant, l1, x1[i], x2[i], &p).abs() > gammas.bound(e1, xi)
+    })
+}
+
 #[test]
 fn model_error_stays_within_47_along_tracking_payload_and_step_runs() {
     let full = |s: &StageBounds, l1: f64| s.gammas(l1).unwrap();
@@ -86,26 +109,7 @@ fn the_bound_fails_without_the_friction_term() {
         g3: g.g3 - lr,
         ..g
     };
-    let plant = scenario.build_plant().unwrap();
-    let result = run(
-        &scenario,
-        ControllerKind::Arc,
-        &RunOptions::default(),
-        Hooks::default(),
-    )
-    .unwrap();
-    let tr = &result.trace;
-    let (t, x1, x2) = (
-        tr.signal("t").unwrap(),
-        tr.signal("x1").unwrap(),
-        tr.signal("x2").unwrap(),
-    );
-    let violated = (0..t.len()).any(|i| {
-        let r = scenario.reference.eval(t[i]);
-        let e1 = x1[i] - r.y_d;
-        let xi = (x2[i] - r.v_d) + l1 * e1;
-        model_error(&plant, l1, x1[i], x2[i], &r).abs() > weak.bound(e1, xi)
-    });
+    let violated = bound_violated(&scenario, ControllerKind::Arc, l1, &weak);
     assert!(violated);
 }
 
@@ -374,26 +378,7 @@ fn parameter_ranges_widen_the_bounds_and_hold_for_a_plant_at_their_corner() {
     assert!(worst > 0.9, "{worst}");
     let l1 = r.settings.gains.l1;
     let own_gammas = own.gammas(l1).unwrap();
-    let plant = corner.build_plant().unwrap();
-    let result = run(
-        &corner,
-        ControllerKind::Arc,
-        &RunOptions::default(),
-        Hooks::default(),
-    )
-    .unwrap();
-    let tr = &result.trace;
-    let (t, x1, x2) = (
-        tr.signal("t").unwrap(),
-        tr.signal("x1").unwrap(),
-        tr.signal("x2").unwrap(),
-    );
-    let violated = (0..t.len()).any(|i| {
-        let p = corner.reference.eval(t[i]);
-        let e1 = x1[i] - p.y_d;
-        let xi = (x2[i] - p.v_d) + l1 * e1;
-        model_error(&plant, l1, x1[i], x2[i], &p).abs() > own_gammas.bound(e1, xi)
-    });
+    let violated = bound_violated(&corner, ControllerKind::Arc, l1, &own_gammas);
     assert!(
         violated,
         "the unwidened bound should not cover the corner plant"
