@@ -60,6 +60,7 @@ fn xy_loop(c: &mut Criterion) {
                 let rec = XyRecording {
                     trace_every: Some(1),
                     progress: None,
+                    sinks: Vec::new(),
                 };
                 match run_xy(black_box(&xy), XyControllers::both(kind), &OPTIONS, rec) {
                     Ok(r) => black_box(r),

@@ -12,7 +12,6 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use arrc_mcap::{LogData, Metadata, ReadLimits, ReadOptions, WriteOptions};
-use arrc_sim::RunResult;
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::exceptions::{PyIsADirectoryError, PyTypeError};
 use pyo3::prelude::*;
@@ -251,31 +250,45 @@ pub fn read_metadata<'py>(py: Python<'py>, source: Source) -> PyResult<Bound<'py
     Ok(out)
 }
 
-/// `SimResult.to_mcap`.
-pub fn write_mcap(
-    py: Python<'_>,
-    result: &RunResult,
-    path: PathBuf,
-    compression: Option<String>,
-    precision: Option<String>,
+/// The options of `to_mcap(path, *, compression=None, precision=None)` (a single-axis
+/// `SimResult` or an X-Y result): `compression` "zstd" (default), "lz4" or "none",
+/// `precision` "f64" (default) or "f32"; the log never replaces a path of `protect` (the
+/// run's scenario file).
+pub fn write_options(
+    compression: Option<&Bound<'_, PyAny>>,
+    precision: Option<&Bound<'_, PyAny>>,
     protect: Vec<PathBuf>,
-) -> PyResult<()> {
+) -> PyResult<WriteOptions> {
+    let text = |o: Option<&Bound<'_, PyAny>>, name: &str, what: &str| -> PyResult<_> {
+        match o {
+            Some(o) if !o.is_none() => convert::arg::<String>(o, name, what).map(Some),
+            _ => Ok(None),
+        }
+    };
     let mut options = WriteOptions {
         protect,
         ..WriteOptions::default()
     };
-    if let Some(c) = compression {
+    let names = "a str (\"zstd\", \"lz4\", \"none\")";
+    if let Some(c) = text(compression, "compression", names)? {
         options.compression = c
             .parse()
             .map_err(|e: arrc_mcap::Error| PySimError(e.into()))?;
     }
-    if let Some(p) = precision {
+    if let Some(p) = text(precision, "precision", "a str (\"f64\", \"f32\")")? {
         options.precision = p
             .parse()
             .map_err(|e: arrc_mcap::Error| PySimError(e.into()))?;
     }
-    // Encoding and compressing is pure Rust: release the GIL meanwhile.
-    py.detach(|| result.write_mcap(&path, &options))
-        .map_err(PySimError)?;
+    Ok(options)
+}
+
+/// `to_mcap` of a run: `write` (the Rust writer of the run's log, pure Rust) with the GIL
+/// released meanwhile.
+pub fn write_mcap<F>(py: Python<'_>, write: F) -> PyResult<()>
+where
+    F: FnOnce() -> arrc_sim::Result<PathBuf> + Send,
+{
+    py.detach(write).map_err(PySimError)?;
     Ok(())
 }

@@ -144,12 +144,12 @@ fn simulate(
     overrides: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Py<PyAny>> {
     // X-Y scenarios (`circle`, `figure8`, a file with `[contour]`): crates/arrc-py/src/xy.rs.
-    if let Some(xy) = crate::xy::xy_scenario(scenario)? {
+    if let Some((xy, origin)) = crate::xy::xy_scenario(scenario)? {
         let profile = profile_arg(profile)? != arrc_sim::Profile::Ideal;
         let (seed, duration) = (seed_arg(seed)?, opt_f64(duration, "duration")?);
         let every = keep_every_arg(keep_every)?;
         return crate::xy::simulate_xy(
-            py, &xy, controller, seed, duration, profile, every, overrides,
+            py, &xy, origin, controller, seed, duration, profile, every, overrides,
         );
     }
     let duration = opt_f64(duration, "duration")?;
@@ -669,20 +669,9 @@ impl PySimResult {
             )));
         }
         let path: PathBuf = path_arg(path, "path")?;
-        let text = |o: Option<&Bound<'_, PyAny>>, name: &str, what: &str| -> PyResult<_> {
-            match o {
-                Some(o) if !o.is_none() => arg::<String>(o, name, what).map(Some),
-                _ => Ok(None),
-            }
-        };
-        let compression = text(
-            compression,
-            "compression",
-            "a str (\"zstd\", \"lz4\", \"none\")",
-        )?;
-        let precision = text(precision, "precision", "a str (\"f64\", \"f32\")")?;
         let protect = self.origin.iter().cloned().collect();
-        crate::log::write_mcap(py, &self.result, path, compression, precision, protect)
+        let options = crate::log::write_options(compression, precision, protect)?;
+        crate::log::write_mcap(py, || self.result.write_mcap(&path, &options))
     }
 
     /// The kept samples as a pandas DataFrame indexed by time `t` (s): one column per signal
@@ -755,6 +744,7 @@ impl PySimResult {
 /// Adds `simulate`, `presets` and `SimResult` to the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PySimResult>()?;
+    m.add_class::<crate::xy::XyRun>()?;
     let names: Vec<&'static str> = ControllerKind::ALL.iter().map(|k| k.name()).collect();
     m.add("CONTROLLERS", pyo3::types::PyTuple::new(m.py(), names)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;

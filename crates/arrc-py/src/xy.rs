@@ -10,7 +10,10 @@
 //! * `axes`: `{"x": {signal: array}, "y": {...}}`, every recorded signal of each axis (the
 //!   single-axis names: `y_d`, `y`, `x1`, `e1`, `u`, `theta_hat`, ...);
 //! * `contour_metrics` (per revolution, the circular test), `metrics` (`{"x": ..., "y": ...}`,
-//!   each axis's single-axis metrics), `controllers` (the name run), `seed`.
+//!   each axis's single-axis metrics), `controllers` (the name run), `seed`;
+//! * `to_mcap(path, *, compression=None, precision=None)`: the run's MCAP log, as
+//!   `SimResult.to_mcap` writes a single axis's (`/x/loop`, `/y/loop`, `/contour`, the fault
+//!   topics of an axis with faults; the file `arrc-sim run --out` writes for the same run).
 //!
 //! `controller`: a controller name on both axes, `"pid-cc"` (the cross-coupled PD) or `"X/Y"`.
 
@@ -27,8 +30,11 @@ use pyo3::types::{PyDict, PyString};
 use crate::convert::json_to_py;
 use crate::error::PySimError;
 
-/// The X-Y scenario `obj` names (an X-Y preset, or a TOML file with `[contour]`), if it is one.
-pub(crate) fn xy_scenario(obj: &Bound<'_, PyAny>) -> PyResult<Option<XyScenario>> {
+/// The X-Y scenario `obj` names (an X-Y preset, or a TOML file with `[contour]`), if it is one,
+/// and the file it was read from (which its log must never replace).
+pub(crate) fn xy_scenario(
+    obj: &Bound<'_, PyAny>,
+) -> PyResult<Option<(XyScenario, Option<PathBuf>)>> {
     // A str that is not UTF-8 (a surrogate-escaped path) is no preset: it is read as a path.
     let name = obj
         .cast::<PyString>()
@@ -36,14 +42,15 @@ pub(crate) fn xy_scenario(obj: &Bound<'_, PyAny>) -> PyResult<Option<XyScenario>
         .and_then(|s| s.extract::<String>().ok());
     if let Some(name) = name {
         if XyScenario::preset_names().contains(&name.as_str()) {
-            return Ok(Some(XyScenario::preset(&name).map_err(PySimError)?));
+            return Ok(Some((XyScenario::preset(&name).map_err(PySimError)?, None)));
         }
     }
     let Ok(path) = obj.extract::<PathBuf>() else {
         return Ok(None);
     };
     if XyScenario::is_xy_file(&path) {
-        Ok(Some(XyScenario::from_file(&path).map_err(PySimError)?))
+        let scenario = XyScenario::from_file(&path).map_err(PySimError)?;
+        Ok(Some((scenario, Some(path))))
     } else {
         Ok(None)
     }
@@ -61,6 +68,7 @@ fn array<'py>(py: Python<'py>, v: &[f64]) -> PyResult<Bound<'py, PyAny>> {
 pub(crate) fn simulate_xy(
     py: Python<'_>,
     scenario: &XyScenario,
+    origin: Option<PathBuf>,
     controller: &Bound<'_, PyAny>,
     seed: Option<u64>,
     duration: Option<f64>,
@@ -114,16 +122,51 @@ pub(crate) fn simulate_xy(
             XyRecording {
                 trace_every: Some(keep_every),
                 progress: Some(&mut progress),
+                sinks: Vec::new(),
             },
         )
     });
     if let Some(e) = interrupt {
         return Err(e);
     }
-    namespace(py, &result.map_err(PySimError)?)
+    let result = result.map_err(PySimError)?;
+    let d = namespace(py, &result)?;
+    let run = Bound::new(py, XyRun { result, origin })?;
+    d.set_item("to_mcap", run.getattr("to_mcap")?)?;
+    let ns = py.import("types")?.getattr("SimpleNamespace")?;
+    Ok(ns.call((), Some(&d))?.unbind())
 }
 
-fn namespace(py: Python<'_>, r: &XyRunResult) -> PyResult<Py<PyAny>> {
+/// The run behind an X-Y result, for its `to_mcap` (the namespace holds the bound method).
+#[pyclass(name = "XyRun", module = "arrc._arrc", frozen)]
+pub struct XyRun {
+    result: XyRunResult,
+    /// The scenario file the run was loaded from: `to_mcap` refuses to replace it.
+    origin: Option<PathBuf>,
+}
+
+#[pymethods]
+impl XyRun {
+    /// Writes the kept samples of both axes and the contour as the run's MCAP log (the file
+    /// `arrc-sim run --out` writes when every sample is kept). `compression`: "zstd"
+    /// (default), "lz4" or "none"; `precision`: "f64" (default) or "f32".
+    #[pyo3(signature = (path, *, compression=None, precision=None))]
+    fn to_mcap(
+        &self,
+        py: Python<'_>,
+        path: &Bound<'_, PyAny>,
+        compression: Option<&Bound<'_, PyAny>>,
+        precision: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let path = crate::convert::path_arg(path, "path")?;
+        let protect = self.origin.iter().cloned().collect();
+        let options = crate::log::write_options(compression, precision, protect)?;
+        crate::log::write_mcap(py, || self.result.write_mcap(&path, &options))
+    }
+}
+
+/// The arrays, dicts and names of an X-Y result (see the module docs).
+fn namespace<'py>(py: Python<'py>, r: &XyRunResult) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     let column = |axis: &arrc_sim::XyAxisResult, name: &str| -> PyResult<Vec<f64>> {
         Ok(axis.trace.signal(name).map_err(PySimError)?.to_vec())
@@ -166,6 +209,5 @@ fn namespace(py: Python<'_>, r: &XyRunResult) -> PyResult<Py<PyAny>> {
     d.set_item("contour_metrics", json_to_py(py, &cm)?)?;
     d.set_item("controllers", r.controllers.to_string())?;
     d.set_item("seed", r.scenario.seed)?;
-    let ns = py.import("types")?.getattr("SimpleNamespace")?;
-    Ok(ns.call((), Some(&d))?.unbind())
+    Ok(d)
 }

@@ -176,7 +176,7 @@ fn main() -> ExitCode {
             set,
             profile,
             cross_coupled,
-            log: _,
+            log,
         } if is_xy(&scenario) => cmd_run_xy(
             &scenario,
             XyControllers {
@@ -187,11 +187,10 @@ fn main() -> ExitCode {
                 seed,
                 duration_s: duration,
             },
-            &[
-                out.is_some().then_some("--out"),
-                (!set.is_empty()).then_some("--set"),
-            ],
+            &[(!set.is_empty()).then_some("--set")],
             profile,
+            out.as_deref(),
+            &log,
         ),
         Command::Run {
             scenario,
@@ -520,13 +519,16 @@ fn is_xy(name: &str) -> bool {
 }
 
 /// `arrc-sim run` on an X-Y scenario: the per-revolution contour table and each axis's
-/// metrics. `refused` names the single-axis options given that X-Y runs do not take yet.
+/// metrics, the run streamed to the MCAP log `out` if given. `refused` names the single-axis
+/// options given that X-Y runs do not take yet.
 fn cmd_run_xy(
     name: &str,
     controllers: XyControllers,
     options: RunOptions,
     refused: &[Option<&str>],
     profile: Profile,
+    out: Option<&Path>,
+    log: &LogArgs,
 ) -> Result<(), SimError> {
     if let Some(flag) = refused.iter().flatten().next() {
         return Err(SimError::Inconsistent {
@@ -540,11 +542,12 @@ fn cmd_run_xy(
             reason: "X-Y scenarios run the ideal profile only".into(),
         });
     }
-    let scenario = if XyScenario::preset_names().contains(&name) {
-        XyScenario::preset(name)?
+    let (scenario, origin) = if XyScenario::preset_names().contains(&name) {
+        (XyScenario::preset(name)?, None)
     } else {
-        XyScenario::from_file(name)?
+        (XyScenario::from_file(name)?, Some(PathBuf::from(name)))
     };
+    let mut sink = out.map(|p| arrc_sim::XyLogSink::new(p, log_options(log, origin)));
     let pb = progress_bar(
         scenario.samples(),
         &format!("{} {controllers}", scenario.name),
@@ -561,9 +564,14 @@ fn cmd_run_xy(
         &options,
         arrc_sim::XyRecording {
             trace_every: None,
+            sinks: sink
+                .iter_mut()
+                .map(|s| s as &mut dyn arrc_sim::XySink)
+                .collect(),
             progress: Some(&mut tick),
         },
     )?;
+    let logged = sink.map(arrc_sim::XyLogSink::finish);
     if let Some(pb) = &pb {
         pb.finish_and_clear();
     }
@@ -626,6 +634,11 @@ fn cmd_run_xy(
             a.metrics.final_error * 1e6,
             a.metrics.chattering * 1e3
         );
+    }
+    match logged {
+        Some(Ok(p)) => out!("log: {}", p.display()),
+        Some(Err(e)) => return Err(e),
+        None => {}
     }
     Ok(())
 }

@@ -17,6 +17,9 @@
 //!   share one namespace (as in a [`Trace`](crate::Trace)); the log refuses a name given twice.
 //! * [`FAULT_SIGNALS`]: the active faults, on the topic [`FAULT_TOPIC`], only when the scenario
 //!   has faults (at changes only, see there).
+//! * An X-Y run logs each axis as a single-axis run does, under the axis's name
+//!   ([`axis_topic`]: `/x/loop`, `/x/fault`, `/y/loop`, `/y/fault`), and [`CONTOUR_SIGNALS`]
+//!   on [`CONTOUR_TOPIC`].
 
 /// Topic of every sample in the MCAP log: [`LOOP_SIGNALS`] and the controller's signals and
 /// estimate, one message a sample.
@@ -149,7 +152,10 @@ pub const FAULT_SIGNALS: [Signal; 7] = [
     ),
 ];
 
-/// Topic of an X-Y run's contour in the MCAP log (one message a logged sample).
+/// Topic of an X-Y run's contour in the MCAP log: [`CONTOUR_SIGNALS`] without `t` (the log
+/// time), one message a logged sample. The tool's true position (`x_tool`, `y_tool`) and the
+/// desired one (`x_d`, `y_d`) are in one message, so that a plot of `y_tool` against
+/// `x_tool` (Foxglove's plot panel with a custom x-axis path) draws the path.
 pub const CONTOUR_TOPIC: &str = "/contour";
 /// Protobuf message of [`CONTOUR_TOPIC`].
 pub const CONTOUR_MESSAGE: &str = "arrc.Contour";
@@ -195,6 +201,22 @@ pub const CONTOUR_SIGNALS: [Signal; 8] = [
         "estimated contour error of the cross-coupled PD (0 without cross-coupling)",
     ),
 ];
+
+/// The topic of one axis of an X-Y run: the single-axis topic under the axis's name
+/// (`/x/loop`, `/y/fault`).
+pub fn axis_topic(axis: &str, topic: &str) -> String {
+    format!("/{axis}{topic}")
+}
+
+/// The protobuf message of [`axis_topic`]: the single-axis message in a package named after
+/// the axis (`arrc.x.Loop`), so that the two axes' schemas (of different controllers) never
+/// share a name.
+pub fn axis_message(axis: &str, message: &str) -> String {
+    match message.rsplit_once('.') {
+        Some((package, name)) => format!("{package}.{axis}.{name}"),
+        None => format!("{axis}.{message}"),
+    }
+}
 
 /// The position of `name` in `signals`.
 pub fn position(signals: &[Signal], name: &str) -> Option<usize> {

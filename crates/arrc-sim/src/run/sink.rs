@@ -4,7 +4,8 @@
 
 use crate::controllers::ControllerKind;
 use crate::error::Result;
-use crate::scenario::Scenario;
+use crate::run::xy_loop::XyControllers;
+use crate::scenario::{Scenario, XyScenario};
 use crate::signals::{Estimate, Signal};
 use crate::world::faults::ActiveFaults;
 
@@ -42,6 +43,43 @@ pub trait Sink {
         control: &[f64],
         faults: &ActiveFaults,
     ) -> Result<()>;
+
+    /// Called once after the last sample (not after an error).
+    fn end(&mut self) -> Result<()> {
+        Ok(())
+    }
+}
+
+/// What an X-Y sink is told before the first sample: the scenario and controllers, and each
+/// axis's [`Layout`] (its scenario is [`XyScenario::axis`]).
+#[derive(Debug, Clone, Copy)]
+pub struct XyLayout<'a> {
+    /// The X-Y scenario as run.
+    pub scenario: &'a XyScenario,
+    /// The controllers.
+    pub controllers: XyControllers,
+    /// The X axis, then the Y axis.
+    pub axes: [Layout<'a>; 2],
+}
+
+/// One axis's part of an X-Y sample, as [`Sink::sample`] gets it for a single axis.
+#[derive(Debug, Clone, Copy)]
+pub struct AxisSample<'a> {
+    /// The [`LOOP_SIGNALS`](crate::LOOP_SIGNALS) values.
+    pub loop_values: &'a [f64],
+    /// The controller's signals followed by its estimate.
+    pub control: &'a [f64],
+    /// The axis's active faults.
+    pub faults: &'a ActiveFaults,
+}
+
+/// A consumer of an X-Y run's samples (the X-Y log).
+pub trait XySink {
+    /// Called once before the first sample.
+    fn begin(&mut self, layout: &XyLayout<'_>) -> Result<()>;
+
+    /// Sample `k`: each axis (X, Y) and the [`CONTOUR_SIGNALS`](crate::CONTOUR_SIGNALS) values.
+    fn sample(&mut self, k: u64, axes: [AxisSample<'_>; 2], contour: &[f64]) -> Result<()>;
 
     /// Called once after the last sample (not after an error).
     fn end(&mut self) -> Result<()> {

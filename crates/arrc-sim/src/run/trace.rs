@@ -70,22 +70,9 @@ impl Trace {
         // The trace keeps no fault state: the schedule is the loop's, so the states agree.
         let scenario = layout.scenario;
         let mut schedule = FaultSchedule::new(&scenario.faults, scenario.sample_rate_hz);
-        let n_loop = LOOP_SIGNALS.len();
-        let est_len = self.estimate.map_or(0, |e| e.len);
-        let mut lv = vec![0.0; n_loop];
-        let mut control = vec![0.0; self.signals.len().saturating_sub(n_loop) + est_len];
+        let (mut lv, mut control) = self.row_buffers();
         for row in 0..self.len() {
-            for (i, col) in self.columns.iter().enumerate() {
-                let v = col.get(row).copied().unwrap_or(f64::NAN);
-                match i.checked_sub(n_loop) {
-                    None => lv[i] = v,
-                    Some(j) => control[j] = v,
-                }
-            }
-            let c0 = self.signals.len().saturating_sub(n_loop);
-            if let Some(src) = self.estimate_rows.get(row * est_len..(row + 1) * est_len) {
-                control[c0..].copy_from_slice(src);
-            }
+            self.row_into(row, &mut lv, &mut control);
             let k = row as u64 * self.every;
             let faults = if schedule.is_empty() {
                 ActiveFaults::default()
@@ -95,6 +82,41 @@ impl Trace {
             sink.sample(k, &lv, &control, &faults)?;
         }
         sink.end()
+    }
+
+    /// Buffers for [`Trace::row_into`]: the loop's values and the controller's (signals, then
+    /// estimate).
+    pub(crate) fn row_buffers(&self) -> (Vec<f64>, Vec<f64>) {
+        let n_loop = LOOP_SIGNALS.len();
+        let est_len = self.estimate.map_or(0, |e| e.len);
+        (
+            vec![0.0; n_loop],
+            vec![0.0; self.signals.len().saturating_sub(n_loop) + est_len],
+        )
+    }
+
+    /// Row `row` as the run handed it to its sinks: the loop's values into `lv`, the
+    /// controller's signals then its estimate into `control` (buffers of [`Trace::row_buffers`]).
+    pub(crate) fn row_into(&self, row: usize, lv: &mut [f64], control: &mut [f64]) {
+        let n_loop = LOOP_SIGNALS.len();
+        let est_len = self.estimate.map_or(0, |e| e.len);
+        for (i, col) in self.columns.iter().enumerate() {
+            let v = col.get(row).copied().unwrap_or(f64::NAN);
+            let slot = match i.checked_sub(n_loop) {
+                None => lv.get_mut(i),
+                Some(j) => control.get_mut(j),
+            };
+            if let Some(slot) = slot {
+                *slot = v;
+            }
+        }
+        let c0 = self.signals.len().saturating_sub(n_loop);
+        if let (Some(src), Some(dst)) = (
+            self.estimate_rows.get(row * est_len..(row + 1) * est_len),
+            control.get_mut(c0..c0 + est_len),
+        ) {
+            dst.copy_from_slice(src);
+        }
     }
 
     /// The estimate's description and its rows (row-major, `len` per row), if the controller

@@ -19,7 +19,7 @@ use crate::run::axis::{input, write_loop_values, Axis, PlantSide, StatusCounts};
 use crate::run::closed_loop::{loop_info, RunOptions};
 use crate::run::contour_metrics::{ContourAccumulator, ContourMetrics};
 use crate::run::metrics::{Metrics, MetricsAccumulator};
-use crate::run::sink::{Layout, Sink};
+use crate::run::sink::{AxisSample, Layout, Sink, XyLayout, XySink};
 use crate::run::trace::{Trace, TraceSink};
 use crate::scenario::{on_axis, AxisName, XyScenario};
 use crate::signals::{
@@ -121,6 +121,8 @@ impl fmt::Display for XyControllers {
 pub struct XyRecording<'a> {
     /// Keep every n-th sample in the result's traces (`None`: no trace).
     pub trace_every: Option<u64>,
+    /// More consumers of every sample (an [`XyLogSink`](crate::XyLogSink)).
+    pub sinks: Vec<&'a mut dyn XySink>,
     /// Progress callback every 1 000 samples with `(done, total)`; `false` stops the run.
     pub progress: Option<&'a mut dyn FnMut(u64, u64) -> bool>,
 }
@@ -139,6 +141,10 @@ pub struct XyAxisResult {
     /// The axis's recorded signals ([`LOOP_SIGNALS`] and its controller's), empty without a
     /// trace.
     pub trace: Trace,
+    /// The controller's signals (`u` first).
+    pub signals: &'static [Signal],
+    /// The controller's estimate.
+    pub estimate: Option<crate::signals::Estimate>,
 }
 
 /// The outcome of one X-Y run.
@@ -210,22 +216,40 @@ pub fn run_xy(
         plants.push(PlantSide::new(s)?);
         dists.push(s.build_disturbances()?);
     }
-    for ((s, ctrl), p) in axes.iter().zip(&ctrls).zip(&params) {
+    let layouts: Vec<Layout<'_>> = axes
+        .iter()
+        .zip(&ctrls)
+        .zip(&params)
+        .zip(kinds)
+        .map(|(((s, ctrl), p), kind)| Layout {
+            scenario: s,
+            controller: kind,
+            controller_params: p,
+            signals: ctrl.signals(),
+            estimate: ctrl.estimate(),
+            samples: n,
+        })
+        .collect();
+    for l in &layouts {
         let mut trace = match recording.trace_every {
             Some(every) => Some(TraceSink::new(every)?),
             None => None,
         };
         if let Some(t) = trace.as_mut() {
-            t.begin(&Layout {
-                scenario: s,
-                controller: kinds[traces.len()],
-                controller_params: p,
-                signals: ctrl.signals(),
-                estimate: ctrl.estimate(),
-                samples: n,
-            })?;
+            t.begin(l)?;
         }
         traces.push(trace);
+    }
+    let mut sinks = recording.sinks;
+    if let [lx, ly] = layouts.as_slice() {
+        let layout = XyLayout {
+            scenario: &scenario,
+            controllers,
+            axes: [*lx, *ly],
+        };
+        for s in sinks.iter_mut() {
+            s.begin(&layout)?;
+        }
     }
     let info = loop_info(&axes[0]);
     let mut metrics = [
@@ -298,7 +322,8 @@ pub fn run_xy(
         if let Some(tr) = traces[1].as_mut() {
             tr.sample(k, &ly, &ay.control, &ay.faults)?;
         }
-        if !contour_trace.is_empty() && k % every == 0 {
+        let keep = !contour_trace.is_empty() && k % every == 0;
+        if keep || !sinks.is_empty() {
             lc[ci::T] = t;
             lc[ci::X_TOOL] = p[0];
             lc[ci::Y_TOOL] = p[1];
@@ -307,9 +332,26 @@ pub fn run_xy(
             lc[ci::CONTOUR_ERROR] = eps;
             lc[ci::PHASE] = d.phase;
             lc[ci::EPS_HAT] = eps_hat;
+        }
+        if keep {
             for (col, &v) in contour_trace.iter_mut().zip(&lc) {
                 col.push(v);
             }
+        }
+        for s in sinks.iter_mut() {
+            let axes = [
+                AxisSample {
+                    loop_values: &lx,
+                    control: &ax.control,
+                    faults: &ax.faults,
+                },
+                AxisSample {
+                    loop_values: &ly,
+                    control: &ay.control,
+                    faults: &ay.faults,
+                },
+            ];
+            s.sample(k, axes, &lc)?;
         }
         if k % 1000 == 999 {
             if let Some(p) = progress.as_mut() {
@@ -318,6 +360,9 @@ pub fn run_xy(
                 }
             }
         }
+    }
+    for s in sinks.iter_mut() {
+        s.end()?;
     }
     let (cx_counts, cx_faults) = (ax.counts, ax.fault_counts());
     let (cy_counts, cy_faults) = (ay.counts, ay.fault_counts());
@@ -341,6 +386,8 @@ pub fn run_xy(
             counts: cx_counts,
             faults: cx_faults,
             trace: tx,
+            signals: cx.signals(),
+            estimate: cx.estimate(),
         },
         y: XyAxisResult {
             settings: sy,
@@ -348,6 +395,8 @@ pub fn run_xy(
             counts: cy_counts,
             faults: cy_faults,
             trace: ty,
+            signals: cy.signals(),
+            estimate: cy.estimate(),
         },
         contour: contour_acc.finish(),
         contour_trace,

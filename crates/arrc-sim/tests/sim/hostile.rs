@@ -256,14 +256,15 @@ fn absurd_jobs_are_refused_and_jobs_never_exceed_the_runs() {
     assert!(is_table(&text(&o.stdout), 2));
 }
 
-/// Sends `signal` to a `run --out` once its temporary exists; the target keeps its previous
-/// content and no temporary is left.
-fn interrupted_run_leaves_nothing(signal: &str) {
+/// Sends `signal` to a `run --out` of `scenario` (`--scenario NAME --controller NAME`) once its
+/// temporary exists; the target keeps its previous content and no temporary is left.
+pub(crate) fn interrupted_run_leaves_nothing(signal: &str, scenario: &[&str]) {
     let dir = crate::temp_dir(&format!("hostile-signal-{signal}"));
     std::fs::write(dir.join("r.mcap"), "previous").unwrap();
     let mut child = cli()
         .current_dir(&dir)
-        .args(["run", "--scenario", "tracking", "--controller", "arc"])
+        .arg("run")
+        .args(scenario)
         .args(["--duration", "600", "--out", "r.mcap"])
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::piped())
@@ -303,7 +304,7 @@ fn interrupted_run_leaves_nothing(signal: &str) {
 #[test]
 fn sigint_sigterm_and_sighup_remove_the_temporaries() {
     for signal in ["INT", "TERM", "HUP"] {
-        interrupted_run_leaves_nothing(signal);
+        interrupted_run_leaves_nothing(signal, &["--scenario", "tracking", "--controller", "arc"]);
     }
 }
 

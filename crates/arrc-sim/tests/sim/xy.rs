@@ -71,6 +71,7 @@ fn with_y_at_rest_the_x_axis_is_the_single_axis_run_bit_for_bit() {
             XyRecording {
                 trace_every: Some(1),
                 progress: None,
+                sinks: Vec::new(),
             },
         )
         .unwrap();
