@@ -5,13 +5,17 @@
 //! `single/<kind>` is the single-axis loop on the X axis of the `circle` preset (its plant,
 //! following the X component of the circle as a cosine), `circle/<kind>` the X-Y loop on the
 //! `circle` preset (both axes and the contour metrics), `circle/<kind>/trace` the X-Y loop
-//! keeping every sample (what `arrc.simulate` does). The X-Y loop has no MCAP log yet.
+//! keeping every sample (what `arrc.simulate` does); `single/<kind>/log` and
+//! `circle/<kind>/log` stream the run to its MCAP log (`arrc-sim run --out`: a `LogSink`, an
+//! `XyLogSink`; zstd chunks, fsync, rename).
 
 use std::hint::black_box;
 
+use std::path::PathBuf;
+
 use arrc::sim::{
-    run_with, run_xy, AxisName, ControllerKind, Recording, Reference, RunOptions, Scenario,
-    XyControllers, XyRecording, XyScenario,
+    run_with, run_xy, AxisName, ControllerKind, LogOptions, LogSink, Recording, Reference,
+    RunOptions, Scenario, XyControllers, XyLogSink, XyRecording, XyScenario, XySink,
 };
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 
@@ -20,7 +24,16 @@ const OPTIONS: RunOptions = RunOptions {
     duration_s: Some(1.0),
 };
 
+fn log_dir() -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("arrc-bench-xy-{}", std::process::id()));
+    if let Err(e) = std::fs::create_dir_all(&dir) {
+        panic!("cannot create {}: {e}", dir.display());
+    }
+    dir
+}
+
 fn xy_loop(c: &mut Criterion) {
+    let dir = log_dir();
     let xy = match XyScenario::preset("circle") {
         Ok(s) => s,
         Err(e) => panic!("circle preset: {e}"),
@@ -68,8 +81,43 @@ fn xy_loop(c: &mut Criterion) {
                 }
             })
         });
+        let path = dir.join(format!("single-{kind}.mcap"));
+        g.bench_function(format!("single/{kind}/log"), |b| {
+            b.iter(|| {
+                let mut sink = LogSink::new(&path, LogOptions::default());
+                let mut rec = Recording::default();
+                rec.sinks.push(&mut sink);
+                let r = match run_with(black_box(&single), kind, &OPTIONS, rec) {
+                    Ok(r) => r,
+                    Err(e) => panic!("{e}"),
+                };
+                if let Err(e) = sink.finish() {
+                    panic!("log: {e}");
+                }
+                black_box(r)
+            })
+        });
+        let path = dir.join(format!("circle-{kind}.mcap"));
+        g.bench_function(format!("circle/{kind}/log"), |b| {
+            b.iter(|| {
+                let mut sink = XyLogSink::new(&path, LogOptions::default());
+                let rec = XyRecording {
+                    sinks: vec![&mut sink as &mut dyn XySink],
+                    ..XyRecording::default()
+                };
+                let r = match run_xy(black_box(&xy), XyControllers::both(kind), &OPTIONS, rec) {
+                    Ok(r) => r,
+                    Err(e) => panic!("{e}"),
+                };
+                if let Err(e) = sink.finish() {
+                    panic!("log: {e}");
+                }
+                black_box(r)
+            })
+        });
     }
     g.finish();
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 criterion_group!(benches, xy_loop);
