@@ -26,7 +26,8 @@
 //! * [`sweep`]: gain grids and Monte Carlo seeds run in parallel, one table row per run.
 //! * [`XyScenario`] / [`run_xy`]: the two-axis X-Y stage on a [`Contour`] (circle, figure-8, a
 //!   pair of references), the same per-axis loop twice, with the contour error and the
-//!   circular test's figures ([`ContourMetrics`]).
+//!   circular test's figures ([`ContourMetrics`]), logged by an [`XyLogSink`] (each axis's
+//!   topics as a single axis's, under its name, and `/contour`).
 //!
 //! Everything is `f64`, deterministic (seeded ChaCha streams, no wall clock) and allocation-free
 //! per sample.

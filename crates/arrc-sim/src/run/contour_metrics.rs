@@ -250,25 +250,45 @@ impl ContourAccumulator {
             return None;
         }
         let lsq = kasa_centre(b.iter().map(|s| s.rel))?;
-        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        // The range of the radii `hypot(Δx, Δy)` about the least-squares centre, with `hypot`
+        // (the costly part) only for the samples that can hold the extremes: those whose
+        // squared radius is within 1e-9 (relative) of the largest or the smallest (`hypot` is
+        // within 1 ulp, the square within 2: an extreme radius is always among them), or not
+        // finite. The same values as `hypot` of every sample, for a fraction of the cost.
+        let sq = |s: &CircleSample| {
+            let (dx, dy) = (s.rel[0] - lsq[0], s.rel[1] - lsq[1]);
+            (dx * dx + dy * dy, dx, dy)
+        };
+        let (mut sq_lo, mut sq_hi) = (f64::INFINITY, f64::NEG_INFINITY);
         let (mut rmin, mut rmax) = (f64::INFINITY, f64::NEG_INFINITY);
         for s in b {
-            let r = (s.rel[0] - lsq[0]).hypot(s.rel[1] - lsq[1]);
-            lo = lo.min(r);
-            hi = hi.max(r);
+            let (r2, _, _) = sq(s);
+            sq_lo = sq_lo.min(r2);
+            sq_hi = sq_hi.max(r2);
             rmin = rmin.min(s.error);
             rmax = rmax.max(s.error);
+        }
+        let (near_lo, near_hi) = (sq_lo * (1.0 + 1e-9), sq_hi * (1.0 - 1e-9));
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for s in b {
+            let (r2, dx, dy) = sq(s);
+            if r2 <= near_lo || r2 >= near_hi || !r2.is_finite() {
+                let r = dx.hypot(dy);
+                lo = lo.min(r);
+                hi = hi.max(r);
+            }
         }
         self.scratch.clear();
         self.scratch.extend(b.iter().map(|s| s.error));
         let mid = self.scratch.len() / 2;
         let (_, m, _) = self.scratch.select_nth_unstable_by(mid, f64::total_cmp);
         let median = *m;
+        // One pass for the four windows: each spike sees the samples in the same order as a
+        // pass of its own would.
         let mut spikes = [0.0_f64; 4];
-        for (i, spike) in spikes.iter_mut().enumerate() {
-            let at = 90.0 * i as f64;
-            for s in b {
-                let mut d = (s.angle_deg - at).abs();
+        for s in b {
+            for (i, spike) in spikes.iter_mut().enumerate() {
+                let mut d = (s.angle_deg - 90.0 * i as f64).abs();
                 if d > 180.0 {
                     d = 360.0 - d;
                 }
@@ -371,5 +391,64 @@ mod tests {
         let c = kasa_centre(pts).unwrap();
         assert!((c[0] - 0.003).abs() < 1e-12 && (c[1] + 0.002).abs() < 1e-12);
         assert!(kasa_centre([[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]].into_iter()).is_none());
+    }
+
+    /// The circular deviation (`hypot` only near the extremes) is, bit for bit, the range of
+    /// `hypot` over every sample, and the spikes those of a pass per window.
+    #[test]
+    fn the_figures_are_those_of_hypot_and_a_pass_per_window_bit_for_bit() {
+        let contour = Contour::Circle {
+            centre: [0.001, -0.002],
+            radius: 0.01,
+            period: Some(1.0),
+            feed_rate: None,
+            direction: crate::world::contour::Direction::Ccw,
+            start_angle: 0.0,
+            ramp_s: 0.0,
+        };
+        let n = 10_000;
+        let mut acc = ContourAccumulator::new(&contour, n as f64).unwrap();
+        let mut x = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut noise = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for k in 0..n {
+            let a = k as f64 / n as f64 * std::f64::consts::TAU;
+            let r = 0.01 + 2e-6 * (3.0 * a).sin() + 1e-7 * noise();
+            let p = [0.001 + r * a.cos(), -0.002 + r * a.sin()];
+            let eps = (p[0] - 0.001).hypot(p[1] + 0.002) - 0.01;
+            acc.push(k as f64 * 1e-4, k as f64 / n as f64, p, eps, 0.0, 0.0);
+        }
+        let b = acc.buffer.clone();
+        let f = acc.figures().unwrap();
+        let lsq = kasa_centre(b.iter().map(|s| s.rel)).unwrap();
+        let r: Vec<f64> = b
+            .iter()
+            .map(|s| (s.rel[0] - lsq[0]).hypot(s.rel[1] - lsq[1]))
+            .collect();
+        let range = r.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+            - r.iter().copied().fold(f64::INFINITY, f64::min);
+        assert_eq!(f.circular_deviation.to_bits(), range.to_bits());
+        assert!(f.circular_deviation > 3e-6);
+        let mut spikes = [0.0_f64; 4];
+        for (i, spike) in spikes.iter_mut().enumerate() {
+            for s in &b {
+                let mut d = (s.angle_deg - 90.0 * i as f64).abs();
+                if d > 180.0 {
+                    d = 360.0 - d;
+                }
+                let e = s.error - f.median_error;
+                if d <= REVERSAL_WINDOW_DEG && e.abs() > spike.abs() {
+                    *spike = e;
+                }
+            }
+        }
+        assert_eq!(
+            f.reversal_spikes.map(f64::to_bits),
+            spikes.map(f64::to_bits)
+        );
     }
 }
