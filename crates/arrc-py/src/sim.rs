@@ -12,9 +12,7 @@ use pyo3::prelude::*;
 use pyo3::types::{IntoPyDict, PyDict, PyModule, PyString};
 
 use crate::controllers::{matrix, PyController};
-use crate::convert::{
-    arg, json_to_py, opt_f64, parameter_value, path_arg, profile_arg, toml_value,
-};
+use crate::convert::{json_to_py, opt_f64, parameter_value, path_arg, profile_arg, toml_value};
 use crate::custom::{FirstError, PyStepper};
 use crate::error::PySimError;
 
