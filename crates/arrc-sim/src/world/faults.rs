@@ -66,9 +66,14 @@ where
         ) -> std::result::Result<Vec<Fault>, A::Error> {
             let mut faults = Vec::new();
             while let Some(value) = seq.next_element::<toml::Value>()? {
-                let fault = Fault::deserialize(value).map_err(|e| {
+                let fault = Fault::deserialize(value.clone()).map_err(|e| {
+                    // A type error (serde's "invalid type: ...") is about one of the fields.
+                    let (field, e) = match field_error(&value) {
+                        Some(found) if e.to_string().starts_with("invalid type") => found,
+                        _ => (String::new(), e),
+                    };
                     serde::de::Error::custom(format!(
-                        "faults[{}]: {}",
+                        "faults[{}]{field}: {}",
                         faults.len(),
                         crate::error::one_line(&e.to_string())
                     ))
@@ -79,6 +84,20 @@ where
         }
     }
     deserializer.deserialize_seq(Faults)
+}
+
+/// The field of a fault table whose value is not a number, with its error (`.t_s`, "invalid
+/// type: string ..."). Every field of every [`Fault`] but `kind` is an `f64`, and serde's
+/// tagged enums lose the field's name in their type errors, so it is found here.
+fn field_error(value: &toml::Value) -> Option<(String, toml::de::Error)> {
+    value.as_table()?.iter().find_map(|(key, v)| {
+        if key == "kind" {
+            return None;
+        }
+        f64::deserialize(v.clone())
+            .err()
+            .map(|e| (format!(".{}", crate::printable(key)), e))
+    })
 }
 
 /// One scheduled fault; TOML `[[faults]]` with `kind = "encoder-dropout" | "encoder-glitch" |

@@ -569,7 +569,15 @@ fn fault_errors_name_the_fault_and_no_controller_parameters() {
     // A type error in a fault is about the fault, not the controller's parameters.
     let err = set("faults=[{kind=\"encoder-glitch\", t_s=\"x\", duration_s=0.1, offset_m=0.001}]");
     assert!(
-        err.contains("faults[0]") && !err.contains("parameters are"),
+        err.contains("faults[0].t_s") && !err.contains("parameters are"),
+        "{err}"
+    );
+    // The kind's own field is named too, and an unknown field is called unknown, not mistyped.
+    let err = set("faults=[{kind=\"encoder-glitch\", t_s=0.1, duration_s=0.1, offset_m=true}]");
+    assert!(err.contains("faults[0].offset_m"), "{err}");
+    let err = set("faults=[{kind=\"sensor-stuck\", t_s=0.1, duration_s=0.1, note=\"x\"}]");
+    assert!(
+        err.contains("faults[0]") && err.contains("unknown field") && err.contains("note"),
         "{err}"
     );
     // An unknown kind names its fault's index.
