@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 
 use arrc_mcap::{
     read_log_bytes, Error, FieldShape, FieldSpec, LogWriter, ReadLimits, ReadOptions, TopicSpec,
-    WriteOptions, OUTPUT_FREE_BYTES,
+    WriteOptions, OUTPUT_FREE_BYTES, RATIO_FREE_BYTES,
 };
 
 /// A log of `n` messages of 19 constant doubles (compresses far better than a real run).
@@ -75,4 +75,82 @@ fn the_columns_are_bounded_by_what_the_log_can_hold() {
         "{e}"
     );
     assert_eq!(ReadLimits::default().max_output_bytes, 4 << 30);
+}
+
+/// A crafted multi-chunk zstd log (the `mcap` crate's writer, no message indexes) of `n` empty
+/// messages on the `/loop` channel of [`constant_log`], all at time 0, in chunks of at most
+/// [`RATIO_FREE_BYTES`] (so that no chunk is subject to the chunk-ratio limit): every message
+/// decodes to a row of 19 zeros and costs a fraction of a byte of file.
+fn bomb(n: u64) -> Vec<u8> {
+    let honest = constant_log(1);
+    let first = mcap::MessageStream::new(&honest)
+        .unwrap()
+        .next()
+        .unwrap()
+        .unwrap();
+    let channel = first.channel;
+    let schema = channel.schema.clone().unwrap();
+    let mut out = std::io::Cursor::new(Vec::new());
+    let mut w = mcap::WriteOptions::new()
+        .compression(Some(mcap::Compression::Zstd))
+        .emit_message_indexes(false)
+        .chunk_size(Some(RATIO_FREE_BYTES / 2))
+        .create(&mut out)
+        .unwrap();
+    let schema_id = w
+        .add_schema(&schema.name, &schema.encoding, &schema.data)
+        .unwrap();
+    let channel_id = w
+        .add_channel(
+            schema_id,
+            &channel.topic,
+            &channel.message_encoding,
+            &channel.metadata,
+        )
+        .unwrap();
+    for _ in 0..n {
+        let header = mcap::records::MessageHeader {
+            channel_id,
+            sequence: 0,
+            log_time: 0,
+            publish_time: 0,
+        };
+        w.write_to_known_channel(&header, &[]).unwrap();
+    }
+    w.finish().unwrap();
+    drop(w);
+    out.into_inner()
+}
+
+#[test]
+fn a_multi_chunk_zstd_bomb_under_the_chunk_ratio_is_refused_by_the_output_budget() {
+    let n = 1_000_000;
+    let bytes = bomb(n);
+    let columns = n * 20 * 8;
+    eprintln!(
+        "bomb: {n} rows in {} bytes of log, {columns} bytes of columns ({:.0}x)",
+        bytes.len(),
+        columns as f64 / bytes.len() as f64
+    );
+    // It is a valid log: with no output ratio it reads as n rows of zeros, so the chunks are
+    // within the decompression limits (max_chunk_ratio, max_chunk_bytes).
+    let open = ReadOptions {
+        limits: ReadLimits {
+            max_output_ratio: u64::MAX,
+            ..ReadLimits::default()
+        },
+        ..ReadOptions::default()
+    };
+    let log = read_log_bytes(&bytes, &open).unwrap();
+    let loop_ = &log.topics["/loop"];
+    assert_eq!(loop_.log_time_ns.len() as u64, n);
+    // The default limits refuse it, by the output ratio (the columns it would give are over
+    // 100 times its size plus the free 64 MiB), as soon as the budget is spent.
+    assert!(columns > 100 * bytes.len() as u64 + OUTPUT_FREE_BYTES);
+    let e = read_log_bytes(&bytes, &ReadOptions::default()).unwrap_err();
+    assert!(matches!(e, Error::Limit { .. }), "{e}");
+    assert!(
+        e.to_string().contains("max_output_ratio = 100 times"),
+        "{e}"
+    );
 }

@@ -123,3 +123,52 @@ def test_a_non_utf8_scenario_path_names_the_argument(make):
         make(name)
     assert "argument `scenario`" in str(e.value), str(e.value)
     assert not isinstance(e.value, UnicodeError)
+
+
+_OOM_CHILD = """
+import resource, sys
+import arrc
+
+def vm_bytes():
+    with open("/proc/self/status") as f:
+        for line in f:
+            if line.startswith("VmSize"):
+                return int(line.split()[1]) * 1024
+
+path = sys.argv[1]
+# Address space for 20 MB more than now: the log's columns need about 48 MB.
+limit = vm_bytes() + 20_000_000
+_, hard = resource.getrlimit(resource.RLIMIT_AS)
+resource.setrlimit(resource.RLIMIT_AS, (limit, hard))
+try:
+    arrc.read_mcap(path)
+    print("read")
+except MemoryError as e:
+    print("MemoryError:", e)
+except BaseException as e:
+    print("other:", type(e).__name__, e)
+resource.setrlimit(resource.RLIMIT_AS, (hard, hard))
+print("alive", len(arrc.read_mcap(path)["/loop"]))
+"""
+
+
+@pytest.mark.skipif(not os.path.exists("/proc/self/status"), reason="needs Linux's /proc")
+def test_read_mcap_out_of_memory_is_a_memory_error_and_the_interpreter_goes_on(tmp_path):
+    """Item 9: an allocation that fails inside read_mcap (the address space capped below what
+    the columns need) is a MemoryError naming the log, not a ValueError, and not an abort."""
+    import subprocess
+    import sys
+
+    path = tmp_path / "big.mcap"
+    arrc.simulate("tracking", "arc", duration=30.0).to_mcap(path)
+    out = subprocess.run(
+        [sys.executable, "-c", _OOM_CHILD, str(path)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert out.returncode == 0, out.stderr
+    lines = out.stdout.splitlines()
+    assert lines[0].startswith("MemoryError:") and "out of memory" in lines[0], out.stdout
+    assert str(path) in lines[0]
+    assert lines[1].startswith("alive"), out.stdout
