@@ -5,10 +5,30 @@ use nalgebra::RealField;
 /// A real scalar usable in a controller: `f32` for MCU firmware, `f64` on a host.
 ///
 /// This is nalgebra's [`RealField`] (which brings `sin`, `cos`, `tanh`, `sqrt`, ... through libm
-/// in `no_std` builds) plus `Copy`, so that values are passed around like plain numbers.
-pub trait Real: RealField + Copy {}
+/// in `no_std` builds) plus `Copy`, so that values are passed around like plain numbers, plus
+/// the one function whose best evaluation depends on the precision ([`Real::basis_sin_cos`]).
+/// Implemented for `f32` and `f64`.
+pub trait Real: RealField + Copy {
+    /// `(sin x, cos x)` of the Fourier basis (33): for `f64` libm's `sin_cos` (the simulator's
+    /// results, bit for bit as before), for `f32` the single-precision kernel
+    /// [`sin_cos_f32`](crate::basis::sin_cos_f32) (libm's `sincosf` computes in `f64`, which a
+    /// single-precision FPU does in software).
+    fn basis_sin_cos(self) -> (Self, Self);
+}
 
-impl<T: RealField + Copy> Real for T {}
+impl Real for f64 {
+    #[inline]
+    fn basis_sin_cos(self) -> (f64, f64) {
+        nalgebra::ComplexField::sin_cos(self)
+    }
+}
+
+impl Real for f32 {
+    #[inline]
+    fn basis_sin_cos(self) -> (f32, f32) {
+        crate::basis::sin_cos_f32(self)
+    }
+}
 
 /// Converts an `f64` constant into `T` (exact for `f64`, rounded to nearest for `f32`).
 #[inline(always)]

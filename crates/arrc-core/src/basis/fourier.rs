@@ -9,8 +9,9 @@ use crate::real::Real;
 /// `Φ = [1, cos ωt, sin ωt, …, cos mωt, sin mωt]ᵀ` (33), `N = 2m + 1`.
 ///
 /// With amplitudes `θ = [A0/2, A1, B1, …, Am, Bm]ᵀ` this is the Fourier series (32) of the
-/// periodic uncertainty. One `sin`/`cos` pair is evaluated per call; the higher harmonics come
-/// from the angle-addition recurrence `cos (k+1)x = cos kx cos x − sin kx sin x`,
+/// periodic uncertainty. One `sin`/`cos` pair is evaluated per call ([`Real::basis_sin_cos`]:
+/// libm in `f64`, the single-precision kernel [`super::sin_cos_f32`] in `f32`); the higher
+/// harmonics come from the angle-addition recurrence `cos (k+1)x = cos kx cos x − sin kx sin x`,
 /// `sin (k+1)x = sin kx cos x + cos kx sin x`.
 ///
 /// `N` must be odd; an even `N` is a compile-time error.
@@ -43,7 +44,7 @@ impl<T: Real, const N: usize> Basis<T, N> for Fourier<T, N> {
     #[inline]
     fn eval(&self, input: &BasisInput<T>) -> SVector<T, N> {
         let () = Self::ODD;
-        let (s1, c1) = (self.omega * input.t).sin_cos();
+        let (s1, c1) = (self.omega * input.t).basis_sin_cos();
         let mut out = SVector::<T, N>::zeros();
         // A slice iterator: nalgebra's strided one costs several instructions per entry.
         let mut it = out.as_mut_slice().iter_mut();

@@ -8,6 +8,7 @@
 mod fourier;
 mod motor;
 mod physical;
+mod sin_cos;
 mod stack;
 
 pub use fourier::Fourier;
@@ -15,6 +16,7 @@ pub use motor::{
     motor_regressor, motor_regressor_with, MotorBasisParams, MotorRegressor, SignKind,
 };
 pub use physical::{Acceleration, Friction, Velocity, VelocitySource};
+pub use sin_cos::{sin_cos_f32, SIN_COS_F32_LIMIT};
 pub use stack::Stack;
 
 use nalgebra::SVector;

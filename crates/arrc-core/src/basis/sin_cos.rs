@@ -1,0 +1,116 @@
+//! An f32-native `sin`/`cos` for the Fourier basis (33) on single-precision FPUs.
+//!
+//! libm's `sinf`/`cosf` (the pure-Rust port of musl, which every build of this workspace uses)
+//! evaluate their kernels in `f64`; on a Cortex-M4F, whose FPU is single precision only, that
+//! is software double precision, about 2 000 of the 2 450 instructions of an ARC step. This
+//! kernel stays in `f32`: a Cody-Waite reduction by π/2 and Cephes' single-precision minimax
+//! polynomials on `|r| ≤ π/4`. It is only plain `f32` `+`, `−`, `×` (no fused multiply-add,
+//! no table), so a host and a target with IEEE-754 single precision give the same bits.
+
+use nalgebra::ComplexField;
+
+/// Largest `|x|` (rad) reduced here; beyond it (and for NaN, ±∞) libm's `sincosf` is used.
+/// Below it the quadrant `q = round(x · 2/π)` is under 2¹³, so that `q · PIO2_HI` and
+/// `q · PIO2_MID` are exact in f32. A wrapped phase `ωt ∈ [0, 2π)` is far inside.
+pub const SIN_COS_F32_LIMIT: f32 = 8192.0;
+
+/// π/2 in three parts: 8, 11 and 24 significant bits (Cephes' split of π/4, doubled).
+const PIO2_HI: f32 = 1.570_312_5;
+const PIO2_MID: f32 = 4.837_512_969_970_703_125e-4;
+const PIO2_LO: f32 = 7.549_789_954_891_882e-8;
+
+/// `(sin x, cos x)` in f32 arithmetic for `|x| ≤` [`SIN_COS_F32_LIMIT`]; libm's `sincosf`
+/// otherwise (so NaN and ±∞ give NaN, as libm does). `sin(−0)` is `+0` here.
+///
+/// Max abs error against `f64` `sin_cos` of the same f32 argument: about 1 ulp of 1
+/// (docs/model.md § Bases gives the measured figure and the test that bounds it).
+#[inline]
+pub fn sin_cos_f32(x: f32) -> (f32, f32) {
+    if !(x.abs() <= SIN_COS_F32_LIMIT) {
+        return ComplexField::sin_cos(x);
+    }
+    // Nearest quadrant (half away from zero); |x · 2/π| < 5216, so the cast is exact.
+    let half = if x < 0.0 { -0.5 } else { 0.5 };
+    let q = (x * core::f32::consts::FRAC_2_PI + half) as i32;
+    let qf = q as f32;
+    let r = ((x - qf * PIO2_HI) - qf * PIO2_MID) - qf * PIO2_LO;
+    let z = r * r;
+    // Cephes sinf.c / cosf.c (S. L. Moshier), minimax on [−π/4, π/4].
+    let s = ((-1.951_529_589_1e-4 * z + 8.332_160_873_6e-3) * z - 1.666_665_461_1e-1) * z * r + r;
+    let c = ((2.443_315_711_809_948e-5 * z - 1.388_731_625_493_765e-3) * z
+        + 4.166_664_568_298_827e-2)
+        * z
+        * z
+        - 0.5 * z
+        + 1.0;
+    match q & 3 {
+        0 => (s, c),
+        1 => (c, -s),
+        2 => (-s, -c),
+        _ => (-c, s),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Max abs error against f64 over f32 arguments in `[lo, hi]`, every `stride`-th bit
+    /// pattern of each sign.
+    fn max_err(hi: f32, stride: u32) -> (f64, f64) {
+        let (mut es, mut ec) = (0.0_f64, 0.0_f64);
+        let mut b = 0_u32;
+        while b <= hi.to_bits() {
+            for x in [f32::from_bits(b), -f32::from_bits(b)] {
+                let (s, c) = sin_cos_f32(x);
+                let (s64, c64) = ComplexField::sin_cos(f64::from(x));
+                es = es.max((f64::from(s) - s64).abs());
+                ec = ec.max((f64::from(c) - c64).abs());
+            }
+            b += stride;
+        }
+        (es, ec)
+    }
+
+    /// Over one period (the wrapped phase of the firmware), about every 64th f32 of
+    /// `[−2π, 2π]`: within 1e-7 of f64 (an f32 ulp of 1 is 1.2e-7).
+    #[test]
+    fn one_period_within_one_ulp_of_f64() {
+        let (es, ec) = max_err(core::f32::consts::TAU, 61);
+        println!("|x| <= 2 pi: max |sin - f64| = {es:.3e}, max |cos - f64| = {ec:.3e}");
+        assert!(es <= 1e-7 && ec <= 1e-7, "sin {es:e}, cos {ec:e}");
+    }
+
+    /// Up to the reduction limit the error stays at the same level.
+    #[test]
+    fn whole_reduced_range_within_one_ulp_of_f64() {
+        let (es, ec) = max_err(SIN_COS_F32_LIMIT, 997);
+        println!("|x| <= 8192: max |sin - f64| = {es:.3e}, max |cos - f64| = {ec:.3e}");
+        assert!(es <= 1e-7 && ec <= 1e-7, "sin {es:e}, cos {ec:e}");
+    }
+
+    /// Quadrant boundaries, signed zero, the limit and beyond (libm), NaN and ±∞.
+    #[test]
+    fn edges() {
+        assert_eq!(sin_cos_f32(0.0), (0.0, 1.0));
+        // −0 gives +0 (libm: −0); the basis never needs the sign of a zero phase.
+        assert_eq!(sin_cos_f32(-0.0), (0.0, 1.0));
+        for k in -8..=8 {
+            let x = k as f32 * core::f32::consts::FRAC_PI_4;
+            let (s, c) = sin_cos_f32(x);
+            let (s64, c64) = ComplexField::sin_cos(f64::from(x));
+            assert!((f64::from(s) - s64).abs() <= 1.2e-7, "sin {x}");
+            assert!((f64::from(c) - c64).abs() <= 1.2e-7, "cos {x}");
+        }
+        for x in [SIN_COS_F32_LIMIT, -SIN_COS_F32_LIMIT, 1e5, -3e38] {
+            let (s, c) = sin_cos_f32(x);
+            let (s64, c64) = ComplexField::sin_cos(f64::from(x));
+            assert!((f64::from(s) - s64).abs() <= 1.2e-7, "sin {x}");
+            assert!((f64::from(c) - c64).abs() <= 1.2e-7, "cos {x}");
+        }
+        for x in [f32::NAN, f32::INFINITY, f32::NEG_INFINITY] {
+            let (s, c) = sin_cos_f32(x);
+            assert!(s.is_nan() && c.is_nan(), "{x}");
+        }
+    }
+}
