@@ -14,21 +14,31 @@ use nalgebra::ComplexField;
 /// `q · PIO2_MID` are exact in f32. A wrapped phase `ωt ∈ [0, 2π)` is far inside.
 pub const SIN_COS_F32_LIMIT: f32 = 8192.0;
 
-/// π/2 in three parts: 8, 11 and 24 significant bits (Cephes' split of π/4, doubled).
+/// π/2 in three parts: 8, 11 and 24 significant bits (Cephes' split of π/4, doubled; the
+/// literals are the shortest that give these f32 values).
 const PIO2_HI: f32 = 1.570_312_5;
-const PIO2_MID: f32 = 4.837_512_969_970_703_125e-4;
-const PIO2_LO: f32 = 7.549_789_954_891_882e-8;
+const PIO2_MID: f32 = 4.837_513e-4;
+const PIO2_LO: f32 = 7.549_79e-8;
 
 /// `(sin x, cos x)` in f32 arithmetic for `|x| ≤` [`SIN_COS_F32_LIMIT`]; libm's `sincosf`
 /// otherwise (so NaN and ±∞ give NaN, as libm does). `sin(−0)` is `+0` here.
 ///
-/// Max abs error against `f64` `sin_cos` of the same f32 argument: about 1 ulp of 1
-/// (docs/model.md § Bases gives the measured figure and the test that bounds it).
+/// Max abs error against `f64` `sin_cos` of the same f32 argument: 7.6e-8 measured over
+/// `|x| ≤ 8192` (the tests below bound it by 1e-7; an f32 ulp of 1 is 1.2e-7). docs/model.md
+/// § Bases gives the error of the whole basis.
 #[inline]
 pub fn sin_cos_f32(x: f32) -> (f32, f32) {
-    if !(x.abs() <= SIN_COS_F32_LIMIT) {
-        return ComplexField::sin_cos(x);
+    // NaN compares false: it goes to libm with ±∞ and the large arguments.
+    if x.abs() <= SIN_COS_F32_LIMIT {
+        reduced(x)
+    } else {
+        ComplexField::sin_cos(x)
     }
+}
+
+/// The kernel of [`sin_cos_f32`] for a finite `|x| ≤` [`SIN_COS_F32_LIMIT`].
+#[inline(always)]
+fn reduced(x: f32) -> (f32, f32) {
     // Nearest quadrant (half away from zero); |x · 2/π| < 5216, so the cast is exact.
     let half = if x < 0.0 { -0.5 } else { 0.5 };
     let q = (x * core::f32::consts::FRAC_2_PI + half) as i32;
@@ -36,13 +46,8 @@ pub fn sin_cos_f32(x: f32) -> (f32, f32) {
     let r = ((x - qf * PIO2_HI) - qf * PIO2_MID) - qf * PIO2_LO;
     let z = r * r;
     // Cephes sinf.c / cosf.c (S. L. Moshier), minimax on [−π/4, π/4].
-    let s = ((-1.951_529_589_1e-4 * z + 8.332_160_873_6e-3) * z - 1.666_665_461_1e-1) * z * r + r;
-    let c = ((2.443_315_711_809_948e-5 * z - 1.388_731_625_493_765e-3) * z
-        + 4.166_664_568_298_827e-2)
-        * z
-        * z
-        - 0.5 * z
-        + 1.0;
+    let s = ((-1.951_529_6e-4 * z + 8.332_161e-3) * z - 1.666_665_5e-1) * z * r + r;
+    let c = ((2.443_315_7e-5 * z - 1.388_731_6e-3) * z + 4.166_664_6e-2) * z * z - 0.5 * z + 1.0;
     match q & 3 {
         0 => (s, c),
         1 => (c, -s),

@@ -86,6 +86,69 @@ fn fourier_m20_recurrence_accuracy() {
     }
 }
 
+/// Max abs errors of the f32 Fourier basis over `periods` periods of `samples` samples at
+/// `Ts = 100 µs`, `t` wrapped to the period from the sample counter as the firmware does
+/// (`(k mod samples) · Ts` in f32, ω = 2π / (samples · Ts) in f32):
+/// `(f32 basis vs f64 sin_cos of the same f32 phase ωt, f32 basis vs the exact f64 basis,
+/// libm's sincosf vs the exact f64 basis)`, over the entries `cos ωt`, `sin ωt`. The first
+/// isolates the evaluation (kernel and recurrence); the second adds the rounding of ω and t
+/// to f32 that any f32 evaluation pays, the third is that for libm's `sincosf`.
+fn f32_basis_errors<const N: usize>(samples: usize, periods: usize) -> (f64, f64, f64) {
+    use nalgebra::ComplexField;
+    let ts32 = 1e-4_f32;
+    let omega32 = core::f32::consts::TAU / (samples as f32 * ts32);
+    let omega64 = 2.0 * PI / (samples as f64 * 1e-4);
+    let b32 = Fourier::<f32, N>::new(omega32);
+    let b64 = Fourier::<f64, N>::new(omega64);
+    let (mut eval, mut total, mut libm) = (0.0_f64, 0.0_f64, 0.0_f64);
+    for k in 0..samples * periods {
+        let i = k % samples;
+        let t32 = i as f32 * ts32;
+        let phase = omega32 * t32;
+        let v32 = b32.eval(&BasisInput::at(t32)).map(f64::from);
+        // The same recurrence in f64 from the f32 phase: the f32 evaluation's own error.
+        let at_phase = Fourier::<f64, N>::new(1.0).eval(&BasisInput::at(f64::from(phase)));
+        eval = eval.max(max_abs_diff(&v32, &at_phase));
+        let exact = b64.eval(&BasisInput::at(i as f64 * 1e-4));
+        total = total.max(max_abs_diff(&v32, &exact));
+        let (s, c) = ComplexField::sin_cos(phase);
+        libm = libm
+            .max((f64::from(c) - exact[1]).abs())
+            .max((f64::from(s) - exact[2]).abs());
+    }
+    (eval, total, libm)
+}
+
+/// The f32 evaluation of the Fourier basis (the single-precision kernel `sin_cos_f32` and the
+/// recurrence) against f64 `sin_cos`, over 100 periods of the paper's tasks at 10 kHz: the
+/// tracking task (T = 1 s, 10 000 samples a period, 10⁶ samples) and regulation (T = 10 ms,
+/// 100 samples). The kernel is stateless and `t` is wrapped, so every period sees the same
+/// phases and the error does not grow with the run. docs/model.md § Bases quotes these figures:
+/// `cargo test -p arrc-core --test it f32_fourier_basis_error -- --nocapture`.
+#[test]
+fn f32_fourier_basis_error_over_100_periods() {
+    for (task, samples) in [("tracking", 10_000), ("regulation", 100)] {
+        let (eval, total, libm) = f32_basis_errors::<3>(samples, 100);
+        println!(
+            "{task}, m = 1, 100 periods: max |f32 − f64 at the f32 phase| = {eval:.2e}, \
+             max |f32 − exact f64| = {total:.2e} (libm sincosf: {libm:.2e})"
+        );
+        // Half an f32 ulp of 1 is 6e-8: the kernel is within about 1.3 of them.
+        assert!(eval <= 1e-7, "{task}: evaluation error {eval:e}");
+        // The f32 phase ωt (|ωt| < 2π) is within about 5e-7 rad of the exact one.
+        assert!(total <= 1e-6, "{task}: total error {total:e}");
+        assert!(total <= libm + 1e-7, "{task}: {total:e} vs libm {libm:e}");
+    }
+    // m = 20 (N = 41): the recurrence multiplies the phase error by the harmonic number.
+    let (eval, total, _) = f32_basis_errors::<41>(10_000, 100);
+    println!(
+        "tracking, m = 20, 100 periods: max |f32 − f64 at the f32 phase| = {eval:.2e}, \
+         max |f32 − exact f64| = {total:.2e}"
+    );
+    assert!(eval <= 2e-6, "m = 20: evaluation error {eval:e}");
+    assert!(total <= 2e-5, "m = 20: total error {total:e}");
+}
+
 proptest! {
     #[test]
     fn fourier_matches_direct(t in 0.0..10.0_f64, omega in 0.1..700.0_f64) {
