@@ -181,8 +181,9 @@ fn f32_replay_follows_the_f64_simulator() {
 
 /// f32 time handling: over one hour at 10 kHz, `t` wrapped to the period from the integer
 /// sample counter (what the firmware does, `config::wrapped_time`) keeps the phase of ARC's
-/// Fourier terms `cos ωt` to f32 rounding, while an absolute f32 `t = k·Ts` drifts by more than
-/// 100 times as much (its spacing at 1 h is 0.24 ms).
+/// Fourier terms `cos ωt` (evaluated as the f32 basis does, `sin_cos_f32`) to f32 rounding,
+/// while an absolute f32 `t = k·Ts` drifts by more than 100 times as much (its spacing at 1 h
+/// is 0.24 ms).
 #[test]
 fn wrapped_time_keeps_phase_for_an_hour() {
     let n = config::TRACKING_PERIOD;
@@ -193,8 +194,10 @@ fn wrapped_time_keeps_phase_for_an_hour() {
         let exact = (std::f64::consts::TAU * f64::from(k % n as u32) / n as f64).cos();
         let t_w = config::wrapped_time(k, n);
         let t_a = k as f32 * config::TS;
-        wrapped = wrapped.max((f64::from((w * t_w).cos()) - exact).abs());
-        absolute = absolute.max((f64::from((w * t_a).cos()) - exact).abs());
+        // The firmware's own evaluation: the f32 kernel of the Fourier basis.
+        let cos = |x: f32| f64::from(arrc_core::basis::sin_cos_f32(x).1);
+        wrapped = wrapped.max((cos(w * t_w) - exact).abs());
+        absolute = absolute.max((cos(w * t_a) - exact).abs());
     }
     println!(
         "max |cos wt - exact| over 1 h: wrapped t {wrapped:.2e}, absolute f32 t {absolute:.2e}"
