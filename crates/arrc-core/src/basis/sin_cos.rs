@@ -39,7 +39,7 @@ pub fn sin_cos_f32(x: f32) -> (f32, f32) {
 /// The kernel of [`sin_cos_f32`] for a finite `|x| ≤` [`SIN_COS_F32_LIMIT`].
 #[inline(always)]
 fn reduced(x: f32) -> (f32, f32) {
-    // Nearest quadrant (half away from zero); |x · 2/π| < 5216, so the cast is exact.
+    // Nearest quadrant (half away from zero); |x · 2/π| < 5216: the cast keeps it whole.
     let half = if x < 0.0 { -0.5 } else { 0.5 };
     let q = (x * core::f32::consts::FRAC_2_PI + half) as i32;
     let qf = q as f32;
@@ -60,8 +60,8 @@ fn reduced(x: f32) -> (f32, f32) {
 mod tests {
     use super::*;
 
-    /// Max abs error against f64 over f32 arguments in `[lo, hi]`, every `stride`-th bit
-    /// pattern of each sign.
+    /// Max abs errors of sin and cos against f64 over the f32 arguments in `[−hi, hi]`, every
+    /// `stride`-th bit pattern of each sign.
     fn max_err(hi: f32, stride: u32) -> (f64, f64) {
         let (mut es, mut ec) = (0.0_f64, 0.0_f64);
         let mut b = 0_u32;
