@@ -173,13 +173,13 @@ fn sim_parts(c: &mut Criterion) {
     let r = recorded;
     let dir = log_dir();
     let (signals, estimate) = r.control_layout();
-    let controller_params = match r.settings.to_json() {
-        Ok(v) => v.to_string(),
+    let controller_params = match r.controller.params_json() {
+        Ok(v) => v,
         Err(e) => panic!("settings: {e}"),
     };
     let layout = Layout {
         scenario: &r.scenario,
-        controller: r.controller,
+        controller: r.controller.as_ref(),
         controller_params: &controller_params,
         signals,
         estimate,

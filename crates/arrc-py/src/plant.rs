@@ -9,16 +9,20 @@
 //! ```text
 //! y, v = sensors.measure(plant.x1)          # what the controller sees at t_k
 //! y_d, v_d, a_d = plant.reference(plant.t)  # the reference at t_k
-//! u = controller.step(plant.t, y, v, y_d, v_d, a_d)
+//! if not plant.missed:                     # a missed-samples fault holds the last u
+//!     u = controller.step(plant.t, y, v, y_d, v_d, a_d)
 //! plant.step(u)                             # d(t_k) and u held over [t_k, t_k+1)
 //! ```
 //!
-//! A scenario with faults is refused: faults act inside `simulate`'s loop (on the count, on
-//! the controller's stepping and on the plant's input), which this split does not own.
+//! A scenario's faults act as in `simulate`'s loop, each where it acts there: the reading
+//! faults (dropout, glitch, stuck) in `Sensors.measure` at the sensors' sample `k`,
+//! `actuator-limit` in `Plant.step` (the input clipped), and `missed-samples` through
+//! `Plant.missed`, which says that `simulate` does not step the controller at sample `k` and
+//! holds its last `u` (the caller's loop does the same, see the loop of crates/arrc-py/README.md).
 
 use arrc_sim::{
-    apply_override, prepare, DisturbanceSet, FirstOrderPlant, Plant, RunOptions, Scenario, Sensors,
-    SimError, System, FORMS,
+    apply_override, first_order_reading, prepare, ActiveFaults, DisturbanceSet, FaultSchedule,
+    FirstOrderPlant, Plant, RunOptions, Scenario, Sensors, System, FORMS,
 };
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::exceptions::{PyTypeError, PyValueError};
@@ -64,19 +68,7 @@ fn world_scenario(
         seed: seed_arg(seed)?,
         duration_s: None,
     };
-    let sc = prepare(&sc, &options).map_err(PySimError)?;
-    if !sc.faults.is_empty() {
-        return Err(PySimError(SimError::Inconsistent {
-            field: "faults".into(),
-            reason: format!(
-                "{class} runs the fault-free stage: faults act inside simulate's loop (on the \
-                 count, the controller's stepping and the plant's input); remove them or use \
-                 simulate"
-            ),
-        })
-        .into());
-    }
-    Ok(sc)
+    Ok(prepare(&sc, &options).map_err(PySimError)?)
 }
 
 /// The plant presets of the `plant` keyword: `plant="linear"` turns the scenario's friction
@@ -149,6 +141,9 @@ pub struct PyPlant {
     stage: Stage,
     dist: DisturbanceSet,
     k: u64,
+    /// The scenario's faults, and those active at sample `k`.
+    schedule: FaultSchedule,
+    now: ActiveFaults,
 }
 
 impl PyPlant {
@@ -158,12 +153,25 @@ impl PyPlant {
             System::FirstOrder => Stage::FirstOrder(sc.build_first_order().map_err(PySimError)?),
         };
         let dist = sc.build_disturbances().map_err(PySimError)?;
-        Ok(Self {
+        let schedule = FaultSchedule::new(&sc.faults, sc.sample_rate_hz);
+        let mut me = Self {
             sc,
             stage,
             dist,
             k: 0,
-        })
+            schedule,
+            now: ActiveFaults::default(),
+        };
+        me.go_to(0);
+        Ok(me)
+    }
+
+    /// Sample `k` next, with its faults.
+    fn go_to(&mut self, k: u64) {
+        self.k = k;
+        if !self.schedule.is_empty() {
+            self.now = self.schedule.at(k);
+        }
     }
 
     fn state(&self) -> (f64, f64) {
@@ -173,15 +181,21 @@ impl PyPlant {
         }
     }
 
-    /// One sample with `u`; returns `(d, u_applied)`.
+    /// One sample with `u` (clipped to an active `actuator-limit`, as `simulate`'s loop
+    /// does); returns `(d, u_applied)`.
     fn advance(&mut self, u: f64) -> (f64, f64) {
         let ts = self.sc.sample_time();
         let d = self.dist.value(self.sc.time(self.k));
+        let u = match self.now.u_max {
+            Some(m) if u > m => m,
+            Some(m) if u < -m => -m,
+            _ => u,
+        };
         let applied = match &mut self.stage {
             Stage::Motor(p) => p.step(u, d, ts).u_applied,
             Stage::FirstOrder(p) => p.step(u, d, ts).u_applied,
         };
-        self.k += 1;
+        self.go_to(self.k + 1);
         (d, applied)
     }
 }
@@ -221,7 +235,20 @@ impl PyPlant {
     /// reference are read).
     #[setter(k)]
     fn set_k(&mut self, k: u64) {
-        self.k = k;
+        self.go_to(k);
+    }
+
+    /// Whether a `missed-samples` fault is active at sample `k`: `simulate` then does not step
+    /// the controller and holds its last `u` (do the same in your loop).
+    #[getter]
+    fn missed(&self) -> bool {
+        self.now.missed
+    }
+
+    /// The active `actuator-limit` at sample `k` (V; `None`: none): `step` clips `u` to it.
+    #[getter]
+    fn u_limit(&self) -> Option<f64> {
+        self.now.u_max
     }
 
     /// Time of the next sample, t_k = k·Ts, s.
@@ -261,8 +288,8 @@ impl PyPlant {
         Ok(())
     }
 
-    /// Advances one sample with the input u (V) held, and the disturbance d(t_k); returns the
-    /// true state `(x1, x2)` at t_k+1.
+    /// Advances one sample with the input u (V) held (clipped to an active `actuator-limit`),
+    /// and the disturbance d(t_k); returns the true state `(x1, x2)` at t_k+1.
     fn step(&mut self, u: &Bound<'_, PyAny>) -> PyResult<(f64, f64)> {
         let u = finite_arg(u, "u")?;
         self.advance(u);
@@ -366,11 +393,17 @@ impl PyPlant {
 /// velocity estimate (the scenario's window of differences), seeded by the scenario's seed
 /// as in `simulate`. On the first-order system they read y = x and v = 0.
 ///
-/// `Sensors(scenario, *, seed=None, profile=None, **overrides)`, as `Plant`.
+/// `Sensors(scenario, *, seed=None, profile=None, **overrides)`, as `Plant`. The scenario's
+/// reading faults (`encoder-dropout`, `encoder-glitch`, `sensor-stuck`) act at the sensors'
+/// own sample count `k` (one per `measure`), as in `simulate`.
 #[pyclass(name = "Sensors", module = "arrc._arrc")]
 pub struct PySensors {
     sc: Scenario,
     sensors: Option<Box<Sensors>>,
+    schedule: FaultSchedule,
+    /// The first-order system's stuck reading.
+    stuck: Option<f64>,
+    k: u64,
 }
 
 impl PySensors {
@@ -379,16 +412,31 @@ impl PySensors {
             System::Motor => Some(Box::new(sc.build_sensors().map_err(PySimError)?)),
             System::FirstOrder => None,
         };
-        Ok(Self { sc, sensors })
+        let schedule = FaultSchedule::new(&sc.faults, sc.sample_rate_hz);
+        Ok(Self {
+            sc,
+            sensors,
+            schedule,
+            stuck: None,
+            k: 0,
+        })
     }
 
+    /// Sample `k`'s reading of `x1`, with its reading faults (`simulate`'s
+    /// `Axis::measure`).
     fn read(&mut self, x1: f64) -> (f64, f64) {
+        let faults = if self.schedule.is_empty() {
+            ActiveFaults::default()
+        } else {
+            self.schedule.at(self.k)
+        };
+        self.k += 1;
         match self.sensors.as_mut() {
             Some(s) => {
-                let m = s.measure(x1);
+                let m = s.measure_faulty(x1, &faults);
                 (m.y, m.v)
             }
-            None => (x1, 0.0),
+            None => first_order_reading(x1, &faults, &mut self.stuck),
         }
     }
 }
@@ -408,8 +456,15 @@ impl PySensors {
         )?)
     }
 
-    /// One sample of the true position x1 (m): `(y, v)`, the measured position (m) and
-    /// velocity (m/s) a controller sees. Call once per sample period.
+    /// The index k of the next reading (the sample whose reading faults it gets).
+    #[getter]
+    fn k(&self) -> u64 {
+        self.k
+    }
+
+    /// The reading of the true position x1 (m) at sample `k` (then `k` + 1): `(y, v)`, the
+    /// measured position (m) and velocity (m/s) a controller sees. Call once per sample
+    /// period.
     fn measure(&mut self, x1: &Bound<'_, PyAny>) -> PyResult<(f64, f64)> {
         let x1 = f64_arg(x1, "x1")?;
         Ok(self.read(x1))

@@ -3,8 +3,8 @@
 use std::path::PathBuf;
 
 use arrc_sim::{
-    apply_override, parameter_names, run_controller, set_parameter, ControllerKind,
-    ControllerSettings, Recording, RunOptions, RunResult, Scenario, SimController, FORMS,
+    apply_override, parameter_names, run_controller, set_parameter, ControllerKind, Recording,
+    RunController, RunOptions, RunResult, Scenario, SimController, FORMS,
 };
 use numpy::PyArray1;
 use pyo3::exceptions::{PyAttributeError, PyTypeError, PyValueError};
@@ -15,7 +15,7 @@ use crate::controllers::{matrix, PyController};
 use crate::convert::{
     arg, json_to_py, opt_f64, parameter_value, path_arg, profile_arg, toml_value,
 };
-use crate::custom::{FirstError, PyStepper};
+use crate::custom::{python_controller, FirstError, PyStepper};
 use crate::error::PySimError;
 
 /// The names of the scenario presets.
@@ -113,8 +113,10 @@ fn keep_every_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<u64> {
 /// as it is); or your own controller: a callable `f(t, y, v, y_d, v_d, a_d) -> u` or an object
 /// with such a `step` method, called once per sample with the inputs the built-in controllers
 /// get (time s, measured position m and velocity m/s, desired position, velocity,
-/// acceleration) and returning u in V (its result's `controller` is "python" and it has the one
-/// signal `u`; a small Python PD costs about 1.1 µs per sample more than the built-in `pid`,
+/// acceleration) and returning u in V (its result's `controller` is
+/// `python:<module>.<qualname>`, it has the one signal `u` and no `controller_params`, and its
+/// log is written like any other; an exception stops the run at that sample and is raised as
+/// it is; a small Python PD costs about 1.1 µs per sample more than the built-in `pid`,
 /// benches/README.md § Python loop routes).
 /// `seed`: the noise seed (None: the scenario's,
 /// 0 for every preset). `duration`: seconds, replacing the scenario's. `profile`: "ideal" (the
@@ -197,12 +199,11 @@ fn simulate(
         seed: seed_arg(seed)?,
         duration_s: duration,
     };
-    let (settings, ctrl, label) = chosen.build(py, &sc, &options)?;
-    let python = label.is_some();
+    let (controller, ctrl, first_error) = chosen.build(py, &sc, &options)?;
+    let python = first_error.is_some();
     // The run is pure Rust and may take seconds: release the GIL so that other Python threads
     // run meanwhile, re-taking it every 1000 samples to check for Ctrl-C.
     let mut interrupt: Option<PyErr> = None;
-    let first_error = label.as_ref().map(|(_, e)| e.clone());
     let stop = |first_error: &Option<FirstError>| {
         first_error.as_ref().and_then(|e| {
             e.lock()
@@ -226,7 +227,7 @@ fn simulate(
         };
         run_controller(
             &sc,
-            settings,
+            controller,
             ctrl,
             &options,
             Recording {
@@ -246,8 +247,7 @@ fn simulate(
         return Err(e);
     }
     let result = result.map_err(PySimError)?;
-    let mut r = PySimResult::new(py, result, options.seed.unwrap_or(sc.seed), origin)?;
-    r.label = label.map(|(l, _)| l);
+    let r = PySimResult::new(py, result, options.seed.unwrap_or(sc.seed), origin)?;
     Ok(Py::new(py, r)?.into_any())
 }
 
@@ -270,10 +270,9 @@ impl Chosen {
         if let Ok(c) = obj.cast::<PyController>() {
             return Ok(Chosen::Object(c.clone().unbind()));
         }
-        let f = match obj.getattr("step") {
-            Ok(step) if step.is_callable() => step,
-            _ if obj.is_callable() => obj.clone(),
-            _ => {
+        let f = match crate::custom::step_callable(obj) {
+            Some(f) => f,
+            None => {
                 return Err(PyTypeError::new_err(format!(
                     "argument `controller` must be a controller name ({}), a controller object \
                      (arrc.ARC(), ...), a callable f(t, y, v, y_d, v_d, a_d) -> u or an object \
@@ -295,19 +294,14 @@ impl Chosen {
         })
     }
 
-    /// The settings the result records, the controller, and for a Python controller its label
-    /// and error slot.
-    #[allow(clippy::type_complexity)]
+    /// What the result records as the controller, the controller, and for a Python
+    /// controller its error slot.
     fn build(
         &self,
         py: Python<'_>,
         sc: &Scenario,
         options: &RunOptions,
-    ) -> PyResult<(
-        ControllerSettings,
-        Box<dyn SimController>,
-        Option<(String, FirstError)>,
-    )> {
+    ) -> PyResult<(RunController, Box<dyn SimController>, Option<FirstError>)> {
         let prepared = arrc_sim::prepare(sc, options).map_err(PySimError)?;
         match self {
             Chosen::Kind(kind) => {
@@ -318,7 +312,7 @@ impl Chosen {
                 let ctrl = settings
                     .build(&arrc_sim::loop_info(&prepared))
                     .map_err(PySimError)?;
-                Ok((settings, ctrl, None))
+                Ok((settings.into(), ctrl, None))
             }
             Chosen::Object(c) => {
                 let c = c.borrow(py);
@@ -337,22 +331,21 @@ impl Chosen {
                         prepared.system.name()
                     )));
                 }
-                Ok((settings, c.boxed_copy(py)?, None))
+                Ok((settings.into(), c.boxed_copy(py)?, None))
             }
             Chosen::Python(f) => {
-                let kind = python_kind(&prepared)?;
-                let settings =
-                    ControllerSettings::defaults(kind, prepared.system).map_err(PySimError)?;
+                let name = python_controller(f.bind(py));
                 let error = FirstError::default();
                 let ctrl = Box::new(PyStepper::new(f.clone_ref(py), error.clone()));
-                Ok((settings, ctrl, Some(("python".to_string(), error))))
+                Ok((RunController::Python(name), ctrl, Some(error)))
             }
         }
     }
 }
 
-/// The form a Python controller's run is filed under in the Rust result (its result reports
-/// "python" and no settings): the first registered on the scenario's system.
+/// The form whose parameter names a Python controller's overrides are checked against (a
+/// Python controller has none of them: `simulate` refuses them): the first registered on the
+/// scenario's system.
 pub(crate) fn python_kind(sc: &Scenario) -> PyResult<ControllerKind> {
     FORMS
         .iter()
@@ -370,8 +363,6 @@ pub struct PySimResult {
     metrics: Py<PyDict>,
     scenario_toml: String,
     seed: u64,
-    /// "python" for a run of a Python controller (whose `result.settings` are a placeholder).
-    label: Option<String>,
     /// The scenario file the run was loaded from: `to_mcap` refuses to replace it.
     origin: Option<PathBuf>,
 }
@@ -397,7 +388,6 @@ impl PySimResult {
             metrics: metrics.unbind(),
             scenario_toml,
             seed,
-            label: None,
             origin,
         })
     }
@@ -501,7 +491,7 @@ impl PySimResult {
         self.get(py, name)?.ok_or_else(|| {
             PyAttributeError::new_err(format!(
                 "SimResult of `{}` has no signal `{name}`; it has {}",
-                self.result.controller,
+                self.result.controller.name(),
                 self.names().join(", ")
             ))
         })
@@ -584,22 +574,21 @@ impl PySimResult {
         &self.result.scenario.name
     }
 
-    /// The controller's name (`arc`, `arrc`, `dtrc`, `pid`).
+    /// The controller's name (`arc`, `arrc`, `dtrc`, `pid`, ...; a Python controller:
+    /// `python:<module>.<qualname>`), as the log's metadata `controller` records it.
     #[getter]
     fn controller(&self) -> &str {
-        self.label
-            .as_deref()
-            .unwrap_or(self.result.controller.name())
+        self.result.controller.name()
     }
 
     /// The controller's settings as run (defaults filled in), as a dict `{field: value}` (the
-    /// log's metadata records the same values as JSON text).
+    /// log's metadata records the same values as JSON text); `{}` for a Python controller.
     #[getter]
     fn controller_params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        if self.label.is_some() {
+        let Some(settings) = self.result.controller.settings() else {
             return Ok(PyDict::new(py).into_any());
-        }
-        let params = self.result.settings.to_json().map_err(PySimError)?;
+        };
+        let params = settings.to_json().map_err(PySimError)?;
         json_to_py(py, &params)
     }
 
@@ -652,8 +641,9 @@ impl PySimResult {
     }
 
     /// Writes the kept samples as the run's MCAP log (the file `arrc-sim run --out` writes when
-    /// every sample is kept). `compression`: "zstd" (default), "lz4" or "none"; `precision`:
-    /// "f64" (default) or "f32".
+    /// every sample is kept; a Python controller's log names it `python:<module>.<qualname>`
+    /// with `controller_params` `{}`). `compression`: "zstd" (default), "lz4" or "none";
+    /// `precision`: "f64" (default) or "f32".
     #[pyo3(signature = (path, *, compression=None, precision=None))]
     fn to_mcap(
         &self,
@@ -662,12 +652,6 @@ impl PySimResult {
         compression: Option<&Bound<'_, PyAny>>,
         precision: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
-        if let Some(l) = &self.label {
-            return Err(PyValueError::new_err(format!(
-                "to_mcap: a log names a built-in controller and its settings; this run's \
-                 controller is {l} (write its arrays with to_pandas() instead)"
-            )));
-        }
         let path: PathBuf = path_arg(path, "path")?;
         let text = |o: Option<&Bound<'_, PyAny>>, name: &str, what: &str| -> PyResult<_> {
             match o {

@@ -6,16 +6,21 @@
 //! [`Sweep::from_spec`] checks it: the same refusals, seeds, order and columns as
 //! `arrc-sim sweep`. Each run is a [`SweepPoint`](PySweepPoint): the plan's self-contained
 //! [`Point`] and its index, pickled as the point's TOML text (no file, no shared disk).
+//!
+//! A Python controller (a callable or an object with `step`, as `simulate` takes) sweeps too
+//! ([`SweepController`], crates/arrc-py/src/custom.rs): the same plan, each run stepping a fresh
+//! `copy.deepcopy` of it with the GIL held (so its runs go one at a time).
 
 use std::sync::Arc;
 
-use arrc_sim::sweep::{csv_header, Point, Sweep, SweepSpec, MAX_RUNS};
+use arrc_sim::sweep::{csv_header, Point, PointRow, Sweep, SweepSpec, MAX_RUNS};
 use arrc_sim::{Cell, ControllerKind, SimError};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyString, PyTuple};
 
 use crate::convert::{arg, opt_f64, path_arg, toml_value, type_name};
+use crate::custom::SweepController;
 use crate::error::PySimError;
 
 /// The items of a list argument (any iterable but str and dict), each converted by `item`,
@@ -115,6 +120,9 @@ fn cell_to_py<'py>(py: Python<'py>, c: Cell) -> Bound<'py, PyAny> {
 #[pyclass(name = "SweepPlan", module = "arrc._arrc", frozen)]
 pub struct PySweepPlan {
     sweep: Arc<Sweep>,
+    /// A Python controller (the plan's controller kind is then
+    /// [`SweepController::PLACEHOLDER`]).
+    python: Option<SweepController>,
 }
 
 #[pymethods]
@@ -143,8 +151,14 @@ impl PySweepPlan {
             .to_str()
             .ok_or_else(|| PyValueError::new_err("argument `scenario`: the path is not UTF-8"))?
             .to_string();
-        let controller: String = arg(controller, "controller", "a str (arc, arrc, dtrc, pid)")?;
-        let controller: ControllerKind = controller.parse().map_err(PySimError)?;
+        let python = SweepController::read(controller)?;
+        let controller: ControllerKind = match &python {
+            Some(_) => SweepController::PLACEHOLDER,
+            None => {
+                let name: String = arg(controller, "controller", SweepController::ARG)?;
+                name.parse().map_err(PySimError)?
+            }
+        };
         let profile = crate::convert::profile_arg(profile)?;
         let mut spec_grid = Vec::new();
         if let Some(g) = grid.filter(|g| !g.is_none()) {
@@ -168,6 +182,10 @@ impl PySweepPlan {
             let key: String = k.extract()?;
             set.push((key.clone(), toml_value(&v, &key)?));
         }
+        if python.is_some() {
+            let keys = spec_grid.iter().chain(&set).map(|(k, _)| k.as_str());
+            SweepController::check_keys(keys)?;
+        }
         let spec = SweepSpec {
             scenario,
             controller,
@@ -182,7 +200,25 @@ impl PySweepPlan {
             .map_err(PySimError)?;
         Ok(Self {
             sweep: Arc::new(sweep),
+            python,
         })
+    }
+
+    /// The controller's name: `arc`, ..., or `python:<module>.<qualname>` (a Python
+    /// controller, whose runs hold the GIL).
+    #[getter]
+    fn controller(&self, py: Python<'_>) -> String {
+        match &self.python {
+            Some(c) => c.name(py),
+            None => self.sweep.controller().name().to_string(),
+        }
+    }
+
+    /// Whether the controller is a Python one (its runs hold the GIL: `arrc.sweep` runs them
+    /// one after the other unless given an executor).
+    #[getter]
+    fn python(&self) -> bool {
+        self.python.is_some()
     }
 
     fn __len__(&self) -> usize {
@@ -219,20 +255,24 @@ impl PySweepPlan {
     }
 
     /// Run `run` (0 ≤ run < len), a picklable `SweepPoint`.
-    fn task(&self, run: usize) -> PyResult<PySweepPoint> {
+    fn task(&self, py: Python<'_>, run: usize) -> PyResult<PySweepPoint> {
         let point = self.sweep.task(run).ok_or_else(|| {
             PyValueError::new_err(format!(
                 "argument `run` must be < {} (the runs of the sweep), got {run}",
                 self.sweep.len()
             ))
         })?;
-        Ok(PySweepPoint { index: run, point })
+        Ok(PySweepPoint {
+            index: run,
+            point,
+            python: self.python.as_ref().map(|c| c.clone_ref(py)),
+        })
     }
 
-    fn __repr__(&self) -> String {
+    fn __repr__(&self, py: Python<'_>) -> String {
         format!(
             "SweepPlan(controller={:?}, runs={}, keys={:?}, seeds={})",
-            self.sweep.controller().name(),
+            self.controller(py),
             self.sweep.len(),
             self.sweep.keys(),
             self.sweep.seeds().len()
@@ -247,21 +287,35 @@ impl PySweepPlan {
 pub struct PySweepPoint {
     index: usize,
     point: Point,
+    /// A Python controller, copied for the run.
+    python: Option<SweepController>,
 }
 
 #[pymethods]
 impl PySweepPoint {
-    /// The point of `toml` (the text `__reduce__` writes), run `index` of its sweep.
+    /// The point of `toml` (the text `__reduce__` writes), run `index` of its sweep, with its
+    /// Python controller if it has one.
     #[new]
-    fn new(index: usize, toml: &str) -> PyResult<Self> {
+    #[pyo3(signature = (index, toml, controller=None))]
+    fn new(index: usize, toml: &str, controller: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
         let point = Point::from_toml_str(toml).map_err(PySimError)?;
-        Ok(Self { index, point })
+        let python = match controller.filter(|c| !c.is_none()) {
+            Some(c) => SweepController::read(c)?,
+            None => None,
+        };
+        Ok(Self {
+            index,
+            point,
+            python,
+        })
     }
 
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
         let me = slf.get();
         let text = me.point.to_toml_string().map_err(PySimError)?;
-        let args = (me.index, text).into_pyobject(slf.py())?;
+        let py = slf.py();
+        let controller = me.python.as_ref().map(|c| c.obj.clone_ref(py));
+        let args = (me.index, text, controller).into_pyobject(py)?;
         PyTuple::new(slf.py(), [slf.get_type().into_any(), args.into_any()])
     }
 
@@ -275,6 +329,10 @@ impl PySweepPoint {
     /// raises naming the run and its point; Ctrl-C raises KeyboardInterrupt.
     fn run<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
         let mut interrupt: Option<PyErr> = None;
+        if let Some(c) = &self.python {
+            let result = c.run_point(py, &self.point, &mut interrupt)?;
+            return self.finish(py, interrupt, result);
+        }
         let result = py.detach(|| {
             let mut progress = |_: u64, _: u64| match Python::attach(|py| py.check_signals()) {
                 Ok(()) => true,
@@ -285,6 +343,22 @@ impl PySweepPoint {
             };
             arrc_sim::sweep::run_point(&self.point, Some(&mut progress))
         });
+        self.finish(py, interrupt, result)
+    }
+
+    fn __repr__(&self) -> String {
+        format!("SweepPoint(run={}: {})", self.index, self.point.label())
+    }
+}
+
+impl PySweepPoint {
+    /// The row of a run that ended with `result` (`interrupt`: the Ctrl-C that stopped it).
+    fn finish<'py>(
+        &self,
+        py: Python<'py>,
+        interrupt: Option<PyErr>,
+        result: arrc_sim::Result<PointRow>,
+    ) -> PyResult<Bound<'py, PyTuple>> {
         if let Some(e) = interrupt {
             return Err(e);
         }
@@ -298,10 +372,6 @@ impl PySweepPoint {
         let mut cells = vec![PyInt::new(py, row.seed).into_any()];
         cells.extend(row.scalars.cells().into_iter().map(|c| cell_to_py(py, c)));
         PyTuple::new(py, cells)
-    }
-
-    fn __repr__(&self) -> String {
-        format!("SweepPoint(run={}: {})", self.index, self.point.label())
     }
 }
 

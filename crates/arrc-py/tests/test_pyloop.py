@@ -33,7 +33,8 @@ def test_python_pd_equals_the_builtin_pid_bit_for_bit() -> None:
     builtin = arrc.simulate("tracking", "pid", duration=2.0)
     mine = arrc.simulate("tracking", python_pd(), duration=2.0)
     assert_same_run(mine, builtin)
-    assert mine.controller == "python" and builtin.controller == "pid"
+    assert mine.controller == "python:test_pyloop.python_pd.<locals>.pd"
+    assert builtin.controller == "pid"
 
 
 def test_an_object_with_step_and_faults_and_overrides() -> None:
@@ -86,9 +87,6 @@ def test_python_controller_errors_are_raised() -> None:
         arrc.simulate("tracking", 3, duration=0.1)
     with pytest.raises(TypeError, match="positional"):  # the callable's own error, as raised
         arrc.simulate("tracking", lambda t: 0.0, duration=0.1)
-    r = arrc.simulate("tracking", python_pd(), duration=0.1)
-    with pytest.raises(ValueError, match="python"):
-        r.to_mcap("x.mcap")
 
 
 def run_python_loop(ctrl, scenario: str, duration: float):
@@ -139,8 +137,6 @@ def test_plant_step_array_equals_stepping() -> None:
 
 
 def test_plant_and_sensors_refuse_what_they_do_not_run() -> None:
-    with pytest.raises(arrc.ScenarioError, match="fault"):
-        arrc.Plant("tracking", faults=[{"kind": "missed-samples", "t_s": 0.1, "duration_s": 0.01}])
     with pytest.raises(TypeError, match="controller parameter"):
         arrc.Sensors("tracking", kp=3.0)
     with pytest.raises(ValueError, match="finite"):
@@ -183,4 +179,4 @@ def test_first_order_through_plant_and_sensors_equals_simulate() -> None:
     np.testing.assert_array_equal(x1, r.x1)
     np.testing.assert_array_equal(u, r.u)
     mine = arrc.simulate("first-order", lambda t, y, v, y_d, v_d, a_d: 20.0 * (y_d - y), duration=0.2)
-    assert mine.controller == "python" and np.all(np.isfinite(mine.x1))
+    assert mine.controller.startswith("python:") and np.all(np.isfinite(mine.x1))

@@ -99,6 +99,13 @@ pub enum SimError {
         /// Samples run before the stop.
         at_sample: u64,
     },
+    /// The controller failed and stopped the run ([`SimController::failed`](crate::SimController::failed):
+    /// a Python controller raised; the caller holds its error).
+    #[error("the controller failed at sample {at_sample}")]
+    ControllerFailed {
+        /// The sample whose step failed.
+        at_sample: u64,
+    },
     /// Memory for something the caller asked to keep (a trace) could not be had.
     #[error("out of memory: cannot allocate {what}")]
     OutOfMemory {

@@ -291,8 +291,11 @@ class SimResult:
     """The scenario that ran, as TOML text."""
     scenario_name: str
     controller: str
+    """``arc``, ``arrc``, ...; a Python controller: ``python:<module>.<qualname>`` (as the log's
+    metadata names it)."""
     controller_params: dict[str, Any]
-    """The controller's settings as run (defaults filled in): ``{field: value}``."""
+    """The controller's settings as run (defaults filled in): ``{field: value}``; ``{}`` for a
+    Python controller."""
     seed: int
     held: int
     saturated: int
@@ -388,7 +391,8 @@ def simulate(
     the path of the CLI's ``--set``. ``controller`` may also be a controller object (a copy
     runs from its state) or your own: a callable ``f(t, y, v, y_d, v_d, a_d) -> u`` (V) or an
     object with such a ``step``, called once per sample (its result's ``controller`` is
-    ``"python"``; no ``to_mcap``). Unknown names
+    ``"python:<module>.<qualname>"``, its ``controller_params`` ``{}``, ``to_mcap`` writes its
+    log; an exception stops the run at that sample and is raised as it is). Unknown names
     raise ``ValueError`` listing the allowed ones; a trace that does not fit in memory
     ``MemoryError``."""
 
@@ -448,7 +452,7 @@ class SweepPlan:
     def __init__(
         self,
         scenario: _Path,
-        controller: str,
+        controller: Any,
         grid: Optional[dict[str, Any]] = None,
         seeds: Union[None, int, Sequence[int]] = None,
         *,
@@ -470,13 +474,20 @@ class SweepPlan:
     def columns(self) -> list[str]:
         """The table's columns, those of ``arrc-sim sweep``'s CSV: ``run``, the keys, ``seed``,
         the metrics and counts."""
+    @property
+    def controller(self) -> str:
+        """``arc``, ...; a Python controller: ``python:<module>.<qualname>``."""
+    @property
+    def python(self) -> bool:
+        """Whether the controller is a Python one (each run steps a ``copy.deepcopy`` of it
+        with the GIL held)."""
     def task(self, run: int) -> SweepPoint:
         """Run ``run`` (``0 <= run < len(plan)``) as a picklable point."""
 
 class SweepPoint:
     """One run of a sweep, self-contained (its scenario inline); pickles as its TOML text."""
 
-    def __init__(self, index: int, toml: str) -> None: ...
+    def __init__(self, index: int, toml: str, controller: Any = None) -> None: ...
     @property
     def index(self) -> int:
         """The run's index in grid order."""

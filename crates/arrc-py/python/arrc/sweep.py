@@ -6,6 +6,11 @@ runs to an executor and builds the table. Each task is :func:`run_one` of a ``Sw
 which pickles as its own TOML text (scenario inline), so it needs only ``import arrc`` in the
 worker: ``concurrent.futures`` thread and process pools, loky, Dask (``Client.get_executor()``
 or the ``Client``) and pools with ``imap``/``map`` (``multiprocessing.Pool``, Ray's) run it.
+
+A Python controller (a callable or an object with ``step``) sweeps too: every run steps a fresh
+``copy.deepcopy`` of it, with the GIL held, so its runs go one after the other in the calling
+thread (an executor given still gets them: a process pool runs them in parallel when the
+controller pickles).
 """
 
 from __future__ import annotations
@@ -148,7 +153,7 @@ def _dispatch(executor: Any, tasks: Iterable[SweepPoint], n: int, bar) -> List[t
     return rows
 
 
-def sweep(scenario: Union[str, "os.PathLike[str]"], controller: str,
+def sweep(scenario: Union[str, "os.PathLike[str]"], controller: Any,
           grid: Optional[Mapping[str, Iterable[Any]]] = None, seeds: Any = None,
           executor: Any = None, *, duration: Optional[float] = None,
           profile: Optional[str] = None, progress: bool = False, **fixed: Any) -> SweepResult:
@@ -161,7 +166,10 @@ def sweep(scenario: Union[str, "os.PathLike[str]"], controller: str,
     workers, shut down before returning (an executor passed in is not). ``progress``: a tqdm
     bar. The spec is checked as ``arrc-sim sweep`` checks it, every grid point as a whole,
     before any run (``arrc.ScenarioError`` naming the field). Ctrl-C (or the first failing
-    run) cancels the runs not yet started and re-raises."""
+    run) cancels the runs not yet started and re-raises. ``controller``: a name, or a Python
+    controller (a callable ``f(t, y, v, y_d, v_d, a_d) -> u`` or an object with such a ``step``,
+    as ``simulate`` takes), deep-copied for every run; with one, the grid and ``fixed`` keys are
+    scenario fields and ``executor=None`` runs the runs in this thread, one after the other."""
     if not (executor is None or isinstance(executor, cf.Executor)
             or any(hasattr(executor, a) for a in ("get_executor", "imap", "map"))):
         raise TypeError("argument `executor` must be a concurrent.futures.Executor, a dask "
@@ -171,7 +179,14 @@ def sweep(scenario: Union[str, "os.PathLike[str]"], controller: str,
     n, keys = len(plan), plan.keys
     bar = _progress_bar(progress, n)
     try:
-        rows = _dispatch(executor, (plan.task(i) for i in range(n)), n, bar)
+        if plan.python and executor is None:  # its runs hold the GIL: no pool
+            rows = []
+            for i in range(n):
+                rows.append(run_one(plan.task(i)))
+                if bar is not None:
+                    bar.update(1)
+        else:
+            rows = _dispatch(executor, (plan.task(i) for i in range(n)), n, bar)
     finally:
         if bar is not None:
             bar.close()
@@ -184,5 +199,5 @@ def sweep(scenario: Union[str, "os.PathLike[str]"], controller: str,
     for j, name in enumerate(plan.columns[1 + len(keys):]):
         columns[name] = _column([row[j] for row in rows])
     columns["seed"] = columns["seed"].astype(np.uint64)
-    return SweepResult(columns, scenario=os.fspath(scenario), controller=controller,
+    return SweepResult(columns, scenario=os.fspath(scenario), controller=plan.controller,
                        grid_keys=keys, fixed=fixed)

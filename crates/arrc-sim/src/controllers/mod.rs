@@ -15,6 +15,7 @@ mod arc;
 mod arrc;
 mod cross_coupled;
 mod dtrc;
+mod identity;
 mod pid;
 pub mod settings;
 pub mod typed;
@@ -30,6 +31,7 @@ pub use arc::{ArcSettings, FirstOrderArcSettings, FourierSettings};
 pub use arrc::{ArrcQSettings, ArrcSettings, FirstOrderArrcSettings, RECOMMENDED_Q};
 pub use cross_coupled::CrossCoupling;
 pub use dtrc::{DtrcLoopSettings, DtrcSettings};
+pub use identity::{ControllerRef, PythonController, RunController};
 pub use pid::PidSettings;
 pub use settings::Flat;
 pub use typed::{ControllerSettings, Controllers};
@@ -245,6 +247,14 @@ pub trait SimController: Send + fmt::Debug {
     /// snapshot restored into a controller built from the same settings continues exactly;
     /// a controller without state visits nothing.
     fn visit_state(&mut self, _v: &mut dyn arrc_core::StateVisitor<f64>) {}
+
+    /// Whether the controller has failed and asks the loop to stop (a Python controller that
+    /// raised): asked only after a held sample ([`Status::HeldNonFinite`]), so the built-in
+    /// controllers' loop pays nothing for it. The loop then stops at once with
+    /// [`SimError::ControllerFailed`].
+    fn failed(&self) -> bool {
+        false
+    }
 }
 
 /// The settings of one controller form: the arrc-core parameters read from a table.

@@ -21,7 +21,7 @@ use crate::scenario::Scenario;
 use crate::signals::loop_index as li;
 use crate::world::disturbance::DisturbanceSet;
 use crate::world::faults::{ActiveFaults, FaultCounts, FaultSchedule};
-use crate::world::first_order::FirstOrderPlant;
+use crate::world::first_order::{first_order_reading, FirstOrderPlant};
 use crate::world::plant::Plant;
 use crate::world::reference::ReferencePoint;
 use crate::world::sensors::Sensors;
@@ -62,21 +62,7 @@ impl PlantSide {
             PlantSide::FirstOrder(p) => {
                 // No encoder: the faults act on y = x directly (see crate::world::faults).
                 let x = p.x();
-                let mut y = x;
-                if faults.stuck {
-                    y = *stuck.get_or_insert(y);
-                } else {
-                    *stuck = None;
-                }
-                if faults.glitch {
-                    y += faults.offset_m;
-                }
-                let v = if faults.dropout {
-                    y = f64::NAN;
-                    f64::NAN
-                } else {
-                    0.0
-                };
+                let (y, v) = first_order_reading(x, faults, stuck);
                 (x, 0.0, y, v)
             }
         }

@@ -17,7 +17,7 @@
 //! for ([`run`] keeps every sample, [`run_with`] what [`Recording`] says), so a run that only
 //! logs to disk needs memory independent of its length.
 
-use crate::controllers::{ControllerKind, ControllerSettings, LoopInfo, SimController};
+use crate::controllers::{ControllerKind, LoopInfo, RunController, SimController};
 use crate::error::{Result, SimError};
 use crate::run::axis::{Axis, PlantSide};
 use crate::run::metrics::{Metrics, MetricsAccumulator};
@@ -43,11 +43,10 @@ pub struct RunOptions {
 pub struct RunResult {
     /// The scenario as run (options applied).
     pub scenario: Scenario,
-    /// The controller.
-    pub controller: ControllerKind,
-    /// The controller's settings as run (typed; [`ControllerSettings::to_json`] gives the values
-    /// with the defaults filled in, as the log's metadata records them).
-    pub settings: ControllerSettings,
+    /// The controller: a built-in one with its settings as run (typed;
+    /// [`RunController::params_json`] gives the values with the defaults filled in, as the
+    /// log's metadata records them), or a Python controller by name.
+    pub controller: RunController,
     /// The recorded signals (empty when the run kept no trace).
     pub trace: Trace,
     /// The metrics (docs/model.md § Metrics) of e1 and u over the scenario's period, of every
@@ -157,24 +156,25 @@ pub fn run_with(
     let prepared = prepare(scenario, options)?;
     let settings = prepared.controller.settings(kind, prepared.system)?;
     let ctrl = settings.build(&loop_info(&prepared))?;
-    run_controller(scenario, settings, ctrl, options, recording)
+    run_controller(scenario, settings.into(), ctrl, options, recording)
 }
 
 /// Runs `scenario` with `ctrl`, a controller the caller built (a copy of one mid-run, a
-/// Python object), as [`run_with`] runs the one it builds; `settings` is what the result and
-/// a log record as the controller (its kind and parameters). `ctrl` is stepped as it is, from
-/// its current state, on the scenario's loop ([`loop_info`]).
+/// Python object), as [`run_with`] runs the one it builds; `controller` is what the result and
+/// a log record as the controller (a built-in kind and its parameters, or a Python
+/// controller's name). `ctrl` is stepped as it is, from its current state, on the scenario's
+/// loop ([`loop_info`]); when it fails ([`SimController::failed`]) the run stops at that
+/// sample with [`SimError::ControllerFailed`].
 pub fn run_controller(
     scenario: &Scenario,
-    settings: ControllerSettings,
+    controller: RunController,
     mut ctrl: Box<dyn SimController>,
     options: &RunOptions,
     mut recording: Recording<'_>,
 ) -> Result<RunResult> {
     let scenario = prepare(scenario, options)?;
     let info = loop_info(&scenario);
-    let kind = settings.kind();
-    let controller_params = settings.to_json()?.to_string();
+    let controller_params = controller.params_json()?;
     let mut plant = PlantSide::new(&scenario)?;
     let mut dist = scenario.build_disturbances()?;
     let mut trace = match recording.trace_every {
@@ -188,7 +188,7 @@ pub fn run_controller(
     }
     let layout = Layout {
         scenario: &scenario,
-        controller: kind,
+        controller: controller.as_ref(),
         controller_params: &controller_params,
         signals: ctrl.signals(),
         estimate: ctrl.estimate(),
@@ -215,8 +215,7 @@ pub fn run_controller(
         s.end()?;
     }
     Ok(RunResult {
-        settings,
-        controller: kind,
+        controller,
         trace: trace.map(TraceSink::into_trace).unwrap_or_default(),
         metrics: metrics.finish()?,
         held: counts.held,
@@ -253,10 +252,18 @@ fn run_samples(
     let n = scenario.samples();
     let mut axis = Axis::new(scenario, plant, dist, ctrl.width(), EncoderMap::IDENTITY);
     let mut lv = [0.0_f64; LOOP_SIGNALS.len()];
+    let mut held = 0;
     for k in 0..n {
         let t = scenario.time(k);
         let r = scenario.reference.eval(t);
         let u = axis.step(ctrl, k, t, &r, info.ts, &mut lv);
+        // A failed controller holds its sample: ask it only then.
+        if axis.counts.held != held {
+            held = axis.counts.held;
+            if ctrl.failed() {
+                return Err(SimError::ControllerFailed { at_sample: k });
+            }
+        }
         metrics.push(t, lv[li::E1], u);
         if let Some(tr) = trace.as_deref_mut() {
             tr.sample(k, &lv, &axis.control, &axis.faults)?;

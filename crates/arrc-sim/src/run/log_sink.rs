@@ -247,10 +247,10 @@ impl crate::run::closed_loop::RunResult {
     /// writes when the trace holds every sample; every n-th sample when it holds those).
     pub fn write_mcap(&self, path: impl AsRef<Path>, options: &WriteOptions) -> Result<PathBuf> {
         let (signals, estimate) = self.control_layout();
-        let controller_params = self.settings.to_json()?.to_string();
+        let controller_params = self.controller.params_json()?;
         let layout = Layout {
             scenario: &self.scenario,
-            controller: self.controller,
+            controller: self.controller.as_ref(),
             controller_params: &controller_params,
             signals,
             estimate,

@@ -2,7 +2,7 @@
 //! online metrics, the MCAP log, an optional in-memory trace), so that a run keeps nothing it
 //! does not need and its memory does not grow with its length.
 
-use crate::controllers::ControllerKind;
+use crate::controllers::ControllerRef;
 use crate::error::Result;
 use crate::scenario::Scenario;
 use crate::signals::{Estimate, Signal};
@@ -13,8 +13,8 @@ use crate::world::faults::ActiveFaults;
 pub struct Layout<'a> {
     /// The scenario as run.
     pub scenario: &'a Scenario,
-    /// The controller.
-    pub controller: ControllerKind,
+    /// The controller (a built-in kind, or a Python controller by name).
+    pub controller: ControllerRef<'a>,
     /// Its settings as run, as JSON.
     pub controller_params: &'a str,
     /// The controller's signals (`u` first), the layout of `control` in [`Sink::sample`].

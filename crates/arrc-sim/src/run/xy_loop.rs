@@ -218,7 +218,7 @@ pub fn run_xy(
         if let Some(t) = trace.as_mut() {
             t.begin(&Layout {
                 scenario: s,
-                controller: kinds[traces.len()],
+                controller: kinds[traces.len()].into(),
                 controller_params: p,
                 signals: ctrl.signals(),
                 estimate: ctrl.estimate(),

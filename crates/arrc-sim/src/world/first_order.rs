@@ -106,6 +106,30 @@ pub struct FirstOrderOutput {
     /// The saturated input held over the sample.
     pub u_applied: f64,
 }
+/// What the loop reads of system (1) at one sample, `(y, v)`: y = x (no encoder, no velocity
+/// estimate: v = 0), with the reading faults of `faults` on y itself (see [`crate::Fault`]):
+/// a stuck reading repeats the one of the fault's first sample (`stuck` keeps it between
+/// samples), a glitch adds `offset_m`, a dropout makes y and v NaN.
+pub fn first_order_reading(
+    x: f64,
+    faults: &crate::world::faults::ActiveFaults,
+    stuck: &mut Option<f64>,
+) -> (f64, f64) {
+    let mut y = x;
+    if faults.stuck {
+        y = *stuck.get_or_insert(y);
+    } else {
+        *stuck = None;
+    }
+    if faults.glitch {
+        y += faults.offset_m;
+    }
+    if faults.dropout {
+        (f64::NAN, f64::NAN)
+    } else {
+        (y, 0.0)
+    }
+}
 
 /// The first-order system (1) with its state x.
 #[derive(Debug, Clone)]

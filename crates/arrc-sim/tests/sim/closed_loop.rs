@@ -281,7 +281,7 @@ fn overrides_reach_the_controller_and_the_scenario() {
         Hooks::default(),
     )
     .unwrap();
-    let params = r.settings.to_json().unwrap();
+    let params = r.controller.settings().unwrap().to_json().unwrap();
     assert_eq!(params["k"], serde_json::json!(30.0), "{params}");
 }
 

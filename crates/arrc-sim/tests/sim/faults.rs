@@ -378,7 +378,7 @@ fn estimate_in_bounds(r: &RunResult, lo: &[f64], hi: &[f64]) -> bool {
 }
 
 fn bounds(r: &RunResult) -> (Vec<f64>, Vec<f64>) {
-    let p = r.settings.to_json().unwrap();
+    let p = r.controller.settings().unwrap().to_json().unwrap();
     let v = |k: &str| -> Vec<f64> {
         match &p[k] {
             serde_json::Value::Array(a) => a.iter().map(|x| x.as_f64().unwrap()).collect(),
@@ -386,7 +386,7 @@ fn bounds(r: &RunResult) -> (Vec<f64>, Vec<f64>) {
             _ => vec![],
         }
     };
-    match r.controller {
+    match r.controller.kind().unwrap() {
         ControllerKind::Arc => (v("theta_min"), v("theta_max")),
         ControllerKind::Arrc => (v("phi_min"), v("phi_max")),
         _ => (vec![f64::NEG_INFINITY], vec![f64::INFINITY]),
