@@ -550,7 +550,7 @@ impl PyController {
     }
 
     /// The output u the next `step` with these inputs would return, without changing the
-    /// state (a copy is stepped): what a simulator that evaluates outputs several times per
+    /// state (ARRC forms compute it on their state as it is; the others step a copy): what a simulator that evaluates outputs several times per
     /// sample (python-control) calls; `step` then updates.
     #[allow(clippy::too_many_arguments)]
     fn output(
@@ -564,7 +564,13 @@ impl PyController {
         a_d: &Bound<'_, PyAny>,
     ) -> PyResult<f64> {
         let input = motor_input([t, y, v, y_d, v_d, a_d])?;
-        let mut copy = self.lock(py).copy()?;
+        let st = self.lock(py);
+        // The repetitive controllers compute it on their state as it is (no copy of their
+        // one-period memory); the others step a copy.
+        if let Some(u) = st.ctrl.output(&input) {
+            return Ok(u);
+        }
+        let mut copy = st.copy()?;
         copy.step(&input);
         Ok(copy.out.first().copied().unwrap_or(f64::NAN))
     }

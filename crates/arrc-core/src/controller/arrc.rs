@@ -246,6 +246,13 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> Arrc<T, S> {
         self.0.step(input)
     }
 
+    /// The output [`Arrc::step`] would give for `input`, without changing the controller (the
+    /// memory is read, not copied): what a simulator that evaluates a system's output several
+    /// times per sample calls before the one `step`.
+    pub fn output(&self, input: &MotorInput<T>) -> ControlOutput<T> {
+        self.0.output(input)
+    }
+
     /// Memory back to φ̂_d(0), position back to the start of the period, no learning pause.
     pub fn reset(&mut self) {
         self.0.reset();

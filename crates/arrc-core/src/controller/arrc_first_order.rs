@@ -189,6 +189,12 @@ impl<T: Real, S: AsRef<[T]> + AsMut<[T]>> FirstOrderArrc<T, S> {
         self.0.step(input)
     }
 
+    /// The output [`FirstOrderArrc::step`] would give for `input`, without changing the
+    /// controller (the memory is read, not copied).
+    pub fn output(&self, input: &FirstOrderInput<T>) -> ControlOutput<T> {
+        self.0.output(input)
+    }
+
     /// Memory back to φ̂_d(0), position back to the start of the period, no learning pause.
     pub fn reset(&mut self) {
         self.0.reset();

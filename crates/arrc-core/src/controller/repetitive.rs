@@ -79,54 +79,77 @@ impl<T: Real, P: LearningParams<T>, S: AsRef<[T]> + AsMut<[T]>> RepetitiveCore<T
     /// One sample, then the memory moves on.
     #[inline]
     pub(crate) fn step(&mut self, input: &<P::Form as Form<T>>::Input) -> ControlOutput<T> {
-        let out = self.compute(input);
+        let (out, store) = Self::law(
+            &self.params,
+            &self.memory,
+            self.gain_s2,
+            &mut self.guard,
+            input,
+        );
+        if let Some(phi_hat) = store {
+            self.memory.store(phi_hat);
+        }
         self.memory.advance();
         self.guard.advance();
         out
     }
 
+    /// The output [`RepetitiveCore::step`] would give for `input`, changing nothing: the same
+    /// law on a copy of the learning guard, the memory only read (no copy of it is made).
     #[inline]
-    fn compute(&mut self, input: &<P::Form as Form<T>>::Input) -> ControlOutput<T> {
+    pub(crate) fn output(&self, input: &<P::Form as Form<T>>::Input) -> ControlOutput<T> {
+        let mut guard = self.guard;
+        Self::law(&self.params, &self.memory, self.gain_s2, &mut guard, input).0
+    }
+
+    /// The law of one sample (5), (52) on the memory as it is: the output, and the value the
+    /// current slot is to take (`None`: not written).
+    #[inline]
+    fn law(
+        params: &P,
+        memory: &PeriodMemory<T, S>,
+        gain_s2: T,
+        guard: &mut LearningGuard<T>,
+        input: &<P::Form as Form<T>>::Input,
+    ) -> (ControlOutput<T>, Option<T>) {
         if !P::Form::is_finite(input) {
-            self.guard.fault();
-            return ControlOutput::held();
+            guard.fault();
+            return (ControlOutput::held(), None);
         }
-        let form = self.params.form();
-        let l = self.params.learning();
+        let form = params.form();
+        let l = params.learning();
         let (e, s) = form.errors(input);
         let u_s1 = form.u_s1(e, s);
-        let u_s2 = self.gain_s2 * s;
+        let u_s2 = gain_s2 * s;
         // Checked before the guard sees the sample; `s` is finite when both parts are.
         if !(finite(u_s1) && finite(u_s2)) {
-            self.guard.fault();
-            return ControlOutput::held();
+            guard.fault();
+            return (ControlOutput::held(), None);
         }
-        let learn = self.guard.admits(e);
+        let learn = guard.admits(e);
         // The sum of finite parts can still overflow: check `u` with the value the slot is
         // about to take, before the memory is written (a held sample must leave it untouched).
         let phi_hat = if learn {
-            self.memory.next_value(l.gamma * s, l.phi_min, l.phi_max)
+            memory.next_value(l.gamma * s, l.phi_min, l.phi_max)
         } else {
-            self.memory.current()
+            memory.current()
         };
         let u_a = P::Form::u_a(-phi_hat, input);
         let u = u_a + u_s1 + u_s2;
         if !finite(u) {
-            self.guard.fault();
-            return ControlOutput::held();
-        }
-        if learn {
-            self.memory.store(phi_hat);
+            guard.fault();
+            return (ControlOutput::held(), None);
         }
         let (u, status) = saturate(u, l.u_max);
-        ControlOutput {
+        let out = ControlOutput {
             u,
             u_a,
             u_s1,
             u_s2,
             xi: s,
             status,
-        }
+        };
+        (out, learn.then_some(phi_hat))
     }
 
     /// Memory back to φ̂_d(0), position back to the start of the period, no learning pause.

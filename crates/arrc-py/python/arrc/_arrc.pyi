@@ -54,7 +54,8 @@ class Controller:
         """Back to the initial state."""
     def output(self, t: float, y: float, v: float, y_d: float, v_d: float, a_d: float) -> float:
         """The u the next ``step`` with these inputs would return, without changing the state
-        (a copy is stepped): for simulators that evaluate outputs several times per sample."""
+        (ARRC forms compute it on their state, without copying their memory; the others step a
+        copy): for simulators that evaluate outputs several times per sample."""
     def get_state(self) -> _F64:
         """The state (estimates, memories, integrators, indices; not the parameters) as a flat
         float64 array: ``set_state`` of a controller built from the same ``params`` continues

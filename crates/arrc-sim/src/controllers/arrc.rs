@@ -134,6 +134,9 @@ impl SimController for MotorArrc {
         write_estimate(out, ARC_SIGNALS.len(), o.status, &[-o.u_a]);
         o.status
     }
+    fn output(&self, input: &MotorInput<f64>) -> Option<f64> {
+        Some(self.0.output(input).u)
+    }
     fn reset(&mut self) {
         self.0.reset();
     }
@@ -190,6 +193,9 @@ impl SimController for FoArrc {
         let phi_hat = self.0.memory().values().get(slot).copied().unwrap_or(0.0);
         write_estimate(out, FIRST_ORDER_SIGNALS.len(), o.status, &[phi_hat]);
         o.status
+    }
+    fn output(&self, input: &MotorInput<f64>) -> Option<f64> {
+        Some(self.0.output(&first_order_input(input)).u)
     }
     fn reset(&mut self) {
         self.0.reset();

@@ -230,6 +230,14 @@ pub trait SimController: Send + fmt::Debug {
     /// controller's safe output and leaves the estimate entries as they were.
     fn step(&mut self, input: &MotorInput<f64>, out: &mut [f64]) -> Status;
 
+    /// The `u` that [`SimController::step`] would write to `out[0]` for `input`, computed
+    /// without changing the controller (`None`: it has no such path, and a caller steps a copy
+    /// instead). The repetitive controllers have one, so that an output evaluated several
+    /// times a sample (python-control) does not copy their one-period memory.
+    fn output(&self, _input: &MotorInput<f64>) -> Option<f64> {
+        None
+    }
+
     /// Back to the initial state.
     fn reset(&mut self);
 
@@ -456,13 +464,27 @@ mod tests {
             b.visit_state(&mut Pass::Write(state.iter()));
             let mut c = a.boxed_clone().unwrap();
             let (mut ob, mut oc) = (out.clone(), out.clone());
+            let mut peeked = 0;
             for k in 1234..3000 {
+                // `output` is the u of the step that follows, and changes nothing (b, stepped
+                // without it, stays equal).
+                let mut nan = input(k);
+                nan.y = f64::NAN;
+                let u = a.output(&input(k));
+                let held = a.output(&nan);
+                peeked += usize::from(u.is_some());
                 a.step(&input(k), &mut out);
+                if let (Some(u), Some(h)) = (u, held) {
+                    assert_eq!(u.to_bits(), out[0].to_bits(), "{} output at {k}", f.kind);
+                    assert_eq!(h, 0.0, "{} held output at {k}", f.kind);
+                }
                 b.step(&input(k), &mut ob);
                 c.step(&input(k), &mut oc);
                 assert_eq!(out[0].to_bits(), ob[0].to_bits(), "{} at {k}", f.kind);
                 assert_eq!(out[0].to_bits(), oc[0].to_bits(), "{} at {k}", f.kind);
             }
+            let repetitive = f.kind == ControllerKind::Arrc || f.kind == ControllerKind::ArrcQ;
+            assert_eq!(peeked > 0, repetitive, "{}", f.kind);
         }
     }
 }
