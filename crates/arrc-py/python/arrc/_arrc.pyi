@@ -328,7 +328,9 @@ class SimResult:
 class Plant:
     """The scenario's plant ((43), or (1) on the first-order system) with its disturbances,
     stepped one sample at a time with the simulator's integrator and zero-order hold. Units:
-    m, m/s, u in V (force / 91 N/V). A scenario with faults raises ``ScenarioError``."""
+    m, m/s, u in V (force / 91 N/V). The scenario's faults act as in ``simulate``:
+    ``actuator-limit`` clips u in ``step``; ``missed`` says that ``simulate`` holds the last u
+    at sample k (the reading faults are ``Sensors``')."""
 
     def __init__(
         self, scenario: _Path, *, seed: Optional[int] = None,
@@ -338,6 +340,11 @@ class Plant:
     samples: int
     k: int
     """Index of the next sample (assignable)."""
+    missed: bool
+    """Whether a ``missed-samples`` fault is active at sample k: ``simulate`` does not step the
+    controller there and holds its last u."""
+    u_limit: Optional[float]
+    """The active ``actuator-limit`` at sample k (V), which ``step`` clips u to; None: none."""
     t: float
     """Time of the next sample, k / sample rate (s)."""
     x1: float
@@ -359,14 +366,17 @@ class Plant:
 
 class Sensors:
     """The scenario's encoder (quantised, noisy) and velocity estimator, seeded as in
-    ``simulate``; on the first-order system y = x, v = 0."""
+    ``simulate``; on the first-order system y = x, v = 0. The scenario's reading faults
+    (``encoder-dropout``, ``encoder-glitch``, ``sensor-stuck``) act at its count ``k``."""
 
     def __init__(
         self, scenario: _Path, *, seed: Optional[int] = None,
         profile: Optional[Literal["ideal", "paper"]] = None, **overrides: Any,
     ) -> None: ...
+    k: int
+    """Index of the next reading (one per ``measure``)."""
     def measure(self, x1: float) -> tuple[float, float]:
-        """One sample of the true position: ``(y, v)``."""
+        """One sample of the true position: ``(y, v)``, with the reading faults of sample k."""
     def measure_array(self, x1: _Arr) -> tuple[_F64, _F64]: ...
     def reset(self) -> None: ...
 
