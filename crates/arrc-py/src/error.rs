@@ -89,9 +89,13 @@ fn log_error(e: &arrc_mcap::Error, msg: String) -> PyErr {
     }
 }
 
-/// Whether an error's field path is a controller parameter (`controller`, `controller.arc.k`)
-/// rather than a scenario field.
+/// Whether an error's field path is a controller parameter (`controller`, `controller.arc.k`,
+/// on an X-Y scenario `x.controller.arc.k`) rather than a scenario field.
 fn is_controller_field(field: &str) -> bool {
+    let field = field
+        .strip_prefix("x.")
+        .or_else(|| field.strip_prefix("y."))
+        .unwrap_or(field);
     field == "controller" || field.starts_with("controller.")
 }
 

@@ -18,10 +18,17 @@ use crate::convert::{
 use crate::custom::{FirstError, PyStepper};
 use crate::error::PySimError;
 
-/// The names of the scenario presets.
+/// The names of the single-axis scenario presets (`simulate` returns a `SimResult`).
 #[pyfunction]
 fn presets() -> Vec<&'static str> {
     Scenario::preset_names().to_vec()
+}
+
+/// The names of the X-Y scenario presets (`simulate` returns a namespace of both axes), kept
+/// apart from `presets()` so that code running each of those on a single axis keeps working.
+#[pyfunction]
+fn xy_presets() -> Vec<&'static str> {
+    arrc_sim::XyScenario::preset_names().to_vec()
 }
 
 /// The scenario file `obj` names, if it is one (not a preset): the file a log must not
@@ -752,12 +759,13 @@ impl PySimResult {
     }
 }
 
-/// Adds `simulate`, `presets` and `SimResult` to the module.
+/// Adds `simulate`, `presets`, `xy_presets` and `SimResult` to the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PySimResult>()?;
     let names: Vec<&'static str> = ControllerKind::ALL.iter().map(|k| k.name()).collect();
     m.add("CONTROLLERS", pyo3::types::PyTuple::new(m.py(), names)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(presets, m)?)?;
+    m.add_function(wrap_pyfunction!(xy_presets, m)?)?;
     Ok(())
 }

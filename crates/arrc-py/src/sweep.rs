@@ -9,8 +9,8 @@
 
 use std::sync::Arc;
 
-use arrc_sim::sweep::{csv_header, Point, Sweep, SweepSpec, MAX_RUNS};
-use arrc_sim::{Cell, ControllerKind, SimError};
+use arrc_sim::sweep::{Point, Sweep, SweepController, SweepSpec, MAX_RUNS};
+use arrc_sim::{Cell, SimError};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyString, PyTuple};
@@ -143,8 +143,12 @@ impl PySweepPlan {
             .to_str()
             .ok_or_else(|| PyValueError::new_err("argument `scenario`: the path is not UTF-8"))?
             .to_string();
-        let controller: String = arg(controller, "controller", "a str (arc, arrc, dtrc, pid)")?;
-        let controller: ControllerKind = controller.parse().map_err(PySimError)?;
+        let controller: String = arg(
+            controller,
+            "controller",
+            "a str (arc, arrc, arrc-q, dtrc, pid; X-Y: pid-cc, X/Y)",
+        )?;
+        let controller = SweepController::parse(&controller).map_err(PySimError)?;
         let profile = crate::convert::profile_arg(profile)?;
         let mut spec_grid = Vec::new();
         if let Some(g) = grid.filter(|g| !g.is_none()) {
@@ -215,7 +219,7 @@ impl PySweepPlan {
     /// `seed`, then the metrics and counts (`SweepPoint.run()` gives `seed` onwards).
     #[getter]
     fn columns(&self) -> Vec<String> {
-        csv_header(self.sweep.keys())
+        self.sweep.header()
     }
 
     /// Run `run` (0 ≤ run < len), a picklable `SweepPoint`.
@@ -232,7 +236,7 @@ impl PySweepPlan {
     fn __repr__(&self) -> String {
         format!(
             "SweepPlan(controller={:?}, runs={}, keys={:?}, seeds={})",
-            self.sweep.controller().name(),
+            self.sweep.controller().to_string(),
             self.sweep.len(),
             self.sweep.keys(),
             self.sweep.seeds().len()

@@ -56,7 +56,7 @@ fn array<'py>(py: Python<'py>, v: &[f64]) -> PyResult<Bound<'py, PyAny>> {
     Ok(a)
 }
 
-/// Runs `scenario` (see the module docs); `overrides` are refused (not yet for X-Y).
+/// Runs `scenario` (see the module docs) with its keyword `overrides` applied.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn simulate_xy(
     py: Python<'_>,
@@ -74,14 +74,19 @@ pub(crate) fn simulate_xy(
         )
     })?;
     let controllers = XyControllers::parse(&controller).map_err(PySimError)?;
-    if let Some(o) = overrides.filter(|o| !o.is_empty()) {
-        let keys: Vec<String> = o.keys().iter().map(|k| k.to_string()).collect();
-        return Err(PyValueError::new_err(format!(
-            "keyword overrides are not available for X-Y scenarios yet (got {}); write them in \
-             the scenario file ([x.controller.<name>], [x.plant], ...)",
-            keys.join(", ")
-        )));
+    // Keyword overrides: the keys of `arrc-sim run --set` on X-Y scenarios (`x__plant__mass`,
+    // `**{"y.sensors.resolution": 0.0}`, `contour__radius`), arrc_sim::apply_xy_override.
+    let mut changed = None;
+    for (key, value) in overrides
+        .map(|o| o.iter().collect::<Vec<_>>())
+        .unwrap_or_default()
+    {
+        let key: String = key.extract()?;
+        let value = crate::convert::toml_value(&value, &key)?;
+        let s = changed.get_or_insert_with(|| scenario.clone());
+        arrc_sim::apply_xy_override(s, controllers, &key, value).map_err(PySimError)?;
     }
+    let scenario = changed.as_ref().unwrap_or(scenario);
     if profile_given {
         return Err(PyValueError::new_err(
             "argument `profile`: X-Y scenarios run the ideal profile only",

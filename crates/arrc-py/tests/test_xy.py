@@ -48,7 +48,8 @@ def test_same_samples_as_the_rust_loop_for_a_single_axis_scenario() -> None:
 def test_bad_x_y_arguments_are_refused() -> None:
     with pytest.raises(ValueError, match="pid-cc"):
         arrc.simulate("circle", "lqr", duration=0.1)
-    with pytest.raises(ValueError, match="overrides"):
+    # A controller parameter names its axis on an X-Y scenario (x__k_s1, y__k_s1).
+    with pytest.raises(arrc.ScenarioError, match="X-Y scenario keys"):
         arrc.simulate("circle", "arc", duration=0.1, k_s1=3.0)
     with pytest.raises(ValueError, match="duration"):
         arrc.simulate("circle", "arc", duration=-1.0)

@@ -187,10 +187,8 @@ fn main() -> ExitCode {
                 seed,
                 duration_s: duration,
             },
-            &[
-                out.is_some().then_some("--out"),
-                (!set.is_empty()).then_some("--set"),
-            ],
+            &set,
+            &[out.is_some().then_some("--out")],
             profile,
         ),
         Command::Run {
@@ -520,11 +518,13 @@ fn is_xy(name: &str) -> bool {
 }
 
 /// `arrc-sim run` on an X-Y scenario: the per-revolution contour table and each axis's
-/// metrics. `refused` names the single-axis options given that X-Y runs do not take yet.
+/// metrics. `set` are X-Y overrides (`x.plant.mass=0.1`, `contour.radius=0.02`); `refused`
+/// names the single-axis options given that X-Y runs do not take yet.
 fn cmd_run_xy(
     name: &str,
     controllers: XyControllers,
     options: RunOptions,
+    set: &[String],
     refused: &[Option<&str>],
     profile: Profile,
 ) -> Result<(), SimError> {
@@ -540,11 +540,15 @@ fn cmd_run_xy(
             reason: "X-Y scenarios run the ideal profile only".into(),
         });
     }
-    let scenario = if XyScenario::preset_names().contains(&name) {
+    let mut scenario = if XyScenario::preset_names().contains(&name) {
         XyScenario::preset(name)?
     } else {
         XyScenario::from_file(name)?
     };
+    for item in set {
+        let (k, v) = parse_set(item)?;
+        arrc_sim::apply_xy_override(&mut scenario, controllers, &k, v)?;
+    }
     let pb = progress_bar(
         scenario.samples(),
         &format!("{} {controllers}", scenario.name),
@@ -840,6 +844,7 @@ fn cmd_sweep(
 ) -> Result<(), SimError> {
     use arrc_sim::sweep::{write_csv, write_csv_file, Sweep, SweepOptions};
     let sweep = Sweep::from_file(spec)?;
+    sweep.check_logs(logs.as_deref())?;
     let total = sweep.len();
     let pb = std::io::stderr().is_terminal().then(|| {
         let pb = ProgressBar::new(total as u64);
@@ -880,7 +885,7 @@ fn cmd_sweep(
         pb.finish_and_clear();
     }
     let failed = match (out, failed) {
-        (Some(path), None) => match write_csv_file(path, sweep.keys(), &rows, &protect) {
+        (Some(path), None) => match write_csv_file(path, &sweep, &rows, &protect) {
             Ok(path) => {
                 eprintln!(
                     "arrc-sim: {} runs -> {}",
@@ -897,7 +902,7 @@ fn cmd_sweep(
     // (none is lost to a table that cannot be written or a run that failed later).
     if out.is_none() || (failed.is_some() && !rows.is_empty()) {
         let mut text = Vec::new();
-        write_csv(&mut text, sweep.keys(), &rows).map_err(|source| SimError::Io {
+        write_csv(&mut text, &sweep, &rows).map_err(|source| SimError::Io {
             action: "cannot write the sweep table",
             path: PathBuf::from("-"),
             source,

@@ -48,6 +48,7 @@ from ._arrc import (
     read_mcap,
     read_metadata,
     simulate,
+    xy_presets,
 )
 from .errors import ArrcError, CorruptLogError, LogError, ParameterError, ScenarioError
 from .sweep import SweepResult, sweep
@@ -76,5 +77,6 @@ __all__ = [
     "read_metadata",
     "simulate",
     "sweep",
+    "xy_presets",
     "SweepResult",
 ]

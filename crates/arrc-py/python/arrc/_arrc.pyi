@@ -390,7 +390,15 @@ def simulate(
     object with such a ``step``, called once per sample (its result's ``controller`` is
     ``"python"``; no ``to_mcap``). Unknown names
     raise ``ValueError`` listing the allowed ones; a trace that does not fit in memory
-    ``MemoryError``."""
+    ``MemoryError``.
+
+    An X-Y scenario (``xy_presets()``: ``"circle"``, ``"figure8"``, or a file with a
+    ``[contour]`` table) returns a ``types.SimpleNamespace`` of both axes instead (``x``,
+    ``y``, ``x_d``, ``y_d``, ``u_x``, ``u_y``, ``contour_error``, ``contour_metrics``, ...);
+    ``controller`` is then a name on both axes, ``"pid-cc"`` or ``"X/Y"``, and ``overrides``
+    are X-Y keys: ``x__plant__mass=0.08``, ``y__sensors__resolution=0.0``, ``x__k=30.0`` (a
+    parameter of the X axis's controller), ``contour__radius=0.02``, ``cross_coupling__kp``
+    (docs/sweeps.md § X-Y keys); an unknown key raises ``arrc.ScenarioError`` naming it."""
 
 def design(
     scenario: _Path,
@@ -412,7 +420,13 @@ def design(
     (49), ``arrc.ParameterError``."""
 
 def presets() -> list[str]:
-    """The scenario preset names."""
+    """The single-axis scenario preset names (``simulate`` returns a ``SimResult``); the X-Y
+    presets are ``xy_presets()``."""
+
+def xy_presets() -> list[str]:
+    """The X-Y scenario preset names, ``["circle", "figure8"]``: ``simulate`` on one of them
+    returns a ``types.SimpleNamespace`` of both axes (``x``, ``y``, ``contour_error``, ...), and
+    ``sweep`` gives the X-Y columns (docs/sweeps.md § X-Y sweeps)."""
 
 def read_mcap(
     path: _Log,

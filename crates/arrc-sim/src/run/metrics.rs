@@ -348,34 +348,38 @@ pub struct Column {
     pub description: &'static str,
 }
 
-/// Declares [`RunScalars`] and its column table [`RunScalars::COLUMNS`] from one list, so that
-/// the fields, the CSV header and the Python columns cannot drift apart.
-macro_rules! run_scalars {
-    ($( $(#[doc = $doc:literal])+ $name:ident: $ty:ty, $unit:literal; )+) => {
-        /// The scalars of one run, one per column of a sweep's table
-        /// ([`RunScalars::COLUMNS`], in this order): every metric of [`Metrics`] that is a
-        /// number (all but `per_period`) and the controller's sample counts.
+/// Declares a struct of scalars and its column table `COLUMNS` from one list, so that the
+/// fields, the CSV header and the Python columns cannot drift apart ([`RunScalars`], and the
+/// contour columns of an X-Y sweep, `sweep::ContourScalars`).
+macro_rules! scalar_columns {
+    ($(#[doc = $sdoc:literal])+ $struct:ident { $( $(#[doc = $doc:literal])+ $name:ident: $ty:ty, $unit:literal; )+ }) => {
+        $(#[doc = $sdoc])+
         #[derive(Debug, Clone, Copy, PartialEq)]
-        pub struct RunScalars {
+        pub struct $struct {
             $( $(#[doc = $doc])+ pub $name: $ty, )+
         }
 
-        impl RunScalars {
+        impl $struct {
             /// The columns, in the order of the fields (the one list the CLI's CSV header and
             /// Python's `SweepResult` columns are derived from).
-            pub const COLUMNS: &'static [Column] = &[
-                $( Column { name: stringify!($name), unit: $unit, description: concat!($($doc),+) }, )+
+            pub const COLUMNS: &'static [$crate::run::metrics::Column] = &[
+                $( $crate::run::metrics::Column { name: stringify!($name), unit: $unit, description: concat!($($doc),+) }, )+
             ];
 
-            /// The cells, in the order of [`RunScalars::COLUMNS`].
-            pub fn cells(&self) -> Vec<Cell> {
-                vec![ $( Cell::from(self.$name), )+ ]
+            /// The cells, in the order of `COLUMNS`.
+            pub fn cells(&self) -> Vec<$crate::run::metrics::Cell> {
+                vec![ $( $crate::run::metrics::Cell::from(self.$name), )+ ]
             }
         }
     };
 }
+pub(crate) use scalar_columns;
 
-run_scalars! {
+scalar_columns! {
+    /// The scalars of one run, one per column of a sweep's table
+    /// ([`RunScalars::COLUMNS`], in this order): every metric of [`Metrics`] that is a
+    /// number (all but `per_period`) and the controller's sample counts.
+    RunScalars {
     /// max |e1| over the first period, m.
     transient: f64, "m";
     /// max |e1| over the last complete period, m.
@@ -394,6 +398,7 @@ run_scalars! {
     saturated: u64, "samples";
     /// Samples whose reading the controller rejected as implausible (DTRC's `v_max`).
     rejected: u64, "samples";
+    }
 }
 
 impl RunScalars {

@@ -58,6 +58,10 @@ pub const Y_SEED_XOR: u64 = 0x9E37_79B9_7F4A_7C15;
 /// The names of the X-Y presets.
 pub const XY_PRESETS: [&str; 2] = ["circle", "figure8"];
 
+/// The tables of one axis ([`AxisSpec`]'s fields): what an `x.`/`y.` key names (`x.plant.mass`,
+/// `y.faults[0].t_s`, [`apply_xy_override`](crate::apply_xy_override)).
+pub const AXIS_TABLES: [&str; 5] = ["plant", "sensors", "disturbances", "faults", "controller"];
+
 /// The two axes, by name.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -240,6 +244,42 @@ impl XyScenario {
         Ok(s)
     }
 
+    /// Reads an X-Y scenario from a TOML table (one written by [`toml::Table::try_from`] and
+    /// edited) and validates it; `parse_error` is the error a field that does not deserialise
+    /// becomes.
+    pub(crate) fn from_table_with(
+        table: toml::Table,
+        parse_error: impl Fn(toml::de::Error) -> SimError,
+    ) -> Result<XyScenario> {
+        let s = XyScenario::deserialize(toml::Value::Table(table)).map_err(parse_error)?;
+        s.validate()?;
+        Ok(s)
+    }
+
+    /// Reads an X-Y scenario from a TOML table and validates it.
+    pub fn from_table(table: toml::Table) -> Result<XyScenario> {
+        Self::from_table_with(table, |e| SimError::Inconsistent {
+            field: "scenario".into(),
+            reason: crate::error::one_line(&e.to_string()),
+        })
+    }
+
+    /// The tables of `axis`.
+    pub fn axis_spec(&self, axis: AxisName) -> &AxisSpec {
+        match axis {
+            AxisName::X => &self.x,
+            AxisName::Y => &self.y,
+        }
+    }
+
+    /// The tables of `axis`, to edit.
+    pub fn axis_spec_mut(&mut self, axis: AxisName) -> &mut AxisSpec {
+        match axis {
+            AxisName::X => &mut self.x,
+            AxisName::Y => &mut self.y,
+        }
+    }
+
     /// Reads, parses and validates an X-Y scenario file (a regular file of at most
     /// [`MAX_INPUT_FILE_BYTES`](crate::scenario::MAX_INPUT_FILE_BYTES), as a single-axis one).
     pub fn from_file(path: impl AsRef<Path>) -> Result<XyScenario> {
@@ -271,10 +311,7 @@ impl XyScenario {
     /// its seed, and the contour's period as the metrics period (its `reference` is unused:
     /// the contour gives each sample's desired point).
     pub fn axis(&self, axis: AxisName) -> Scenario {
-        let spec = match axis {
-            AxisName::X => &self.x,
-            AxisName::Y => &self.y,
-        };
+        let spec = self.axis_spec(axis);
         Scenario {
             name: format!("{}.{}", self.name, axis.name()),
             description: String::new(),
@@ -328,8 +365,7 @@ impl XyScenario {
 /// `err` of an axis's single-axis scenario, its field named on the X-Y scenario.
 pub(crate) fn on_axis(err: SimError, axis: AxisName) -> SimError {
     let rename = |field: String| -> String {
-        let per_axis = ["plant", "sensors", "disturbances", "faults", "controller"];
-        if per_axis.iter().any(|p| field.starts_with(p)) {
+        if AXIS_TABLES.iter().any(|p| field.starts_with(p)) {
             format!("{}.{field}", axis.name())
         } else if field == "period_s" {
             "contour.period".into()

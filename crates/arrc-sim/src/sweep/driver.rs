@@ -8,11 +8,10 @@ use rayon::prelude::*;
 
 use crate::error::{one_line, Result, SimError};
 use crate::run::log_sink::{LogOptions, LogSink};
-use crate::scenario::overrides::apply_override;
-use crate::scenario::Scenario;
 
 use super::plan::Sweep;
 use super::point::{run_point_logged, PointRow};
+use super::subject::SweepScenario;
 
 /// Most worker threads a sweep may ask for (`--jobs`); a sweep never starts more threads than
 /// it has runs.
@@ -94,6 +93,7 @@ impl Sweep {
 
     fn run_inner(&self, options: &SweepOptions<'_>) -> Result<(Vec<SweepRow>, Option<SimError>)> {
         let jobs = self.worker_threads(options.jobs)?;
+        self.check_logs(options.logs.as_deref())?;
         if let Some(dir) = &options.logs {
             std::fs::create_dir_all(dir).map_err(|source| SimError::Io {
                 action: "cannot create the log folder",
@@ -187,16 +187,16 @@ impl Sweep {
     }
 
     /// The scenario of grid point `g` (`run / seeds().len()`): the base with its grid values.
-    fn point_scenario(&self, g: usize) -> Result<Scenario> {
+    fn point_scenario(&self, g: usize) -> Result<SweepScenario> {
         let (overrides, _) =
             self.point(g * self.seeds().len())
                 .ok_or_else(|| SimError::Inconsistent {
                     field: "run".into(),
                     reason: format!("the sweep has {} runs", self.len()),
                 })?;
-        let mut s = Scenario::clone(self.base());
+        let mut s = self.base().clone();
         for (k, v) in overrides {
-            apply_override(&mut s, self.controller(), &k, v)?;
+            s.apply(self.controller(), &k, v)?;
         }
         Ok(s)
     }
@@ -206,7 +206,7 @@ impl Sweep {
     fn run_prepared(
         &self,
         run: usize,
-        scenario: &Scenario,
+        scenario: &SweepScenario,
         logs: Option<&Path>,
         log_options: &LogOptions,
     ) -> Result<(SweepRow, Option<SimError>)> {

@@ -69,11 +69,15 @@
 mod driver;
 mod plan;
 mod point;
+mod row;
 mod spec;
+mod subject;
 mod table;
 
 pub use driver::{log_file_name, SweepOptions, SweepRow, MAX_JOBS};
 pub use plan::{row_bytes, Sweep, MAX_RUNS};
 pub use point::{run_point, run_point_on, Point, PointRow};
+pub use row::{ContourScalars, RowScalars};
 pub use spec::{ScenarioSource, SweepSpec};
-pub use table::{csv_header, value_cell, write_csv, write_csv_file};
+pub use subject::{SweepController, SweepScenario};
+pub use table::{value_cell, write_csv, write_csv_file};

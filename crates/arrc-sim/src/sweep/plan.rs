@@ -4,16 +4,15 @@
 use std::path::{Path, PathBuf};
 
 use std::collections::HashMap;
-use std::sync::Arc;
 
-use crate::controllers::ControllerKind;
 use crate::error::{one_line, Result, SimError};
-use crate::scenario::overrides::apply_override;
+use crate::scenario::overrides::key_levels;
 use crate::scenario::profile::Profile;
-use crate::scenario::Scenario;
 
 use super::point::Point;
+use super::row::RowScalars;
 use super::spec::{ScenarioSource, SweepSpec};
+use super::subject::{SweepController, SweepScenario};
 
 /// Most runs one sweep may have (grid points × seeds). Every point is checked before the
 /// first run and every run keeps a row until the table is written, so the count is refused
@@ -47,8 +46,8 @@ fn human_bytes(bytes: u128) -> String {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sweep {
     /// Profile, duration and `[set]` applied; shared by the [`Point`]s of [`Sweep::task`].
-    base: Arc<Scenario>,
-    controller: ControllerKind,
+    base: SweepScenario,
+    controller: SweepController,
     duration_s: Option<f64>,
     keys: Vec<String>,
     values: Vec<Vec<toml::Value>>,
@@ -79,10 +78,7 @@ fn is_bad_key(reason: &str) -> bool {
 
 /// The field a key edits, whichever separator it is written with (`plant__mass`, `plant.mass`).
 fn canonical(key: &str) -> String {
-    key.split("__")
-        .flat_map(|p| p.split('.'))
-        .collect::<Vec<_>>()
-        .join(".")
+    key_levels(key).join(".")
 }
 
 impl Sweep {
@@ -94,14 +90,18 @@ impl Sweep {
         let dir = path.and_then(Path::parent);
         let source = ScenarioSource::from_name(&spec.scenario, dir);
         let scenario = |e: SimError| err("scenario", one_line(&e.to_string()));
-        let mut base = spec.profile.apply(source.load().map_err(scenario)?);
+        let mut base = source.load().map_err(scenario)?;
+        base = base
+            .with_profile(spec.profile)
+            .map_err(|e| err("profile", reason_of(&e, "profile")))?;
         base.validate().map_err(scenario)?;
+        let controller = spec.controller;
+        base.check_controller(controller)
+            .map_err(|e| err("controller", reason_of(&e, "controller")))?;
         if let Some(d) = spec.duration_s {
-            base.duration_s = d;
-            base.validate()
+            base.set_duration(d)
                 .map_err(|e| err("duration_s", one_line(&e.to_string())))?;
         }
-        let controller = spec.controller;
         // Each field edited once: by `[set]` or by the grid, under one spelling.
         let mut edited: HashMap<String, String> = HashMap::new();
         let mut claim = |key: &str, field: &str| -> Result<()> {
@@ -126,11 +126,11 @@ impl Sweep {
         for (key, value) in &spec.set {
             let field = format!("set.{key}");
             claim(key, &field)?;
-            apply_override(&mut base, controller, key, value.clone())
+            base.apply(controller, key, value.clone())
                 .map_err(|e| err(&field, reason_of(&e, key)))?;
         }
         let seeds = match &spec.seeds {
-            None => vec![base.seed],
+            None => vec![base.seed()],
             Some(v) => parse_seeds(v)
                 .and_then(|s| check_distinct(&s).map(|()| s))
                 .map_err(|(field, reason)| err(&field, reason))?,
@@ -183,7 +183,7 @@ impl Sweep {
         // At most MAX_RUNS: no overflow.
         let points = values.iter().map(Vec::len).product::<usize>();
         let sweep = Sweep {
-            base: Arc::new(base),
+            base,
             controller,
             duration_s: spec.duration_s,
             keys,
@@ -215,16 +215,16 @@ impl Sweep {
     fn check_points(&self, points: usize) -> std::result::Result<(), (String, String)> {
         for g in 0..points {
             let overrides = self.overrides_of_point(g);
-            let mut s = Scenario::clone(&self.base);
+            let mut s = self.base.clone();
             let Err(e) = overrides
                 .iter()
-                .try_for_each(|(k, v)| apply_override(&mut s, self.controller, k, v.clone()))
+                .try_for_each(|(k, v)| s.apply(self.controller, k, v.clone()))
             else {
                 continue;
             };
             for ((key, v), i) in overrides.iter().zip(self.digits(g)) {
-                let mut alone = Scenario::clone(&self.base);
-                if let Err(e) = apply_override(&mut alone, self.controller, key, v.clone()) {
+                let mut alone = self.base.clone();
+                if let Err(e) = alone.apply(self.controller, key, v.clone()) {
                     let reason = reason_of(&e, key);
                     let field = if is_bad_key(&reason) {
                         format!("grid.{key}")
@@ -251,7 +251,7 @@ impl Sweep {
     pub fn task(&self, run: usize) -> Option<Point> {
         let (overrides, seed) = self.point(run)?;
         Some(Point {
-            scenario: ScenarioSource::Scenario(Arc::clone(&self.base)),
+            scenario: ScenarioSource::shared(&self.base),
             controller: self.controller,
             profile: Profile::Ideal,
             overrides,
@@ -286,13 +286,38 @@ impl Sweep {
     }
 
     /// The controller.
-    pub fn controller(&self) -> ControllerKind {
+    pub fn controller(&self) -> SweepController {
         self.controller
     }
 
     /// The base scenario: profile, `duration_s` and fixed overrides applied, no grid value.
-    pub fn base(&self) -> &Scenario {
+    pub fn base(&self) -> &SweepScenario {
         &self.base
+    }
+
+    /// Whether the runs are X-Y runs (their rows have the X-Y columns).
+    pub fn is_xy(&self) -> bool {
+        self.base.is_xy()
+    }
+
+    /// The table's column names (the CSV's header, Python's `SweepResult.columns`): `run`, the
+    /// grid keys, `seed`, then [`RowScalars::column_names`] (single-axis: the columns of
+    /// [`RunScalars::COLUMNS`](crate::RunScalars::COLUMNS); X-Y: the contour's, then each
+    /// axis's under `x.` and `y.`).
+    pub fn header(&self) -> Vec<String> {
+        let mut h = vec!["run".to_string()];
+        h.extend(self.keys.iter().cloned());
+        h.push("seed".into());
+        h.extend(RowScalars::column_names(self.is_xy()));
+        h
+    }
+
+    /// Refuses per-run logs where they are not written (X-Y sweeps, for now).
+    pub fn check_logs(&self, logs: Option<&Path>) -> Result<()> {
+        match logs {
+            Some(_) if self.is_xy() => Err(super::subject::no_xy_logs()),
+            _ => Ok(()),
+        }
     }
 
     /// Each grid key's values, in the order of [`Sweep::keys`].

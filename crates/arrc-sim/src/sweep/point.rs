@@ -7,23 +7,23 @@ use serde::{Deserialize, Serialize};
 
 use crate::controllers::ControllerKind;
 use crate::error::{one_line, Result, SimError};
-use crate::run::closed_loop::{run_with, Recording, RunOptions};
+use crate::run::closed_loop::RunOptions;
 use crate::run::log_sink::LogSink;
-use crate::run::metrics::RunScalars;
-use crate::scenario::overrides::apply_override;
 use crate::scenario::profile::Profile;
-use crate::scenario::Scenario;
+use crate::scenario::{Scenario, XyScenario};
 
+use super::row::RowScalars;
 use super::spec::ScenarioSource;
+use super::subject::{SweepController, SweepScenario};
 
 /// One row of a sweep's table without its grid values: the seed the run used and its
-/// [`RunScalars`] (the columns of [`RunScalars::COLUMNS`]).
+/// [`RowScalars`] (the columns of [`RowScalars::column_names`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PointRow {
     /// The seed the run used.
     pub seed: u64,
     /// The run's metrics and counts.
-    pub scalars: RunScalars,
+    pub scalars: RowScalars,
 }
 
 /// Everything one run of a sweep needs, owned: what [`Sweep::task`](super::Sweep::task) hands
@@ -33,7 +33,7 @@ pub struct Point {
     /// The base scenario.
     pub scenario: ScenarioSource,
     /// The controller.
-    pub controller: ControllerKind,
+    pub controller: SweepController,
     /// Unmodelled parts, applied to the base scenario before the overrides.
     pub profile: Profile,
     /// `(key, value)` overrides, any key `--set` accepts, applied in order.
@@ -48,7 +48,8 @@ pub struct Point {
 #[derive(Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct PointToml {
-    controller: ControllerKind,
+    /// A [`SweepController`] name.
+    controller: String,
     #[serde(default)]
     profile: Profile,
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -82,9 +83,10 @@ impl Point {
                     .to_string(),
             ),
             ScenarioSource::Scenario(s) => toml::Value::try_from(&**s)?,
+            ScenarioSource::Xy(s) => toml::Value::try_from(&**s)?,
         };
         let t = PointToml {
-            controller: self.controller,
+            controller: self.controller.to_string(),
             profile: self.profile,
             seed: self.seed,
             duration_s: self.duration_s,
@@ -99,6 +101,10 @@ impl Point {
         let t: PointToml = toml::from_str(text).map_err(point_err)?;
         let scenario = match t.scenario {
             toml::Value::String(name) => ScenarioSource::from_name(&name, None),
+            // An X-Y scenario (it has a contour), validated.
+            toml::Value::Table(table) if table.contains_key("contour") => {
+                ScenarioSource::Xy(Arc::new(XyScenario::from_table(table)?))
+            }
             // The scenario's fields and its controller settings for its system, validated.
             toml::Value::Table(table) => {
                 ScenarioSource::Scenario(Arc::new(Scenario::from_table(table)?))
@@ -112,7 +118,7 @@ impl Point {
         };
         Ok(Point {
             scenario,
-            controller: t.controller,
+            controller: SweepController::parse(&t.controller)?,
             profile: t.profile,
             overrides: t.overrides,
             seed: t.seed,
@@ -135,36 +141,31 @@ impl Point {
 }
 
 /// Runs one point: loads its scenario, applies its profile and overrides
-/// ([`apply_override`], the path of `--set`), and runs it with no trace. Equal points give
-/// bit-identical rows, in any process. `progress` is called every 1 000 samples; returning
-/// `false` stops the run ([`SimError::Interrupted`]).
+/// ([`apply_override`](crate::apply_override) or, on an X-Y scenario,
+/// [`apply_xy_override`](crate::apply_xy_override): the path of `--set`), and runs it with no
+/// trace. Equal points give bit-identical rows, in any process. `progress` is called every
+/// 1 000 samples; returning `false` stops the run ([`SimError::Interrupted`]).
 pub fn run_point(
     point: &Point,
     progress: Option<&mut dyn FnMut(u64, u64) -> bool>,
 ) -> Result<PointRow> {
-    let loaded;
-    let base = match (&point.scenario, point.profile) {
-        // A scenario in memory is shared, not copied, when no profile changes it.
-        (ScenarioSource::Scenario(s), Profile::Ideal) => &**s,
-        (source, profile) => {
-            loaded = profile.apply(source.load()?);
-            &loaded
-        }
-    };
-    run_point_on(
-        base,
+    // A scenario in memory is shared, not copied, until an override or a profile changes it.
+    let base = point.scenario.load()?.with_profile(point.profile)?;
+    base.check_controller(point.controller)?;
+    let (row, _) = run_point_logged(
+        &base,
         point.controller,
         &point.overrides,
         point.seed,
         point.duration_s,
         None,
         progress,
-    )
+    )?;
+    Ok(row)
 }
 
-/// [`run_point`] on an already loaded base scenario (profile applied): what the sweep driver
-/// calls for every run. When `log` is given, the run streams to it and the log is completed
-/// before the row is returned.
+/// [`run_point`] on an already loaded single-axis base scenario (profile applied). When `log`
+/// is given, the run streams to it and the log is completed before the row is returned.
 pub fn run_point_on(
     base: &Scenario,
     controller: ControllerKind,
@@ -174,19 +175,27 @@ pub fn run_point_on(
     log: Option<LogSink>,
     progress: Option<&mut dyn FnMut(u64, u64) -> bool>,
 ) -> Result<PointRow> {
-    let (row, logged) =
-        run_point_logged(base, controller, overrides, seed, duration_s, log, progress)?;
+    let base = SweepScenario::Axis(Arc::new(base.clone()));
+    let (row, logged) = run_point_logged(
+        &base,
+        controller.into(),
+        overrides,
+        seed,
+        duration_s,
+        log,
+        progress,
+    )?;
     match logged {
         Some(Err(e)) => Err(e),
         _ => Ok(row),
     }
 }
 
-/// [`run_point_on`] that keeps the row of a run whose log failed: the row, and the log's
-/// path or error when a log was given.
+/// Runs `base` with its `overrides` (what the sweep driver calls for every run), keeping the
+/// row of a run whose log failed: the row, and the log's path or error when a log was given.
 pub(crate) fn run_point_logged(
-    base: &Scenario,
-    controller: ControllerKind,
+    base: &SweepScenario,
+    controller: SweepController,
     overrides: &[(String, toml::Value)],
     seed: Option<u64>,
     duration_s: Option<f64>,
@@ -194,33 +203,9 @@ pub(crate) fn run_point_logged(
     progress: Option<&mut dyn FnMut(u64, u64) -> bool>,
 ) -> Result<(PointRow, Option<Result<std::path::PathBuf>>)> {
     let options = RunOptions { seed, duration_s };
-    let changed;
-    let scenario = if overrides.is_empty() {
-        base
-    } else {
-        let mut s = base.clone();
-        for (k, v) in overrides {
-            apply_override(&mut s, controller, k, v.clone())?;
-        }
-        changed = s;
-        &changed
-    };
-    let mut log = log;
-    let mut progress = progress;
-    let mut recording = Recording {
-        // A reborrow for this run only (the log is borrowed as long).
-        progress: progress
-            .as_mut()
-            .map(|p| &mut **p as &mut dyn FnMut(u64, u64) -> bool),
-        ..Recording::default()
-    };
-    if let Some(l) = log.as_mut() {
-        recording.sinks.push(l);
+    let mut scenario = base.clone();
+    for (k, v) in overrides {
+        scenario.apply(controller, k, v.clone())?;
     }
-    let r = run_with(scenario, controller, &options, recording)?;
-    let row = PointRow {
-        seed: r.scenario.seed,
-        scalars: RunScalars::new(&r.metrics, r.held, r.saturated, r.rejected),
-    };
-    Ok((row, log.map(LogSink::finish)))
+    scenario.run(controller, &options, log, progress)
 }

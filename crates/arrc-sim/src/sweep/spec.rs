@@ -7,20 +7,22 @@ use std::sync::Arc;
 use serde::Deserialize;
 use toml::Spanned;
 
-use crate::controllers::ControllerKind;
 use crate::error::{one_line, Result, SimError};
 use crate::scenario::profile::Profile;
+use crate::scenario::{Scenario, XyScenario};
+
+use super::subject::{SweepController, SweepScenario};
 
 /// A sweep spec (parsed, not yet validated: [`Sweep::from_spec`](super::Sweep::from_spec)
 /// checks it as a whole). The file's form is [`SweepSpec::from_toml_str`]; Python's
 /// `arrc.sweep` builds one from its arguments.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SweepSpec {
-    /// The base scenario: a preset name (`arrc-sim scenarios`) or a scenario TOML file, relative
-    /// to the spec file's folder.
+    /// The base scenario: a preset name (`arrc-sim scenarios`, X-Y ones included) or a
+    /// scenario TOML file (single-axis or X-Y), relative to the spec file's folder.
     pub scenario: String,
-    /// The controller of every run.
-    pub controller: ControllerKind,
+    /// The controller of every run (`pid-cc` and `X/Y` on X-Y scenarios).
+    pub controller: SweepController,
     /// Unmodelled parts applied to the base scenario before any override (default `ideal`).
     pub profile: Profile,
     /// Duration of every run, s (default: the scenario's).
@@ -41,7 +43,7 @@ pub struct SweepSpec {
 #[serde(deny_unknown_fields)]
 struct SpecFile {
     scenario: String,
-    controller: ControllerKind,
+    controller: String,
     #[serde(default)]
     profile: Profile,
     #[serde(default)]
@@ -75,9 +77,18 @@ impl SweepSpec {
                 .to_string(),
             reason: one_line(&e.to_string()),
         })?;
+        let controller =
+            SweepController::parse(&f.controller).map_err(|e| SimError::SweepSpec {
+                path: path.map(Path::to_path_buf),
+                field: "controller".into(),
+                reason: match e {
+                    SimError::Inconsistent { reason, .. } => reason,
+                    other => one_line(&other.to_string()),
+                },
+            })?;
         Ok(SweepSpec {
             scenario: f.scenario,
-            controller: f.controller,
+            controller,
             profile: f.profile,
             duration_s: f.duration_s,
             seeds: f.seeds,
@@ -102,14 +113,16 @@ pub enum ScenarioSource {
     /// A scenario TOML file.
     File(PathBuf),
     /// A scenario given as it is (shared by the points of a sweep).
-    Scenario(Arc<crate::scenario::Scenario>),
+    Scenario(Arc<Scenario>),
+    /// An X-Y scenario given as it is.
+    Xy(Arc<XyScenario>),
 }
 
 impl ScenarioSource {
     /// A preset name if `name` is one, else a file (relative paths taken from `base_dir`, if
     /// given).
     pub fn from_name(name: &str, base_dir: Option<&Path>) -> ScenarioSource {
-        if crate::scenario::Scenario::preset_names().contains(&name) {
+        if Scenario::preset_names().contains(&name) || XyScenario::preset_names().contains(&name) {
             return ScenarioSource::Preset(name.to_string());
         }
         let p = Path::new(name);
@@ -119,15 +132,30 @@ impl ScenarioSource {
         }
     }
 
-    /// The scenario, validated.
-    pub fn load(&self) -> Result<crate::scenario::Scenario> {
-        match self {
-            ScenarioSource::Preset(n) => crate::scenario::Scenario::preset(n),
-            ScenarioSource::File(p) => crate::scenario::Scenario::from_file(p),
-            ScenarioSource::Scenario(s) => {
-                s.validate()?;
-                Ok((**s).clone())
+    /// The scenario, validated: an X-Y one for an X-Y preset or a file with a `[contour]`
+    /// table.
+    pub fn load(&self) -> Result<SweepScenario> {
+        let s = match self {
+            ScenarioSource::Preset(n) if XyScenario::preset_names().contains(&n.as_str()) => {
+                SweepScenario::Xy(Arc::new(XyScenario::preset(n)?))
             }
+            ScenarioSource::Preset(n) => SweepScenario::Axis(Arc::new(Scenario::preset(n)?)),
+            ScenarioSource::File(p) if XyScenario::is_xy_file(p) => {
+                SweepScenario::Xy(Arc::new(XyScenario::from_file(p)?))
+            }
+            ScenarioSource::File(p) => SweepScenario::Axis(Arc::new(Scenario::from_file(p)?)),
+            ScenarioSource::Scenario(s) => SweepScenario::Axis(Arc::clone(s)),
+            ScenarioSource::Xy(s) => SweepScenario::Xy(Arc::clone(s)),
+        };
+        s.validate()?;
+        Ok(s)
+    }
+
+    /// The source of a scenario in memory.
+    pub fn shared(scenario: &SweepScenario) -> ScenarioSource {
+        match scenario {
+            SweepScenario::Axis(s) => ScenarioSource::Scenario(Arc::clone(s)),
+            SweepScenario::Xy(s) => ScenarioSource::Xy(Arc::clone(s)),
         }
     }
 

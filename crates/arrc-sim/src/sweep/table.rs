@@ -4,19 +4,8 @@ use std::io::Write;
 
 use crate::error::{Result, SimError};
 
-use crate::metrics::RunScalars;
-
 use super::driver::SweepRow;
-
-/// The column names of a sweep's table (the CSV's header, Python's `SweepResult.columns`):
-/// `run`, the grid keys, `seed`, then [`RunScalars::COLUMNS`].
-pub fn csv_header(keys: &[String]) -> Vec<String> {
-    let mut h = vec!["run".to_string()];
-    h.extend(keys.iter().cloned());
-    h.push("seed".into());
-    h.extend(RunScalars::COLUMNS.iter().map(|c| c.name.to_string()));
-    h
-}
+use super::plan::Sweep;
 
 /// A grid value as a cell: strings as they are, everything else as TOML (`25.0`, `[1.0, 2.0]`).
 pub fn value_cell(v: &toml::Value) -> String {
@@ -34,11 +23,12 @@ fn quoted(cell: &str) -> String {
     }
 }
 
-/// Writes the table: the [`Cell`](crate::Cell)s of each row, floats as the shortest decimal
+/// Writes the table of `sweep`: its [`Sweep::header`], then the [`Cell`](crate::Cell)s of
+/// each row, floats as the shortest decimal
 /// that reads back to the same `f64` (so the CSV is bit-exact), flags as `true`/`false`, lines
 /// ending in `\n`.
-pub fn write_csv(mut out: impl Write, keys: &[String], rows: &[SweepRow]) -> std::io::Result<()> {
-    let header: Vec<String> = csv_header(keys).iter().map(|c| quoted(c)).collect();
+pub fn write_csv(mut out: impl Write, sweep: &Sweep, rows: &[SweepRow]) -> std::io::Result<()> {
+    let header: Vec<String> = sweep.header().iter().map(|c| quoted(c)).collect();
     writeln!(out, "{}", header.join(","))?;
     for r in rows {
         let mut cells = vec![r.run.to_string()];
@@ -58,13 +48,13 @@ pub fn write_csv(mut out: impl Write, keys: &[String], rows: &[SweepRow]) -> std
 /// symlink, FIFO, directory or device is refused ([`SimError::Log`]).
 pub fn write_csv_file(
     path: impl AsRef<std::path::Path>,
-    keys: &[String],
+    sweep: &Sweep,
     rows: &[SweepRow],
     protect: &[std::path::PathBuf],
 ) -> Result<std::path::PathBuf> {
     let path = path.as_ref();
     let mut file = crate::mcap_log::ReplacingFile::create(path, protect)?;
-    write_csv(&mut file, keys, rows).map_err(|source| SimError::Io {
+    write_csv(&mut file, sweep, rows).map_err(|source| SimError::Io {
         action: if source.kind() == std::io::ErrorKind::StorageFull {
             "no space left on device while writing the sweep table"
         } else {

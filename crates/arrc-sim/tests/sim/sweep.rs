@@ -35,7 +35,7 @@ fn csv_of(s: &Sweep, jobs: usize) -> Vec<u8> {
         })
         .unwrap();
     let mut out = Vec::new();
-    write_csv(&mut out, s.keys(), &rows).unwrap();
+    write_csv(&mut out, s, &rows).unwrap();
     out
 }
 
@@ -86,7 +86,7 @@ fn every_row_equals_its_run_alone() {
         let alone = run(&scenario, ControllerKind::Arc, &options, Hooks::default()).unwrap();
         let m = &alone.metrics;
         let bits = |x: f64| x.to_bits();
-        let row = &r.row.scalars;
+        let row = r.row.scalars.axis().expect("a single-axis row");
         assert_eq!(bits(row.transient), bits(m.transient), "run {i}");
         assert_eq!(bits(row.final_error), bits(m.final_error), "run {i}");
         assert_eq!(
@@ -106,7 +106,7 @@ fn every_row_equals_its_run_alone() {
         all.extend(overrides);
         let point = Point {
             scenario: ScenarioSource::Preset("noise".into()),
-            controller: ControllerKind::Arc,
+            controller: ControllerKind::Arc.into(),
             profile: Profile::Ideal,
             overrides: all,
             seed: Some(seed),
