@@ -117,12 +117,13 @@ pub fn apply_xy_override(
     }
     let mut root = toml::Table::try_from(&*scenario)?;
     insert_at(&mut root, &path, value).ok_or_else(|| bad_xy_key(key))?;
-    let top_level = path.len() == 1;
+    // The list of X-Y keys helps when the first level is no field (`kp`, `z.plant.mass`).
+    let unknown_first = format!("unknown field `{}`", path.first().copied().unwrap_or_default());
     *scenario = XyScenario::from_table_with(root, |e| {
         let reason = crate::error::one_line(&e.to_string());
         SimError::Inconsistent {
             field: shown(key),
-            reason: if top_level && e.message().starts_with("unknown field") {
+            reason: if e.message().starts_with(&unknown_first) {
                 format!("{reason}; {}", allowed_xy_keys())
             } else {
                 reason
@@ -168,6 +169,9 @@ fn set_on_axis(
     }
     let rest = rest.join(".");
     let mut single = scenario.axis(axis);
+    // The axis's tables only are written back; the Y axis's derived seed (`seed ^ Y_SEED_XOR`)
+    // may be past TOML's integers, and its TOML form is what a path override edits.
+    single.seed = 0;
     apply_override(&mut single, kind, &rest, value).map_err(|e| match e {
         // An error naming the axis's key names the X-Y key; a deeper field gets the axis.
         SimError::Inconsistent { field, reason } if field == shown(&rest) => {

@@ -60,11 +60,21 @@
 //! executor, sent to another process as [`Point::to_toml_string`]. Equal points give
 //! bit-identical rows in any process, equal to the rows of [`Sweep::run`].
 //!
+//! # X-Y sweeps
+//!
+//! A spec whose scenario is an X-Y one (`circle`, `figure8`, a file with `[contour]`) runs
+//! [`run_xy`](crate::run_xy) for every point: `controller` may also be `pid-cc` or `X/Y`
+//! ([`SweepController`]), the keys are those of [`apply_xy_override`](crate::apply_xy_override)
+//! (`x.plant.mass`, `y.k`, `contour.radius`), the profile is the ideal one, and per-run logs
+//! are refused ([`Sweep::check_logs`]) until X-Y runs write them.
+//!
 //! # The table
 //!
-//! One row per run: `run`, the grid values, `seed`, then the columns of
-//! [`RunScalars::COLUMNS`](crate::RunScalars::COLUMNS) (the metrics and the controller's counts),
-//! the one list the CSV of [`write_csv`] and Python's `SweepResult` are both derived from.
+//! One row per run: [`Sweep::header`]: `run`, the grid values, `seed`, then the columns of
+//! [`RunScalars::COLUMNS`](crate::RunScalars::COLUMNS) (the metrics and the controller's counts)
+//! or, for an X-Y sweep, those of [`ContourScalars::COLUMNS`] and each axis's
+//! `RunScalars::COLUMNS` under `x.` and `y.` ([`RowScalars`]): the lists the CSV of
+//! [`write_csv`] and Python's `SweepResult` are both derived from.
 
 mod driver;
 mod plan;

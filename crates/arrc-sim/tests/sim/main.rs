@@ -17,6 +17,7 @@ mod scenario;
 mod sensors;
 mod sweep;
 mod xy;
+mod xy_sweep;
 
 /// A fresh, empty directory under cargo's per-target temporary directory.
 pub fn temp_dir(name: &str) -> std::path::PathBuf {
