@@ -18,7 +18,7 @@
 use std::hint::black_box;
 use std::time::Duration;
 
-use arrc::sim::sweep::{Sweep, SweepOptions, SweepSpec};
+use arrc::sim::sweep::{Sweep, SweepOptions, SweepScenario, SweepSpec};
 use arrc::sim::{apply_override, run_with, Recording, RunOptions, Scenario};
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 
@@ -75,15 +75,18 @@ fn sweep32(c: &mut Criterion) {
 fn sweep1000(c: &mut Criterion) {
     let s = sweep(GRID1000);
     assert_eq!(s.len(), 1000);
+    let (SweepScenario::Axis(base), Some(kind)) = (s.base(), s.controller().kind()) else {
+        panic!("a single-axis sweep")
+    };
     // The same runs, built outside the timing.
     let runs: Vec<(Scenario, RunOptions)> = (0..s.len())
         .map(|i| {
             let Some((overrides, seed)) = s.point(i) else {
                 panic!("run {i}")
             };
-            let mut sc = s.base().clone();
+            let mut sc = Scenario::clone(base);
             for (k, v) in overrides {
-                if let Err(e) = apply_override(&mut sc, s.controller(), &k, v) {
+                if let Err(e) = apply_override(&mut sc, kind, &k, v) {
                     panic!("{k}: {e}");
                 }
             }
@@ -104,7 +107,7 @@ fn sweep1000(c: &mut Criterion) {
         b.iter(|| {
             let mut sum = 0.0;
             for (sc, options) in &runs {
-                match run_with(sc, s.controller(), options, Recording::default()) {
+                match run_with(sc, kind, options, Recording::default()) {
                     Ok(r) => sum += r.metrics.final_error,
                     Err(e) => panic!("run: {e}"),
                 }

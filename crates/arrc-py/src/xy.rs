@@ -84,7 +84,8 @@ pub(crate) fn simulate_xy(
         let key: String = key.extract()?;
         let value = crate::convert::toml_value(&value, &key)?;
         let s = changed.get_or_insert_with(|| scenario.clone());
-        arrc_sim::apply_xy_override(s, controllers, &key, value).map_err(PySimError)?;
+        let kinds = [controllers.x, controllers.y];
+        arrc_sim::apply_xy_override(s, kinds, &key, value).map_err(PySimError)?;
     }
     let scenario = changed.as_ref().unwrap_or(scenario);
     if profile_given {

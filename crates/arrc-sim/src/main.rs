@@ -547,7 +547,7 @@ fn cmd_run_xy(
     };
     for item in set {
         let (k, v) = parse_set(item)?;
-        arrc_sim::apply_xy_override(&mut scenario, controllers, &k, v)?;
+        arrc_sim::apply_xy_override(&mut scenario, [controllers.x, controllers.y], &k, v)?;
     }
     let pb = progress_bar(
         scenario.samples(),

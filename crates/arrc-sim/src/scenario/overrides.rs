@@ -5,7 +5,6 @@
 
 use crate::controllers::{parameter_names, ControllerKind};
 use crate::error::{Result, SimError};
-use crate::run::xy_loop::XyControllers;
 use crate::scenario::xy::{on_axis, AxisName, XyScenario, AXIS_TABLES};
 use crate::scenario::Scenario;
 use crate::world::system::System;
@@ -82,12 +81,13 @@ pub fn apply_override(
 const XY_FIELDS: &str = "name, description, duration_s, sample_rate_hz, seed, contour.<field>, \
                          geometry.<field>, cross_coupling.<field>";
 
-/// Sets `key = value` on the X-Y `scenario` run by `controllers` (docs/sweeps.md § X-Y keys):
+/// Sets `key = value` on the X-Y `scenario` whose X and Y axes run the controllers
+/// `controllers` (`[x, y]`; docs/sweeps.md § X-Y keys):
 ///
 /// * `x.<key>` or `y.<key>`: `<key>` is a single-axis key of [`apply_override`] on that axis,
 ///   limited to the axis's tables ([`AXIS_TABLES`]: `x.plant.mass`, `y.sensors.resolution`,
 ///   `x.faults`, `y.controller.arc.k`) and to the parameters of the axis's controller
-///   (`x.k`: the parameter `k` of the controller `controllers` runs on X);
+///   (`x.k`: the parameter `k` of `controllers[0]`, the X axis's controller);
 /// * anything else is a field of the X-Y scenario (`duration_s`, `seed`, `contour.radius`,
 ///   `geometry.squareness_rad`, `cross_coupling.kp`), edited in its TOML form and read and
 ///   validated again.
@@ -97,7 +97,7 @@ const XY_FIELDS: &str = "name, description, duration_s, sample_rate_hz, seed, co
 /// on error.
 pub fn apply_xy_override(
     scenario: &mut XyScenario,
-    controllers: XyControllers,
+    controllers: [ControllerKind; 2],
     key: &str,
     value: toml::Value,
 ) -> Result<()> {
@@ -118,7 +118,10 @@ pub fn apply_xy_override(
     let mut root = toml::Table::try_from(&*scenario)?;
     insert_at(&mut root, &path, value).ok_or_else(|| bad_xy_key(key))?;
     // The list of X-Y keys helps when the first level is no field (`kp`, `z.plant.mass`).
-    let unknown_first = format!("unknown field `{}`", path.first().copied().unwrap_or_default());
+    let unknown_first = format!(
+        "unknown field `{}`",
+        path.first().copied().unwrap_or_default()
+    );
     *scenario = XyScenario::from_table_with(root, |e| {
         let reason = crate::error::one_line(&e.to_string());
         SimError::Inconsistent {
@@ -133,25 +136,21 @@ pub fn apply_xy_override(
     Ok(())
 }
 
-/// The controller `controllers` runs on `axis`.
-fn axis_controller(controllers: XyControllers, axis: AxisName) -> ControllerKind {
-    match axis {
-        AxisName::X => controllers.x,
-        AxisName::Y => controllers.y,
-    }
-}
-
 /// `x.<rest> = value`: the single-axis override `rest` on the axis's own scenario, its tables
 /// written back.
 fn set_on_axis(
     scenario: &mut XyScenario,
-    controllers: XyControllers,
+    controllers: [ControllerKind; 2],
     axis: AxisName,
     key: &str,
     rest: &[&str],
     value: toml::Value,
 ) -> Result<()> {
-    let kind = axis_controller(controllers, axis);
+    let [x, y] = controllers;
+    let kind = match axis {
+        AxisName::X => x,
+        AxisName::Y => y,
+    };
     let names = parameter_names(kind, System::Motor)?;
     let first = rest.first().copied().unwrap_or_default();
     if !(AXIS_TABLES.contains(&first) || names.iter().any(|n| n == first)) {
@@ -194,7 +193,7 @@ fn set_on_axis(
 fn allowed_xy_keys() -> String {
     format!(
         "X-Y scenario keys are: {XY_FIELDS}, and x.<key> or y.<key> with <key> in an axis's \
-         tables ({}.<field>) or a parameter of the axis's controller",
+         tables ({}) or a parameter of the axis's controller",
         AXIS_TABLES.join(", ")
     )
 }

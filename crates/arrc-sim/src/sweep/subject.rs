@@ -160,7 +160,8 @@ impl SweepScenario {
                 apply_override(Arc::make_mut(s), kind, key, value)
             }
             SweepScenario::Xy(s) => {
-                apply_xy_override(Arc::make_mut(s), controller.xy(), key, value)
+                let c = controller.xy();
+                apply_xy_override(Arc::make_mut(s), [c.x, c.y], key, value)
             }
         }
     }

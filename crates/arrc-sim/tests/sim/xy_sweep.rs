@@ -14,8 +14,13 @@ fn circle() -> XyScenario {
     XyScenario::preset("circle").unwrap()
 }
 
+/// The X and Y controllers of `c`.
+fn kinds(c: XyControllers) -> [ControllerKind; 2] {
+    [c.x, c.y]
+}
+
 fn set(s: &mut XyScenario, c: XyControllers, key: &str, value: toml::Value) -> String {
-    match apply_xy_override(s, c, key, value) {
+    match apply_xy_override(s, kinds(c), key, value) {
         Ok(()) => String::new(),
         Err(e) => e.to_string(),
     }
@@ -39,7 +44,11 @@ fn x_y_overrides_edit_an_axis_s_tables_and_the_scenario_s_fields() {
         assert_eq!(set(&mut s, arrc_q, key, value), "", "{key}");
     }
     assert_eq!(s.x.plant.mass, 0.08);
-    assert_eq!(s.y.plant.mass, circle().y.plant.mass, "Y's plant is untouched");
+    assert_eq!(
+        s.y.plant.mass,
+        circle().y.plant.mass,
+        "Y's plant is untouched"
+    );
     assert_eq!(s.y.sensors.resolution, 0.0);
     assert_eq!(s.x.sensors.resolution, circle().x.sensors.resolution);
     let k = |s: &XyScenario, kind: ControllerKind, name: &str| {
@@ -51,7 +60,11 @@ fn x_y_overrides_edit_an_axis_s_tables_and_the_scenario_s_fields() {
         st.to_json().unwrap()[name].clone()
     };
     assert_eq!(k(&s, ControllerKind::ArrcQ, "k"), 30.0);
-    assert!(s.y.controller.iter().any(|c| c.kind() == ControllerKind::Arc));
+    assert!(s
+        .y
+        .controller
+        .iter()
+        .any(|c| c.kind() == ControllerKind::Arc));
     assert!(matches!(s.contour, Contour::Circle { radius, .. } if radius == 0.02));
     assert_eq!(s.cross_coupling.kp, 1000.0);
     assert_eq!(s.geometry.squareness_rad, 1e-4);
@@ -70,18 +83,46 @@ fn x_y_overrides_edit_an_axis_s_tables_and_the_scenario_s_fields() {
 fn a_bad_x_y_key_or_value_is_refused_naming_the_whole_key() {
     let pid = XyControllers::both(ControllerKind::Pid);
     for (key, value, needles) in [
-        ("x.plant.mas", toml::Value::Float(1.0), &["x.plant.mas", "unknown field"][..]),
+        (
+            "x.plant.mas",
+            toml::Value::Float(1.0),
+            &["x.plant.mas", "unknown field"][..],
+        ),
         ("x.plant.mass", (-1.0).into(), &["x.plant.mass"][..]),
-        ("y.sensors.resolution", (-1.0).into(), &["y.sensors.resolution"][..]),
-        ("x.seed", 1.into(), &["x.seed", "not a table of an axis", "kp"][..]),
+        (
+            "y.sensors.resolution",
+            (-1.0).into(),
+            &["y.sensors.resolution"][..],
+        ),
+        (
+            "x.seed",
+            1.into(),
+            &["x.seed", "not a table of an axis", "kp"][..],
+        ),
         ("x.kk", 1.0.into(), &["x.kk", "pid", "kd"][..]),
         ("x.kp", "fast".into(), &["x.controller.pid.kp"][..]),
-        ("z.plant.mass", 1.0.into(), &["z.plant.mass", "X-Y scenario keys"][..]),
-        ("kp", 1.0.into(), &["kp", "X-Y scenario keys", "x.<key>"][..]),
+        (
+            "z.plant.mass",
+            1.0.into(),
+            &["z.plant.mass", "X-Y scenario keys"][..],
+        ),
+        (
+            "kp",
+            1.0.into(),
+            &["kp", "X-Y scenario keys", "x.<key>"][..],
+        ),
         ("contour.radius", (-0.01).into(), &["contour", "radius"][..]),
-        ("x..mass", 1.0.into(), &["x..mass", "not an X-Y scenario key"][..]),
+        (
+            "x..mass",
+            1.0.into(),
+            &["x..mass", "not an X-Y scenario key"][..],
+        ),
         ("x", 1.0.into(), &["`x`"][..]),
-        ("cross_coupling.kp", f64::NAN.into(), &["cross_coupling.kp"][..]),
+        (
+            "cross_coupling.kp",
+            f64::NAN.into(),
+            &["cross_coupling.kp"][..],
+        ),
         (
             "y.faults",
             toml::from_str::<toml::Table>(
@@ -110,8 +151,8 @@ fn an_override_runs_as_the_scenario_edited_by_hand() {
         duration_s: Some(0.5),
     };
     let mut by_key = circle();
-    apply_xy_override(&mut by_key, c, "x.plant.mass", 0.08.into()).unwrap();
-    apply_xy_override(&mut by_key, c, "cross_coupling.kd", 10.0.into()).unwrap();
+    apply_xy_override(&mut by_key, kinds(c), "x.plant.mass", 0.08.into()).unwrap();
+    apply_xy_override(&mut by_key, kinds(c), "cross_coupling.kd", 10.0.into()).unwrap();
     let mut by_hand = circle();
     by_hand.x.plant.mass = 0.08;
     by_hand.cross_coupling.kd = 10.0;
@@ -148,7 +189,14 @@ fn cli_run_takes_x_y_overrides_and_names_a_bad_one() {
     let (ok, heavier, err) = run_cli(
         &[
             &base[..],
-            &["--duration", "1.5", "--set", "x.plant.mass=0.09", "--set", "y.kp=1000.0"],
+            &[
+                "--duration",
+                "1.5",
+                "--set",
+                "x.plant.mass=0.09",
+                "--set",
+                "y.kp=1000.0",
+            ],
         ]
         .concat(),
     );
@@ -157,8 +205,8 @@ fn cli_run_takes_x_y_overrides_and_names_a_bad_one() {
     // With the overrides, the table is the one of the scenario edited the same way.
     let mut s = circle();
     let pid = XyControllers::both(ControllerKind::Pid);
-    apply_xy_override(&mut s, pid, "x.plant.mass", 0.09.into()).unwrap();
-    apply_xy_override(&mut s, pid, "y.kp", 1000.0.into()).unwrap();
+    apply_xy_override(&mut s, kinds(pid), "x.plant.mass", 0.09.into()).unwrap();
+    apply_xy_override(&mut s, kinds(pid), "y.kp", 1000.0.into()).unwrap();
     let r = run_xy(
         &s,
         pid,
@@ -172,7 +220,9 @@ fn cli_run_takes_x_y_overrides_and_names_a_bad_one() {
     let first = &r.contour.per_revolution[0];
     let shown = format!("{:.3}", first.max_contour_error * 1e6);
     assert!(
-        heavier.lines().any(|l| l.trim_start().starts_with('0') && l.contains(&shown)),
+        heavier
+            .lines()
+            .any(|l| l.trim_start().starts_with('0') && l.contains(&shown)),
         "{shown} not in\n{heavier}"
     );
     for (set, needle) in [
@@ -295,9 +345,15 @@ fn an_x_y_sweep_has_the_contour_and_axis_columns_and_each_row_is_its_run_alone()
     for (i, r) in rows.iter().enumerate() {
         let (overrides, seed) = s.point(i).unwrap();
         let mut alone = circle();
-        apply_xy_override(&mut alone, c, "y.sensors.position_noise_std", 2e-7.into()).unwrap();
+        apply_xy_override(
+            &mut alone,
+            kinds(c),
+            "y.sensors.position_noise_std",
+            2e-7.into(),
+        )
+        .unwrap();
         for (k, v) in &overrides {
-            apply_xy_override(&mut alone, c, k, v.clone()).unwrap();
+            apply_xy_override(&mut alone, kinds(c), k, v.clone()).unwrap();
         }
         let a = run_xy(
             &alone,
@@ -348,16 +404,28 @@ fn refused(text: &str) -> String {
 fn a_bad_x_y_sweep_is_refused_before_any_run_naming_the_field() {
     let head = "scenario = \"circle\"\ncontroller = \"arc\"\nduration_s = 0.5\n";
     for (tail, needles) in [
-        ("[grid]\n\"x.plant.mas\" = [1.0, 2.0]\n", &["grid.x.plant.mas"][..]),
-        ("[grid]\n\"x.plant.mass\" = [0.06, -1.0]\n", &["grid.x.plant.mass[1]"][..]),
-        ("[grid]\n\"y.k\" = [10.0, 10.0]\n", &["grid.y.k[1]", "repeated"][..]),
+        (
+            "[grid]\n\"x.plant.mas\" = [1.0, 2.0]\n",
+            &["grid.x.plant.mas"][..],
+        ),
+        (
+            "[grid]\n\"x.plant.mass\" = [0.06, -1.0]\n",
+            &["grid.x.plant.mass[1]"][..],
+        ),
+        (
+            "[grid]\n\"y.k\" = [10.0, 10.0]\n",
+            &["grid.y.k[1]", "repeated"][..],
+        ),
         ("[grid]\nseed = [1, 2]\n", &["grid.seed", "seeds"][..]),
         (
             "[set]\n\"x.plant.mass\" = 0.07\n[grid]\nx__plant__mass = [0.06]\n",
             &["grid.x__plant__mass", "set.x.plant.mass"][..],
         ),
         ("[set]\nk = 1.0\n", &["set.k", "X-Y scenario keys"][..]),
-        ("profile = \"paper\"\n", &["profile", "ideal profile only"][..]),
+        (
+            "profile = \"paper\"\n",
+            &["profile", "ideal profile only"][..],
+        ),
     ] {
         let e = refused(&format!("{head}{tail}"));
         for n in needles {
@@ -366,7 +434,10 @@ fn a_bad_x_y_sweep_is_refused_before_any_run_naming_the_field() {
     }
     // `pid-cc` and X/Y need an X-Y scenario; a name that is no controller is refused at parse.
     let e = refused("scenario = \"tracking\"\ncontroller = \"pid-cc\"\n");
-    assert!(e.contains("controller") && e.contains("X-Y scenarios only"), "{e}");
+    assert!(
+        e.contains("controller") && e.contains("X-Y scenarios only"),
+        "{e}"
+    );
     let e = refused("scenario = \"circle\"\ncontroller = \"lqr\"\n");
     assert!(e.contains("controller") && e.contains("pid-cc"), "{e}");
     // A per-axis pair runs.
@@ -379,11 +450,7 @@ fn a_bad_x_y_sweep_is_refused_before_any_run_naming_the_field() {
 fn cli_x_y_sweep_writes_the_table_and_refuses_logs_before_any_run() {
     let dir = crate::temp_dir("cli-xy-sweep");
     // An X-Y scenario file next to the spec.
-    std::fs::write(
-        dir.join("circle.toml"),
-        circle().to_toml_string().unwrap(),
-    )
-    .unwrap();
+    std::fs::write(dir.join("circle.toml"), circle().to_toml_string().unwrap()).unwrap();
     let spec = dir.join("spec.toml");
     std::fs::write(
         &spec,
