@@ -14,7 +14,7 @@ use std::fmt;
 use std::sync::{Arc, Mutex, PoisonError};
 
 use arrc_core::{MotorInput, Status};
-use arrc_sim::sweep::{Point, PointRow};
+use arrc_sim::sweep::{Point, PointRow, RowScalars, SweepScenario};
 use arrc_sim::{ControllerKind, Estimate, PythonController, Signal, SimController};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -173,7 +173,8 @@ impl SweepController {
     pub const PLACEHOLDER: ControllerKind = ControllerKind::Arc;
 
     /// What `arrc.sweep`'s `controller` argument may be.
-    pub const ARG: &'static str = "a controller name (arc, arrc, arrc-q, dtrc, pid), a \
+    pub const ARG: &'static str =
+        "a controller name (arc, arrc, arrc-q, dtrc, pid; X-Y: pid-cc, X/Y), a \
          callable f(t, y, v, y_d, v_d, a_d) -> u or an object with such a `step` method";
 
     /// `obj` as a Python controller (`None`: a str, the name of a built-in one). An arrc
@@ -264,9 +265,19 @@ impl SweepController {
         let run = || -> arrc_sim::Result<PointRow> {
             // The point's scenario as `run_point` makes it: the (shared) base, then the grid's
             // overrides, in order.
-            let mut scenario = point.profile.apply(point.scenario.load()?);
+            let mut scenario = match point.scenario.load()?.with_profile(point.profile)? {
+                SweepScenario::Axis(s) => (*s).clone(),
+                SweepScenario::Xy(_) => {
+                    return Err(arrc_sim::SimError::Inconsistent {
+                        field: "controller".into(),
+                        reason: "a Python controller sweeps single-axis scenarios only (an \
+                                 X-Y scenario takes controller names: arc, ..., pid-cc, X/Y)"
+                            .into(),
+                    })
+                }
+            };
             for (k, v) in &point.overrides {
-                arrc_sim::apply_override(&mut scenario, point.controller, k, v.clone())?;
+                arrc_sim::apply_override(&mut scenario, Self::PLACEHOLDER, k, v.clone())?;
             }
             let options = arrc_sim::RunOptions {
                 seed: point.seed,
@@ -292,7 +303,12 @@ impl SweepController {
             )?;
             Ok(PointRow {
                 seed: r.scenario.seed,
-                scalars: arrc_sim::RunScalars::new(&r.metrics, r.held, r.saturated, r.rejected),
+                scalars: RowScalars::Axis(arrc_sim::RunScalars::new(
+                    &r.metrics,
+                    r.held,
+                    r.saturated,
+                    r.rejected,
+                )),
             })
         };
         let result = run();

@@ -13,8 +13,11 @@
 
 use std::sync::Arc;
 
-use arrc_sim::sweep::{csv_header, Point, PointRow, Sweep, SweepSpec, MAX_RUNS};
-use arrc_sim::{Cell, ControllerKind, SimError};
+// The planner's controller (a name on both axes, `pid-cc` or `X/Y`), beside the Python one.
+use arrc_sim::sweep::{
+    Point, PointRow, Sweep, SweepController as PlannedController, SweepSpec, MAX_RUNS,
+};
+use arrc_sim::{Cell, SimError};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyString, PyTuple};
@@ -152,11 +155,11 @@ impl PySweepPlan {
             .ok_or_else(|| PyValueError::new_err("argument `scenario`: the path is not UTF-8"))?
             .to_string();
         let python = SweepController::read(controller)?;
-        let controller: ControllerKind = match &python {
-            Some(_) => SweepController::PLACEHOLDER,
+        let controller: PlannedController = match &python {
+            Some(_) => SweepController::PLACEHOLDER.into(),
             None => {
                 let name: String = arg(controller, "controller", SweepController::ARG)?;
-                name.parse().map_err(PySimError)?
+                PlannedController::parse(&name).map_err(PySimError)?
             }
         };
         let profile = crate::convert::profile_arg(profile)?;
@@ -210,7 +213,7 @@ impl PySweepPlan {
     fn controller(&self, py: Python<'_>) -> String {
         match &self.python {
             Some(c) => c.name(py),
-            None => self.sweep.controller().name().to_string(),
+            None => self.sweep.controller().to_string(),
         }
     }
 
@@ -251,7 +254,7 @@ impl PySweepPlan {
     /// `seed`, then the metrics and counts (`SweepPoint.run()` gives `seed` onwards).
     #[getter]
     fn columns(&self) -> Vec<String> {
-        csv_header(self.sweep.keys())
+        self.sweep.header()
     }
 
     /// Run `run` (0 ≤ run < len), a picklable `SweepPoint`.
