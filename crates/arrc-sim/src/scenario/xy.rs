@@ -103,8 +103,12 @@ pub struct AxisSpec {
     /// Disturbances on this axis, summed.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub disturbances: Vec<Disturbance>,
-    /// Faults of this axis (`[[x.faults]]`: a fault names its axis by where it is written).
-    #[serde(skip_serializing_if = "Vec::is_empty")]
+    /// Faults of this axis (`[[x.faults]]`: a fault names its axis by where it is written),
+    /// read one by one as a single axis's (an error names `x.faults[1].t_s`).
+    #[serde(
+        skip_serializing_if = "Vec::is_empty",
+        deserialize_with = "crate::world::faults::deserialize_faults"
+    )]
     pub faults: Vec<Fault>,
     /// This axis's controller settings, `[x.controller.<name>]`.
     #[serde(

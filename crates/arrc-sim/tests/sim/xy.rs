@@ -407,6 +407,12 @@ fn the_example_x_y_scenario_loads_and_its_faults_name_their_axis() {
         .replace("t_s = 3.0", "t_s = -3.0");
     let e = XyScenario::from_toml_str(&text).unwrap_err().to_string();
     assert!(e.contains("y.faults[0]"), "{e}");
+    // A mistyped field is named, at the axis's table, as on a single axis.
+    let text = std::fs::read_to_string(path)
+        .unwrap()
+        .replace("t_s = 3.0", "t_s = \"3\"");
+    let e = XyScenario::from_toml_str(&text).unwrap_err().to_string();
+    assert!(e.contains("[[y.faults]]") && e.contains("faults[0].t_s"), "{e}");
     // A feed rate whose period is no whole number of samples: refused for a learning
     // controller, naming the contour's period.
     let mut s = s;
