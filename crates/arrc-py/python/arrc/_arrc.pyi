@@ -54,7 +54,8 @@ class Controller:
         """Back to the initial state."""
     def output(self, t: float, y: float, v: float, y_d: float, v_d: float, a_d: float) -> float:
         """The u the next ``step`` with these inputs would return, without changing the state
-        (a copy is stepped): for simulators that evaluate outputs several times per sample."""
+        (ARRC forms compute it on their state, without copying their memory; the others step a
+        copy): for simulators that evaluate outputs several times per sample."""
     def get_state(self) -> _F64:
         """The state (estimates, memories, integrators, indices; not the parameters) as a flat
         float64 array: ``set_state`` of a controller built from the same ``params`` continues
@@ -291,8 +292,11 @@ class SimResult:
     """The scenario that ran, as TOML text."""
     scenario_name: str
     controller: str
+    """``arc``, ``arrc``, ...; a Python controller: ``python:<module>.<qualname>`` (as the log's
+    metadata names it)."""
     controller_params: dict[str, Any]
-    """The controller's settings as run (defaults filled in): ``{field: value}``."""
+    """The controller's settings as run (defaults filled in): ``{field: value}``; ``{}`` for a
+    Python controller."""
     seed: int
     held: int
     saturated: int
@@ -324,7 +328,9 @@ class SimResult:
 class Plant:
     """The scenario's plant ((43), or (1) on the first-order system) with its disturbances,
     stepped one sample at a time with the simulator's integrator and zero-order hold. Units:
-    m, m/s, u in V (force / 91 N/V). A scenario with faults raises ``ScenarioError``."""
+    m, m/s, u in V (force / 91 N/V). The scenario's faults act as in ``simulate``:
+    ``actuator-limit`` clips u in ``step``; ``missed`` says that ``simulate`` holds the last u
+    at sample k (the reading faults are ``Sensors``')."""
 
     def __init__(
         self, scenario: _Path, *, seed: Optional[int] = None,
@@ -334,6 +340,11 @@ class Plant:
     samples: int
     k: int
     """Index of the next sample (assignable)."""
+    missed: bool
+    """Whether a ``missed-samples`` fault is active at sample k: ``simulate`` does not step the
+    controller there and holds its last u."""
+    u_limit: Optional[float]
+    """The active ``actuator-limit`` at sample k (V), which ``step`` clips u to; None: none."""
     t: float
     """Time of the next sample, k / sample rate (s)."""
     x1: float
@@ -355,14 +366,17 @@ class Plant:
 
 class Sensors:
     """The scenario's encoder (quantised, noisy) and velocity estimator, seeded as in
-    ``simulate``; on the first-order system y = x, v = 0."""
+    ``simulate``; on the first-order system y = x, v = 0. The scenario's reading faults
+    (``encoder-dropout``, ``encoder-glitch``, ``sensor-stuck``) act at its count ``k``."""
 
     def __init__(
         self, scenario: _Path, *, seed: Optional[int] = None,
         profile: Optional[Literal["ideal", "paper"]] = None, **overrides: Any,
     ) -> None: ...
+    k: int
+    """Index of the next reading (one per ``measure``)."""
     def measure(self, x1: float) -> tuple[float, float]:
-        """One sample of the true position: ``(y, v)``."""
+        """One sample of the true position: ``(y, v)``, with the reading faults of sample k."""
     def measure_array(self, x1: _Arr) -> tuple[_F64, _F64]: ...
     def reset(self) -> None: ...
 
@@ -388,9 +402,18 @@ def simulate(
     the path of the CLI's ``--set``. ``controller`` may also be a controller object (a copy
     runs from its state) or your own: a callable ``f(t, y, v, y_d, v_d, a_d) -> u`` (V) or an
     object with such a ``step``, called once per sample (its result's ``controller`` is
-    ``"python"``; no ``to_mcap``). Unknown names
+    ``"python:<module>.<qualname>"``, its ``controller_params`` ``{}``, ``to_mcap`` writes its
+    log; an exception stops the run at that sample and is raised as it is). Unknown names
     raise ``ValueError`` listing the allowed ones; a trace that does not fit in memory
-    ``MemoryError``."""
+    ``MemoryError``.
+
+    An X-Y scenario (``xy_presets()``: ``"circle"``, ``"figure8"``, or a file with a
+    ``[contour]`` table) returns a ``types.SimpleNamespace`` of both axes instead (``x``,
+    ``y``, ``x_d``, ``y_d``, ``u_x``, ``u_y``, ``contour_error``, ``contour_metrics``, ...);
+    ``controller`` is then a name on both axes, ``"pid-cc"`` or ``"X/Y"``, and ``overrides``
+    are X-Y keys: ``x__plant__mass=0.08``, ``y__sensors__resolution=0.0``, ``x__k=30.0`` (a
+    parameter of the X axis's controller), ``contour__radius=0.02``, ``cross_coupling__kp``
+    (docs/sweeps.md § X-Y keys); an unknown key raises ``arrc.ScenarioError`` naming it."""
 
 def design(
     scenario: _Path,
@@ -412,7 +435,13 @@ def design(
     (49), ``arrc.ParameterError``."""
 
 def presets() -> list[str]:
-    """The scenario preset names."""
+    """The single-axis scenario preset names (``simulate`` returns a ``SimResult``); the X-Y
+    presets are ``xy_presets()``."""
+
+def xy_presets() -> list[str]:
+    """The X-Y scenario preset names, ``["circle", "figure8"]``: ``simulate`` on one of them
+    returns a ``types.SimpleNamespace`` of both axes (``x``, ``y``, ``contour_error``, ...), and
+    ``sweep`` gives the X-Y columns (docs/sweeps.md § X-Y sweeps)."""
 
 def read_mcap(
     path: _Log,
@@ -448,7 +477,7 @@ class SweepPlan:
     def __init__(
         self,
         scenario: _Path,
-        controller: str,
+        controller: Any,
         grid: Optional[dict[str, Any]] = None,
         seeds: Union[None, int, Sequence[int]] = None,
         *,
@@ -470,13 +499,20 @@ class SweepPlan:
     def columns(self) -> list[str]:
         """The table's columns, those of ``arrc-sim sweep``'s CSV: ``run``, the keys, ``seed``,
         the metrics and counts."""
+    @property
+    def controller(self) -> str:
+        """``arc``, ...; a Python controller: ``python:<module>.<qualname>``."""
+    @property
+    def python(self) -> bool:
+        """Whether the controller is a Python one (each run steps a ``copy.deepcopy`` of it
+        with the GIL held)."""
     def task(self, run: int) -> SweepPoint:
         """Run ``run`` (``0 <= run < len(plan)``) as a picklable point."""
 
 class SweepPoint:
     """One run of a sweep, self-contained (its scenario inline); pickles as its TOML text."""
 
-    def __init__(self, index: int, toml: str) -> None: ...
+    def __init__(self, index: int, toml: str, controller: Any = None) -> None: ...
     @property
     def index(self) -> int:
         """The run's index in grid order."""

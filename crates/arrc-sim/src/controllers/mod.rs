@@ -15,6 +15,7 @@ mod arc;
 mod arrc;
 mod cross_coupled;
 mod dtrc;
+mod identity;
 mod pid;
 pub mod settings;
 pub mod typed;
@@ -30,6 +31,7 @@ pub use arc::{ArcSettings, FirstOrderArcSettings, FourierSettings};
 pub use arrc::{ArrcQSettings, ArrcSettings, FirstOrderArrcSettings, RECOMMENDED_Q};
 pub use cross_coupled::CrossCoupling;
 pub use dtrc::{DtrcLoopSettings, DtrcSettings};
+pub use identity::{ControllerRef, PythonController, RunController};
 pub use pid::PidSettings;
 pub use settings::Flat;
 pub use typed::{ControllerSettings, Controllers};
@@ -228,6 +230,14 @@ pub trait SimController: Send + fmt::Debug {
     /// controller's safe output and leaves the estimate entries as they were.
     fn step(&mut self, input: &MotorInput<f64>, out: &mut [f64]) -> Status;
 
+    /// The `u` that [`SimController::step`] would write to `out[0]` for `input`, computed
+    /// without changing the controller (`None`: it has no such path, and a caller steps a copy
+    /// instead). The repetitive controllers have one, so that an output evaluated several
+    /// times a sample (python-control) does not copy their one-period memory.
+    fn output(&self, _input: &MotorInput<f64>) -> Option<f64> {
+        None
+    }
+
     /// Back to the initial state.
     fn reset(&mut self);
 
@@ -245,6 +255,14 @@ pub trait SimController: Send + fmt::Debug {
     /// snapshot restored into a controller built from the same settings continues exactly;
     /// a controller without state visits nothing.
     fn visit_state(&mut self, _v: &mut dyn arrc_core::StateVisitor<f64>) {}
+
+    /// Whether the controller has failed and asks the loop to stop (a Python controller that
+    /// raised): asked only after a held sample ([`Status::HeldNonFinite`]), so the built-in
+    /// controllers' loop pays nothing for it. The loop then stops at once with
+    /// [`SimError::ControllerFailed`].
+    fn failed(&self) -> bool {
+        false
+    }
 }
 
 /// The settings of one controller form: the arrc-core parameters read from a table.
@@ -446,13 +464,27 @@ mod tests {
             b.visit_state(&mut Pass::Write(state.iter()));
             let mut c = a.boxed_clone().unwrap();
             let (mut ob, mut oc) = (out.clone(), out.clone());
+            let mut peeked = 0;
             for k in 1234..3000 {
+                // `output` is the u of the step that follows, and changes nothing (b, stepped
+                // without it, stays equal).
+                let mut nan = input(k);
+                nan.y = f64::NAN;
+                let u = a.output(&input(k));
+                let held = a.output(&nan);
+                peeked += usize::from(u.is_some());
                 a.step(&input(k), &mut out);
+                if let (Some(u), Some(h)) = (u, held) {
+                    assert_eq!(u.to_bits(), out[0].to_bits(), "{} output at {k}", f.kind);
+                    assert_eq!(h, 0.0, "{} held output at {k}", f.kind);
+                }
                 b.step(&input(k), &mut ob);
                 c.step(&input(k), &mut oc);
                 assert_eq!(out[0].to_bits(), ob[0].to_bits(), "{} at {k}", f.kind);
                 assert_eq!(out[0].to_bits(), oc[0].to_bits(), "{} at {k}", f.kind);
             }
+            let repetitive = f.kind == ControllerKind::Arrc || f.kind == ControllerKind::ArrcQ;
+            assert_eq!(peeked > 0, repetitive, "{}", f.kind);
         }
     }
 }

@@ -448,10 +448,10 @@ impl crate::run::closed_loop::RunResult {
     /// writes when the trace holds every sample; every n-th sample when it holds those).
     pub fn write_mcap(&self, path: impl AsRef<Path>, options: &WriteOptions) -> Result<PathBuf> {
         let (signals, estimate) = self.control_layout();
-        let controller_params = self.settings.to_json()?.to_string();
+        let controller_params = self.controller.params_json()?;
         let layout = Layout {
             scenario: &self.scenario,
-            controller: self.controller,
+            controller: self.controller.as_ref(),
             controller_params: &controller_params,
             signals,
             estimate,
@@ -498,7 +498,7 @@ impl XyRunResult {
         let [ax, ay] = [&self.x, &self.y];
         let layout = |a: &'_ crate::run::xy_loop::XyAxisResult, i: usize| Layout {
             scenario: &scenarios[i],
-            controller: a.settings.kind(),
+            controller: a.settings.kind().into(),
             controller_params: &params[i],
             signals: a.signals,
             estimate: a.estimate,

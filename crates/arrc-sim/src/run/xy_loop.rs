@@ -223,7 +223,7 @@ pub fn run_xy(
         .zip(kinds)
         .map(|(((s, ctrl), p), kind)| Layout {
             scenario: s,
-            controller: kind,
+            controller: kind.into(),
             controller_params: p,
             signals: ctrl.signals(),
             estimate: ctrl.estimate(),
