@@ -860,7 +860,6 @@ fn cmd_sweep(
 ) -> Result<(), SimError> {
     use arrc_sim::sweep::{write_csv, write_csv_file, Sweep, SweepOptions};
     let sweep = Sweep::from_file(spec)?;
-    sweep.check_logs(logs.as_deref())?;
     let total = sweep.len();
     let pb = std::io::stderr().is_terminal().then(|| {
         let pb = ProgressBar::new(total as u64);

@@ -402,6 +402,18 @@ impl XyLogSink {
     }
 }
 
+impl From<LogSink> for XyLogSink {
+    /// The same file and options, for an X-Y run (a sink is only given its layout, and its
+    /// file created, when the run begins).
+    fn from(sink: LogSink) -> Self {
+        Self {
+            file: sink.file,
+            axes: Default::default(),
+            contour_topic: 0,
+        }
+    }
+}
+
 impl XySink for XyLogSink {
     fn begin(&mut self, layout: &XyLayout<'_>) -> Result<()> {
         let s = layout.scenario;

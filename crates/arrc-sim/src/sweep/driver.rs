@@ -93,7 +93,6 @@ impl Sweep {
 
     fn run_inner(&self, options: &SweepOptions<'_>) -> Result<(Vec<SweepRow>, Option<SimError>)> {
         let jobs = self.worker_threads(options.jobs)?;
-        self.check_logs(options.logs.as_deref())?;
         if let Some(dir) = &options.logs {
             std::fs::create_dir_all(dir).map_err(|source| SimError::Io {
                 action: "cannot create the log folder",

@@ -65,8 +65,8 @@
 //! A spec whose scenario is an X-Y one (`circle`, `figure8`, a file with `[contour]`) runs
 //! [`run_xy`](crate::run_xy) for every point: `controller` may also be `pid-cc` or `X/Y`
 //! ([`SweepController`]), the keys are those of [`apply_xy_override`](crate::apply_xy_override)
-//! (`x.plant.mass`, `y.k`, `contour.radius`), the profile is the ideal one, and per-run logs
-//! are refused ([`Sweep::check_logs`]) until X-Y runs write them.
+//! (`x.plant.mass`, `y.k`, `contour.radius`), the profile is the ideal one, and a per-run log
+//! (`--logs`) is the run's X-Y log ([`XyLogSink`](crate::XyLogSink): both axes and the contour).
 //!
 //! # The table
 //!

@@ -312,14 +312,6 @@ impl Sweep {
         h
     }
 
-    /// Refuses per-run logs where they are not written (X-Y sweeps, for now).
-    pub fn check_logs(&self, logs: Option<&Path>) -> Result<()> {
-        match logs {
-            Some(_) if self.is_xy() => Err(super::subject::no_xy_logs()),
-            _ => Ok(()),
-        }
-    }
-
     /// Each grid key's values, in the order of [`Sweep::keys`].
     pub fn values(&self) -> &[Vec<toml::Value>] {
         &self.values

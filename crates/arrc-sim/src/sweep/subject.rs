@@ -8,7 +8,7 @@ use std::sync::Arc;
 use crate::controllers::ControllerKind;
 use crate::error::{one_line, Result, SimError};
 use crate::run::closed_loop::{run_with, Recording, RunOptions};
-use crate::run::log_sink::LogSink;
+use crate::run::log_sink::{LogSink, XyLogSink};
 use crate::run::metrics::RunScalars;
 use crate::run::xy_loop::{run_xy, XyControllers, XyRecording, CROSS_COUPLED_PD};
 use crate::scenario::overrides::{apply_override, apply_xy_override};
@@ -206,15 +206,22 @@ impl SweepScenario {
                 Ok((row, log.map(LogSink::finish)))
             }
             SweepScenario::Xy(s) => {
-                if log.is_some() {
-                    return Err(no_xy_logs());
-                }
+                // The run's log file, written as an X-Y log (both axes and the contour).
+                let mut log = log.map(XyLogSink::from);
+                let mut progress = progress;
                 let r = run_xy(
                     s,
                     controller.xy(),
                     options,
                     XyRecording {
-                        progress,
+                        // A reborrow for this run only (the log is borrowed as long).
+                        progress: progress
+                            .as_mut()
+                            .map(|p| &mut **p as &mut dyn FnMut(u64, u64) -> bool),
+                        sinks: log
+                            .iter_mut()
+                            .map(|l| l as &mut dyn crate::run::sink::XySink)
+                            .collect(),
                         ..XyRecording::default()
                     },
                 )?;
@@ -234,18 +241,8 @@ impl SweepScenario {
                         y: axis(&r.y),
                     },
                 };
-                Ok((row, None))
+                Ok((row, log.map(XyLogSink::finish)))
             }
         }
-    }
-}
-
-/// The refusal of per-run logs in an X-Y sweep.
-pub(crate) fn no_xy_logs() -> SimError {
-    SimError::Inconsistent {
-        field: "logs".into(),
-        reason: "per-run MCAP logs of X-Y sweeps are not written yet; run the sweep without \
-                 --logs (the table has every run's metrics)"
-            .into(),
     }
 }

@@ -447,7 +447,7 @@ fn a_bad_x_y_sweep_is_refused_before_any_run_naming_the_field() {
 }
 
 #[test]
-fn cli_x_y_sweep_writes_the_table_and_refuses_logs_before_any_run() {
+fn cli_x_y_sweep_writes_the_table_and_each_runs_x_y_log() {
     let dir = crate::temp_dir("cli-xy-sweep");
     // An X-Y scenario file next to the spec.
     std::fs::write(dir.join("circle.toml"), circle().to_toml_string().unwrap()).unwrap();
@@ -475,7 +475,7 @@ fn cli_x_y_sweep_writes_the_table_and_refuses_logs_before_any_run() {
         "{table}"
     );
     assert!(lines[1].starts_with("0,20.0,0,0,") && lines[2].starts_with("1,40.0,0,0,"));
-    // --logs: refused before any run; no folder, the table as it was.
+    // --logs: each run's X-Y log, the same bytes as `arrc-sim run --out` of that run alone.
     let logs = dir.join("logs");
     let o = cli()
         .arg("sweep")
@@ -486,10 +486,28 @@ fn cli_x_y_sweep_writes_the_table_and_refuses_logs_before_any_run() {
         .arg(&logs)
         .output()
         .unwrap();
-    assert!(!o.status.success());
-    let err = String::from_utf8(o.stderr).unwrap();
-    assert_eq!(err.lines().count(), 1, "{err}");
-    assert!(err.contains("logs") && err.contains("X-Y"), "{err}");
-    assert!(!logs.exists());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(std::fs::read_to_string(&out).unwrap(), table);
+    for (run, k) in [(0, "20.0"), (1, "40.0")] {
+        let log = logs.join(arrc_sim::sweep::log_file_name(run, 2));
+        let alone = dir.join(format!("alone-{run}.mcap"));
+        let o = cli()
+            .arg("run")
+            .arg("--scenario")
+            .arg(dir.join("circle.toml"))
+            .args(["--controller", "arrc-q", "--duration", "0.3", "--seed", "0"])
+            .args(["--set", &format!("x.k={k}"), "--out"])
+            .arg(&alone)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let bytes = std::fs::read(&log).unwrap();
+        assert!(
+            bytes == std::fs::read(&alone).unwrap(),
+            "run {run}: {log:?}"
+        );
+        let meta =
+            arrc_mcap::read_metadata_bytes(&bytes, &arrc_mcap::ReadLimits::default()).unwrap();
+        assert_eq!(meta["arrc"]["stage"], "xy");
+    }
 }
