@@ -188,7 +188,6 @@ fn main() -> ExitCode {
                 duration_s: duration,
             },
             &set,
-            &[],
             profile,
             out.as_deref(),
             &log,
@@ -521,24 +520,16 @@ fn is_xy(name: &str) -> bool {
 
 /// `arrc-sim run` on an X-Y scenario: the per-revolution contour table and each axis's
 /// metrics, the run streamed to the MCAP log `out` if given. `set` are X-Y overrides
-/// (`x.plant.mass=0.1`, `contour.radius=0.02`); `refused` names the single-axis options given
-/// that X-Y runs do not take yet.
+/// (`x.plant.mass=0.1`, `contour.radius=0.02`).
 fn cmd_run_xy(
     name: &str,
     controllers: XyControllers,
     options: RunOptions,
     set: &[String],
-    refused: &[Option<&str>],
     profile: Profile,
     out: Option<&Path>,
     log: &LogArgs,
 ) -> Result<(), SimError> {
-    if let Some(flag) = refused.iter().flatten().next() {
-        return Err(SimError::Inconsistent {
-            field: (*flag).into(),
-            reason: "not available for X-Y scenarios yet".into(),
-        });
-    }
     if profile != Profile::Ideal {
         return Err(SimError::Inconsistent {
             field: "--profile".into(),
