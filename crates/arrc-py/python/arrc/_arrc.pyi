@@ -409,7 +409,9 @@ def simulate(
 
     An X-Y scenario (``xy_presets()``: ``"circle"``, ``"figure8"``, or a file with a
     ``[contour]`` table) returns a ``types.SimpleNamespace`` of both axes instead (``x``,
-    ``y``, ``x_d``, ``y_d``, ``u_x``, ``u_y``, ``contour_error``, ``contour_metrics``, ...);
+    ``y``, ``x_d``, ``y_d``, ``u_x``, ``u_y``, ``contour_error``, ``contour_metrics``, ...,
+    and ``to_mcap(path, compression=, precision=)``: the X-Y log, the bytes of
+    ``arrc-sim run --out``);
     ``controller`` is then a name on both axes, ``"pid-cc"`` or ``"X/Y"``, and ``overrides``
     are X-Y keys: ``x__plant__mass=0.08``, ``y__sensors__resolution=0.0``, ``x__k=30.0`` (a
     parameter of the X axis's controller), ``contour__radius=0.02``, ``cross_coupling__kp``
