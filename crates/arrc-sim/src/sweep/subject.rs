@@ -53,6 +53,15 @@ impl SweepController {
         (self.0 == XyControllers::both(self.0.x)).then_some(self.0.x)
     }
 
+    /// [`SweepController::kind`], or the error of a single-axis scenario given `pid-cc` or
+    /// `X/Y`.
+    pub fn axis_kind(self) -> Result<ControllerKind> {
+        self.kind().ok_or_else(|| SimError::Inconsistent {
+            field: "controller".into(),
+            reason: format!("`{self}` runs on X-Y scenarios only"),
+        })
+    }
+
     /// The controllers of an X-Y run.
     pub fn xy(self) -> XyControllers {
         self.0
@@ -153,10 +162,7 @@ impl SweepScenario {
     ) -> Result<()> {
         match self {
             SweepScenario::Axis(s) => {
-                let kind = controller.kind().ok_or_else(|| SimError::Inconsistent {
-                    field: "controller".into(),
-                    reason: format!("`{controller}` runs on X-Y scenarios only"),
-                })?;
+                let kind = controller.axis_kind()?;
                 apply_override(Arc::make_mut(s), kind, key, value)
             }
             SweepScenario::Xy(s) => {
@@ -177,10 +183,7 @@ impl SweepScenario {
     ) -> Result<(PointRow, Option<Result<PathBuf>>)> {
         match self {
             SweepScenario::Axis(s) => {
-                let kind = controller.kind().ok_or_else(|| SimError::Inconsistent {
-                    field: "controller".into(),
-                    reason: format!("`{controller}` runs on X-Y scenarios only"),
-                })?;
+                let kind = controller.axis_kind()?;
                 let mut log = log;
                 let mut progress = progress;
                 let mut recording = Recording {

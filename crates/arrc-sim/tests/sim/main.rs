@@ -30,6 +30,17 @@ pub fn temp_dir(name: &str) -> std::path::PathBuf {
     dir
 }
 
+/// Mounts a 64 KiB tmpfs on `dir` (a disk that fills at once); `false` where mounting is not
+/// allowed (not root), and the caller's disk-full case is then skipped with a message.
+pub fn mount_small_tmpfs(dir: &std::path::Path) -> bool {
+    std::process::Command::new("mount")
+        .args(["-t", "tmpfs", "-o", "size=64k", "tmpfs"])
+        .arg(dir)
+        .stderr(std::process::Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success())
+}
+
 /// |a − b| ≤ tol · max(|a|, |b|, floor).
 pub fn close(a: f64, b: f64, tol: f64, floor: f64) -> bool {
     (a - b).abs() <= tol * a.abs().max(b.abs()).max(floor)

@@ -192,13 +192,7 @@ fn concurrent_writers_leave_one_complete_log() {
 #[test]
 fn disk_full_is_an_io_error_naming_the_path_and_leaves_nothing() {
     let dir = temp_dir("mcap_safe_full");
-    let mounted = Command::new("mount")
-        .args(["-t", "tmpfs", "-o", "size=64k", "tmpfs"])
-        .arg(&dir)
-        .stderr(std::process::Stdio::null())
-        .status()
-        .is_ok_and(|s| s.success());
-    if !mounted {
+    if !crate::mount_small_tmpfs(&dir) {
         eprintln!("SKIPPED: cannot mount a tmpfs (not root?): disk-full case not tested");
         return;
     }

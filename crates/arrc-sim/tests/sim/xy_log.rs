@@ -369,13 +369,7 @@ fn an_interrupted_x_y_run_leaves_nothing() {
 #[test]
 fn a_full_disk_fails_the_x_y_log_and_leaves_nothing() {
     let dir = crate::temp_dir("xy-log-full");
-    let mounted = Command::new("mount")
-        .args(["-t", "tmpfs", "-o", "size=64k", "tmpfs"])
-        .arg(&dir)
-        .stderr(std::process::Stdio::null())
-        .status()
-        .is_ok_and(|s| s.success());
-    if !mounted {
+    if !crate::mount_small_tmpfs(&dir) {
         eprintln!("SKIPPED: cannot mount a tmpfs (not root?): disk-full case not tested");
         return;
     }
