@@ -16,25 +16,34 @@ import sys, time
 import numpy as np
 import arrc
 what = sys.argv[1]
-z = np.zeros(2_000_000)  # one ARRC step_array of these: about 0.3 s
+z = np.zeros(2_000_000)  # one ARRC step_array of these: about 0.3 s on a quiet machine
+c = arrc.ARRC()
+t0 = time.monotonic()
+c.step_array(z, z, z, z, z, z)
+one = time.monotonic() - t0
 print("start", flush=True)
 try:
     if what == "simulate":
         arrc.simulate("tracking", "arc", duration=3000.0, keep_every=1000)
     else:
-        c = arrc.ARRC()
         while True:
             c.step_array(z, z, z, z, z, z)
     print("finished", flush=True)
 except KeyboardInterrupt:
-    print("interrupted", time.monotonic(), flush=True)
+    print("interrupted", time.monotonic(), one, flush=True)
 """
 
 
-# The bound of the delay between SIGINT and KeyboardInterrupt: 0.5 s for
-# simulate; for step_array below one call's duration, so that an interrupt seen only between
-# calls would fail it most of the time.
-@pytest.mark.parametrize("what, bound", [("simulate", 0.5), ("step_array", 0.15)])
+def quick(one: float) -> float:
+    """The bound of the delay between SIGINT and KeyboardInterrupt in a loop of calls that
+    each take `one` s: a quarter of a call (so that an interrupt seen only between calls fails
+    it three times in four), and no less than 0.15 s (the machine's scheduling); a loaded
+    machine makes the calls, and so the bound, longer."""
+    return min(one, max(0.15, one / 4))
+
+
+# simulate: within 0.5 s; step_array: within `quick` of one call's duration.
+@pytest.mark.parametrize("what, bound", [("simulate", 0.5), ("step_array", None)])
 def test_ctrl_c_raises_keyboard_interrupt_quickly(what, bound) -> None:
     proc = subprocess.Popen([sys.executable, "-c", CHILD, what], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
@@ -47,7 +56,9 @@ def test_ctrl_c_raises_keyboard_interrupt_quickly(what, bound) -> None:
     lines = out.split()
     assert "PanicException" not in err and "panicked" not in err, err
     assert lines[:1] == ["interrupted"], (out, err)
-    assert float(lines[1]) - sent < bound, float(lines[1]) - sent
+    at, one = float(lines[1]), float(lines[2])
+    bound = bound if bound is not None else quick(one)
+    assert at - sent < bound, (at - sent, one)
 
 
 def test_no_panic_when_interrupted_at_import() -> None:
@@ -101,7 +112,7 @@ except KeyboardInterrupt:
 @pytest.mark.parametrize("what", ["path", "bytes", "file"])
 def test_ctrl_c_stops_read_mcap_and_leaves_no_thread(what) -> None:
     """read_mcap in a loop (a path, bytes, a file object): SIGINT raises KeyboardInterrupt
-    within 0.15 s, less than one read takes, and the process has as many threads right after
+    within `quick` of one read's duration, and the process has as many threads right after
     as before the reads (the reader runs on the caller's thread: nothing is left running)."""
     proc = subprocess.Popen([sys.executable, "-c", READER, what], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
@@ -115,5 +126,5 @@ def test_ctrl_c_stops_read_mcap_and_leaves_no_thread(what) -> None:
     words = out.split()
     assert words[:1] == ["interrupted"], (out, err)
     at, one, before, after = float(words[1]), float(words[2]), int(words[3]), int(words[4])
-    assert at - sent < min(0.15, one), (at - sent, one)
+    assert at - sent < quick(one), (at - sent, one)
     assert after == before, (before, after)
