@@ -54,13 +54,14 @@ pub fn apply_override(
     if path.iter().any(|p| p.is_empty()) {
         return Err(bad_key(key, controller, &names));
     }
+    let given = given_value(&value);
     let mut root = toml::Table::try_from(&*scenario)?;
     insert_at(&mut root, &path, value).ok_or_else(|| bad_key(key, controller, &names))?;
     // The controller's parameter names help only when a one-level key is no scenario field
     // (a mistyped parameter), not with a bad value (a fault's type error is about the fault).
     let top_level = path.len() == 1;
     *scenario = Scenario::from_table_with(root, |e| {
-        let reason = crate::error::one_line(&e.to_string());
+        let reason = value_reason(&e, &given);
         SimError::Inconsistent {
             field: shown(key),
             reason: if top_level && e.message().starts_with("unknown field") {
@@ -115,6 +116,7 @@ pub fn apply_xy_override(
             return set_on_axis(scenario, controllers, axis, key, rest, value);
         }
     }
+    let given = given_value(&value);
     let mut root = toml::Table::try_from(&*scenario)?;
     insert_at(&mut root, &path, value).ok_or_else(|| bad_xy_key(key))?;
     // The list of X-Y keys helps when the first level is no field (`kp`, `z.plant.mass`).
@@ -123,7 +125,7 @@ pub fn apply_xy_override(
         path.first().copied().unwrap_or_default()
     );
     *scenario = XyScenario::from_table_with(root, |e| {
-        let reason = crate::error::one_line(&e.to_string());
+        let reason = value_reason(&e, &given);
         SimError::Inconsistent {
             field: shown(key),
             reason: if e.message().starts_with(&unknown_first) {
@@ -224,6 +226,22 @@ pub fn set_parameter(
 
 /// `key` as an error shows it: on one line (a key with a line break, found by fuzzing, made
 /// the message two lines) and elided past 100 characters.
+/// The value given to an override, as an error shows it (`integer 4`).
+fn given_value(value: &toml::Value) -> String {
+    crate::error::elide(&format!("{} {value}", value.type_str()), 100)
+}
+
+/// The reason of a parse error of an override's value. toml reads a non-string where a name
+/// (`plant.integrator`, `system`) is wanted as "invalid type: unit variant, expected string
+/// only", which names neither what was given nor what is wanted: that one is said again.
+fn value_reason(e: &toml::de::Error, given: &str) -> String {
+    if e.message().contains("unit variant, expected string only") {
+        format!("expected a name (a string), got {given}")
+    } else {
+        crate::error::one_line(&e.to_string())
+    }
+}
+
 fn shown(key: &str) -> String {
     crate::error::elide(key, 100)
 }

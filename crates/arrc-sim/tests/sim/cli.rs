@@ -231,6 +231,44 @@ fn absurd_magnitudes_are_refused_with_the_field_and_its_range() {
     }
 }
 
+/// A number or a boolean where a name is wanted (`plant.integrator`, `system`, an X-Y axis's
+/// `x.plant.integrator`) is refused naming the key, what was given and that a name is wanted
+/// (toml alone says "invalid type: unit variant, expected string only").
+#[test]
+fn a_non_string_where_a_name_is_wanted_says_what_was_given() {
+    for (scenario, set, key, given) in [
+        (
+            "tracking",
+            "plant.integrator=4",
+            "`plant.integrator`",
+            "integer 4",
+        ),
+        ("tracking", "system=4.5", "`system`", "float 4.5"),
+        (
+            "circle",
+            "x.plant.integrator=true",
+            "`x.plant.integrator`",
+            "boolean true",
+        ),
+    ] {
+        let err = stderr_of(&[
+            "run",
+            "--scenario",
+            scenario,
+            "--controller",
+            "arc",
+            "--set",
+            set,
+        ]);
+        assert!(
+            err.contains(key) && err.contains("expected a name") && err.contains(given),
+            "{set}: {err}"
+        );
+        assert!(!err.contains("unit variant"), "{err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+    }
+}
+
 #[test]
 fn a_toml_error_is_one_line_with_the_reason_first_and_a_huge_input_is_not_echoed() {
     let dir = crate::temp_dir("cli-toml-errors");
