@@ -56,3 +56,5 @@ def test_a_bad_integrator_names_the_field(bad: object) -> None:
     assert isinstance(e.value, ValueError)
     if isinstance(bad, str):
         assert "rk4x4" in str(e.value) and "adaptive" in str(e.value), str(e.value)
+    else:
+        assert "expected a name (a string), got integer 4" in str(e.value), str(e.value)
