@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 hypothesis = pytest.importorskip("hypothesis")
-from hypothesis import HealthCheck, assume, given, settings  # noqa: E402
+from hypothesis import HealthCheck, assume, example, given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 from hypothesis.extra import numpy as hnp  # noqa: E402
 
@@ -37,7 +37,7 @@ def names_a_field(msg: str, keys) -> bool:
     """The message names a keyword passed, or (for a consistency error such as `a` against
     `nominal_damping`, or `plant.substeps` against `sample_rate_hz`) the field it refuses."""
     named = any(k.split("__")[-1] in msg for k in keys)
-    return named or re.search(r"`[A-Za-z_][\w.]*`", msg) is not None
+    return named or re.search(r"`[A-Za-z_][\w.-]*`", msg) is not None
 
 
 def confusing(msg: str) -> bool:
@@ -279,6 +279,8 @@ def overrides(draw):
 
 @settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(overrides())
+@example(("tracking", "arrc-q", {"period_s": 4000}))  # a memory past the limit: names period_s
+@example(("tracking", "dtrc", {"period_s": 4000}))
 def test_simulate_overrides_of_any_value(case) -> None:
     scenario, controller, kw = case
     assume("sample_rate_hz" not in kw or not isinstance(kw["sample_rate_hz"], (int, float))

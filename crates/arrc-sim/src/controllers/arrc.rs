@@ -94,6 +94,15 @@ fn slots(name: &str, info: &LoopInfo, decimation: usize) -> Result<usize> {
     Ok(n / decimation)
 }
 
+/// Where an ARRC memory's length comes from, as a refusal says it.
+fn sized_by(info: &LoopInfo, decimation: usize) -> String {
+    format!(
+        "period_s = {} s at {} Hz / decimation = {decimation}",
+        info.period_s,
+        1.0 / info.ts
+    )
+}
+
 impl Settings for ArrcSettings {
     fn defaults() -> Self {
         ArrcParams::default()
@@ -103,7 +112,11 @@ impl Settings for ArrcSettings {
     }
     fn build(&self, name: &str, info: &LoopInfo) -> Result<Box<dyn SimController>> {
         let len = self.storage_len(slots(name, info, self.decimation)?);
-        let storage = memory(&format!("controller.{name}.decimation"), len)?;
+        let storage = memory(
+            &format!("controller.{name}.decimation"),
+            len,
+            &sized_by(info, self.decimation),
+        )?;
         let c = Arrc::new(*self, storage).map_err(|e| core_err(name, e))?;
         Ok(Box::new(MotorArrc(c)))
     }
@@ -154,7 +167,11 @@ impl Settings for FirstOrderArrcSettings {
     }
     fn build(&self, name: &str, info: &LoopInfo) -> Result<Box<dyn SimController>> {
         let len = self.storage_len(slots(name, info, self.decimation)?);
-        let storage = memory(&format!("controller.{name}.decimation"), len)?;
+        let storage = memory(
+            &format!("controller.{name}.decimation"),
+            len,
+            &sized_by(info, self.decimation),
+        )?;
         let c = FirstOrderArrc::new(*self, storage).map_err(|e| core_err(name, e))?;
         Ok(Box::new(FoArrc(c)))
     }

@@ -60,7 +60,11 @@ impl Settings for DtrcSettings {
             integral_limit: l.integral_limit.unwrap_or(matched.integral_limit),
             ..matched
         };
-        let storage = memory(&format!("controller.{name}.n"), n)?;
+        let sized_by = match l.n {
+            Some(_) => "the `n` given".to_string(),
+            None => format!("period_s = {} s at {} Hz", info.period_s, 1.0 / info.ts),
+        };
+        let storage = memory(&format!("controller.{name}.n"), n, &sized_by)?;
         let c = DtrcLoop::new(baseline, *p, storage).map_err(|e| core_err(name, e))?;
         Ok(Box::new(Dtrc(c)))
     }

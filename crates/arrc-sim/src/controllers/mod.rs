@@ -194,14 +194,16 @@ impl LoopInfo {
 pub const MAX_MEMORY: usize = 10_000_000;
 
 /// A zeroed memory of `len` samples, refused above [`MAX_MEMORY`] or when it cannot be had.
-pub(crate) fn memory(field: &str, len: usize) -> Result<Vec<f64>> {
+/// `sized_by` says where `len` comes from (`period_s = 4000 s at 10000 Hz / decimation = 4`),
+/// so that the refusal also names the keys that set it.
+pub(crate) fn memory(field: &str, len: usize, sized_by: &str) -> Result<Vec<f64>> {
     let refuse = |why: String| SimError::Inconsistent {
         field: field.into(),
         reason: why,
     };
     if len > MAX_MEMORY {
         return Err(refuse(format!(
-            "a memory of {len} samples; allowed at most {MAX_MEMORY}"
+            "a memory of {len} samples ({sized_by}); allowed at most {MAX_MEMORY}"
         )));
     }
     let mut v = Vec::new();

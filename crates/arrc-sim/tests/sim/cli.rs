@@ -269,6 +269,30 @@ fn a_non_string_where_a_name_is_wanted_says_what_was_given() {
     }
 }
 
+/// A period whose repetitive memory is past the limit (ARRC's slots, DTRC's delay line) is
+/// refused naming the controller's key and the `period_s` that sized it.
+#[test]
+fn a_memory_past_the_limit_names_the_period_that_sized_it() {
+    for (controller, key) in [
+        ("arrc-q", "`controller.arrc-q.decimation`"),
+        ("dtrc", "`controller.dtrc.n`"),
+    ] {
+        let err = stderr_of(&[
+            "run",
+            "--scenario",
+            "tracking",
+            "--controller",
+            controller,
+            "--set",
+            "period_s=4000",
+        ]);
+        assert!(
+            err.contains(key) && err.contains("period_s = 4000 s at 10000 Hz"),
+            "{controller}: {err}"
+        );
+    }
+}
+
 #[test]
 fn a_toml_error_is_one_line_with_the_reason_first_and_a_huge_input_is_not_echoed() {
     let dir = crate::temp_dir("cli-toml-errors");
