@@ -168,3 +168,128 @@ fn adaptive_moves_the_paper_tables_final_errors_by_at_most_2_percent_or_a_count(
         "moved by more than 2 % and a count: {failed:?}"
     );
 }
+
+/// The true position x1 at the end of every sample when the plant of `s`, integrated by
+/// `integrator` with `substeps`, is driven open loop by the inputs and disturbances of the
+/// `recorded` run, one pair a sample: [`Plant::step`](arrc_sim::Plant) exactly as the closed
+/// loop calls it (`Axis::advance`: the disturbance `d` at `t_k` and the input `u_applied`, after
+/// saturation and an active `actuator-limit`, both held over the sample). At the start of every
+/// `window` samples the state is set back to the recorded one (`x1`, `x2`), so that an error of
+/// integration has at most `window` samples to grow: open loop the position is an integrator
+/// and the sticking near a reversal is sensitive to the velocity, so over a whole run an open
+/// loop drifts (measured: by up to 0.17 m between `rk4x4` and RK4 with 64 sub-steps).
+fn replay(
+    s: &Scenario,
+    integrator: Integrator,
+    substeps: u32,
+    recorded: &RunResult,
+    window: usize,
+) -> Vec<f64> {
+    let signal = |name| recorded.trace.signal(name).unwrap();
+    let (u, d, x1, x2) = (signal("u_applied"), signal("d"), signal("x1"), signal("x2"));
+    let mut s = s.clone();
+    s.plant.integrator = integrator;
+    s.plant.substeps = substeps;
+    let mut plant = s.build_plant().unwrap();
+    let ts = s.sample_time();
+    (0..u.len())
+        .map(|k| {
+            if k % window == 0 {
+                plant.set_state(x1[k], x2[k]);
+            }
+            plant.step(u[k], d[k], ts).x1
+        })
+        .collect()
+}
+
+/// max over the samples of |a − b|.
+fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    a.iter()
+        .zip(b)
+        .fold(0.0_f64, |m, (p, q)| m.max((p - q).abs()))
+}
+
+/// Window of samples up to which the replay is within 1 nm of `rk4x4` (0.1 s at 10 kHz).
+const REPLAY_WINDOW: usize = 1000;
+
+/// Every motor experiment on both profiles, with the encoder's quantisation off (`exact`) or
+/// on, run closed loop with `rk4x4`, then its inputs replayed ([`replay`]) in each of
+/// `windows` (samples; 0 = the whole run) with `adaptive`, `rk4x4` and RK4 over 64 sub-steps.
+/// Prints, per window, adaptive's distance to RK4x64, rk4x4's to RK4x64 and adaptive's to
+/// rk4x4 (max over the samples of |Δx1|, m), and returns the rows where adaptive is farther
+/// than 1 nm from `rk4x4` within a window of at most [`REPLAY_WINDOW`] samples.
+fn replay_rows(exact: bool, windows: &[usize]) -> Vec<String> {
+    let mut failed = Vec::new();
+    let mut worst = vec![(0.0_f64, 0.0_f64, 0.0_f64); windows.len()];
+    for profile in Profile::ALL {
+        for e in motor_experiments() {
+            let s = scenario(&e, profile, Integrator::Rk4x4, 4, exact);
+            let closed = sim(&s, &e);
+            let x1 = closed.trace.signal("x1").unwrap();
+            let row = format!("{profile:?} {} {}", e.scenario, e.label);
+            let mut line = format!(
+                "{:<5} {:<16} {:<12}",
+                format!("{profile:?}"),
+                e.scenario,
+                e.label
+            );
+            for (&w, worst) in windows.iter().zip(&mut worst) {
+                let window = if w == 0 { x1.len() } else { w };
+                let rk4x4 = replay(&s, Integrator::Rk4x4, 4, &closed, window);
+                assert!(
+                    rk4x4[..x1.len() - 1] == x1[1..],
+                    "{row}: the replay is not the closed loop's plant",
+                );
+                let adaptive = replay(&s, Integrator::Adaptive, 4, &closed, window);
+                let reference = replay(&s, Integrator::Rk4x4, 64, &closed, window);
+                let to_ref = max_abs_diff(&adaptive, &reference);
+                let rk4x4_to_ref = max_abs_diff(&rk4x4, &reference);
+                let to_rk4x4 = max_abs_diff(&adaptive, &rk4x4);
+                line += &format!(" | {w}: {to_ref:.1e} {rk4x4_to_ref:.1e} {to_rk4x4:.1e}");
+                if window <= REPLAY_WINDOW && to_rk4x4 > 1e-9 {
+                    failed.push(format!("{row} (window {window})"));
+                }
+                *worst = (
+                    worst.0.max(to_ref),
+                    worst.1.max(rk4x4_to_ref),
+                    worst.2.max(to_rk4x4),
+                );
+            }
+            println!("{line}");
+        }
+    }
+    for (w, (a, b, c)) in windows.iter().zip(worst) {
+        println!(
+            "worst, window {w}: adaptive to RK4x64 {a:.2e} m, rk4x4 to RK4x64 {b:.2e} m, \
+             adaptive to rk4x4 {c:.2e} m"
+        );
+    }
+    failed
+}
+
+/// The accuracy of the integrator itself, where it is well defined: no feedback to amplify
+/// a difference of rounding. With the encoder's quantisation off, the inputs of every motor
+/// experiment's `rk4x4` closed loop on both profiles are replayed open loop through
+/// [`Plant::step`](arrc_sim::Plant) from the recorded state every 1, 10 and 1000 samples:
+/// `adaptive` is within 1 nm of `rk4x4` (measured: at most 1.2e-12 m). Printed beside it:
+/// both against RK4 with 64 sub-steps, where `rk4x4` itself is farther than 1 nm on most rows
+/// after 10 samples (its sub-step is 1.2 times the friction sign's time constant, so the
+/// sticking near a reversal is integrated to a few %), and `adaptive`, which integrates those
+/// samples exactly as `rk4x4`, as far (docs/model.md § Plant). About 25 s.
+#[test]
+fn replayed_inputs_adaptive_x1_is_within_1_nm_of_rk4x4() {
+    let failed = replay_rows(true, &[1, 10, REPLAY_WINDOW]);
+    assert!(failed.is_empty(), "over 1 nm from rk4x4: {failed:?}");
+}
+
+/// As [`replayed_inputs_adaptive_x1_is_within_1_nm_of_rk4x4`] with the 1 µm encoder on,
+/// and with windows up to the whole run (printed only beyond [`REPLAY_WINDOW`]: open loop, two
+/// integrators drift apart). About 90 s:
+/// `cargo test --test integrator replayed -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn replayed_inputs_with_the_encoder_and_long_windows() {
+    let failed = replay_rows(false, &[1, 10, 100, REPLAY_WINDOW, 10_000, 0]);
+    assert!(failed.is_empty(), "over 1 nm from rk4x4: {failed:?}");
+}
