@@ -10,7 +10,7 @@
 //! background thread, fsync and rename at the end), into the system temp folder.
 //!
 //! Every case runs with each plant integrator (`plant.integrator`, the last part of its name:
-//! `adaptive`, the default, and `rk4x4`), so the two are compared side by side in one run.
+//! `rk4x4`, the default, and `adaptive`), so the two are compared side by side in one run.
 //!
 //! Group `sim_parts`: the per-sample pieces of that loop alone (the plant's step with each
 //! integrator, sensors, reference, one logged sample), to explain where the closed-loop time goes.

@@ -20,7 +20,10 @@ use std::process::{Command, ExitCode};
 
 use arrc::core::projection::project_step;
 use arrc::core::{MotorInput, Real};
-use arrc::sim::{run, ControllerKind, Hooks, RunOptions, Scenario};
+use arrc::sim::{
+    run, run_with, ControllerKind, Hooks, Integrator, LogOptions, LogSink, Recording, RunOptions,
+    Scenario,
+};
 
 mod common;
 use common::{arc_fourier, arc_motor, arrc, dtrc, motor_inputs, proj_case, INPUTS, TS};
@@ -83,6 +86,46 @@ fn sim_case(samples: usize, kind: ControllerKind) {
             Err(e) => panic!("run: {e}"),
         }
     });
+}
+
+/// `samples` samples of the `tracking` loop with `plant.integrator = integrator`, keeping no
+/// trace (the CLI's `run` without `--out`), or streaming every sample to an MCAP log when
+/// `logged` (the CLI's `run --out`; its zstd compression runs on a second thread, which the
+/// region does not count: only the encoding and the hand-over on the loop's thread are).
+fn integrator_case(samples: usize, kind: ControllerKind, integrator: Integrator, logged: bool) {
+    let mut scenario = match Scenario::preset("tracking") {
+        Ok(s) => s,
+        Err(e) => panic!("tracking preset: {e}"),
+    };
+    scenario.plant.integrator = integrator;
+    let options = RunOptions {
+        seed: None,
+        duration_s: Some(samples as f64 / scenario.sample_rate_hz),
+    };
+    let path = std::env::temp_dir().join(format!(
+        "arrc-instructions-{}-{}.mcap",
+        std::process::id(),
+        integrator.name()
+    ));
+    callgrind_region(1, |_| {
+        let mut sink = LogSink::new(&path, LogOptions::default());
+        let mut recording = Recording::default();
+        if logged {
+            recording.sinks.push(&mut sink);
+        }
+        match run_with(&scenario, kind, &options, recording) {
+            Ok(r) => {
+                black_box(r);
+            }
+            Err(e) => panic!("run: {e}"),
+        }
+        if logged {
+            if let Err(e) = sink.finish() {
+                panic!("log: {e}");
+            }
+        }
+    });
+    let _ = std::fs::remove_file(&path);
 }
 
 /// Writing the MCAP log of a run of `samples` samples (`RunResult::write_mcap`, counted alone:
@@ -271,6 +314,46 @@ fn cases() -> Vec<Case> {
             |n| sim_case(n, ControllerKind::Pid),
             SIM_SAMPLES,
         ),
+        (
+            "integrator/arc/no-log/rk4x4",
+            |n| integrator_case(n, ControllerKind::Arc, Integrator::Rk4x4, false),
+            SIM_SAMPLES,
+        ),
+        (
+            "integrator/arc/no-log/adaptive",
+            |n| integrator_case(n, ControllerKind::Arc, Integrator::Adaptive, false),
+            SIM_SAMPLES,
+        ),
+        (
+            "integrator/pid/no-log/rk4x4",
+            |n| integrator_case(n, ControllerKind::Pid, Integrator::Rk4x4, false),
+            SIM_SAMPLES,
+        ),
+        (
+            "integrator/pid/no-log/adaptive",
+            |n| integrator_case(n, ControllerKind::Pid, Integrator::Adaptive, false),
+            SIM_SAMPLES,
+        ),
+        (
+            "integrator/arc/log/rk4x4",
+            |n| integrator_case(n, ControllerKind::Arc, Integrator::Rk4x4, true),
+            SIM_SAMPLES,
+        ),
+        (
+            "integrator/arc/log/adaptive",
+            |n| integrator_case(n, ControllerKind::Arc, Integrator::Adaptive, true),
+            SIM_SAMPLES,
+        ),
+        (
+            "integrator/pid/log/rk4x4",
+            |n| integrator_case(n, ControllerKind::Pid, Integrator::Rk4x4, true),
+            SIM_SAMPLES,
+        ),
+        (
+            "integrator/pid/log/adaptive",
+            |n| integrator_case(n, ControllerKind::Pid, Integrator::Adaptive, true),
+            SIM_SAMPLES,
+        ),
     ]
 }
 
@@ -379,11 +462,13 @@ fn main() -> ExitCode {
         eprintln!("valgrind not found: no instruction counts (smoke run only)");
     }
     for (name, f, _) in cases() {
-        f(if name.starts_with("closed_loop") {
-            100
-        } else {
-            1_000
-        });
+        f(
+            if name.starts_with("closed_loop") || name.starts_with("integrator") {
+                100
+            } else {
+                1_000
+            },
+        );
     }
     println!("instructions: smoke run of every case passed (counts need `cargo bench`)");
     ExitCode::SUCCESS

@@ -1,11 +1,13 @@
 //! The plant's integrators (docs/model.md § Plant, "Integration") on the paper's experiments:
-//! the default `adaptive` against `rk4x4` (RK4, 4 sub-steps in every sample) and against a
+//! `adaptive` against the default `rk4x4` (RK4, 4 sub-steps in every sample) and against a
 //! reference, RK4 with 64 sub-steps in every sample.
 //!
-//! With the encoder's quantisation off (`sensors.resolution = 0`) the loop is a continuous map
-//! of the plant's state, so the true position x1 of two integrators can be compared sample by
-//! sample: within 1 nm. With the 1 µm encoder on, one flipped rounding forks two closed loops, so
-//! only the table's final errors are compared (within 2 %, or the row is named below).
+//! Closed loop, with the encoder's quantisation off (`sensors.resolution = 0`) the loop is a
+//! continuous map of the plant's state, so the true position x1 of two integrators can be
+//! compared sample by sample: within 1 nm. With the 1 µm encoder on, one flipped rounding forks
+//! two closed loops, so only the table's final errors are compared (within 2 %, or the row is
+//! named below). Open loop, the inputs of a closed loop are replayed through the plant alone
+//! (`replayed_inputs_*`): the integrator's own accuracy, with no loop to amplify a difference.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use arrc_sim::{
@@ -272,11 +274,12 @@ fn replay_rows(exact: bool, windows: &[usize]) -> Vec<String> {
 /// a difference of rounding. With the encoder's quantisation off, the inputs of every motor
 /// experiment's `rk4x4` closed loop on both profiles are replayed open loop through
 /// [`Plant::step`](arrc_sim::Plant) from the recorded state every 1, 10 and 1000 samples:
-/// `adaptive` is within 1 nm of `rk4x4` (measured: at most 1.2e-12 m). Printed beside it:
-/// both against RK4 with 64 sub-steps, where `rk4x4` itself is farther than 1 nm on most rows
-/// after 10 samples (its sub-step is 1.2 times the friction sign's time constant, so the
-/// sticking near a reversal is integrated to a few %), and `adaptive`, which integrates those
-/// samples exactly as `rk4x4`, as far (docs/model.md § Plant). About 25 s.
+/// `adaptive` is within 1 nm of `rk4x4` (measured: at most 8.9e-13 m). Printed beside it:
+/// both against RK4 with 64 sub-steps, where `rk4x4` itself is farther than 1 nm on 13 of the
+/// 38 rows after one sample and on 22 after 10 (its sub-step is 1.2 times the friction sign's
+/// time constant, so the sticking near a reversal is integrated to a few %), and `adaptive`,
+/// which integrates those samples exactly as `rk4x4`, as far (docs/model.md § Plant). About
+/// 25 s.
 #[test]
 fn replayed_inputs_adaptive_x1_is_within_1_nm_of_rk4x4() {
     let failed = replay_rows(true, &[1, 10, REPLAY_WINDOW]);

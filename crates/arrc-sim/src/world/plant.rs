@@ -77,9 +77,10 @@ pub enum Integrator {
     /// One RK4 step per sample where the friction sign is not stiff over the whole sample
     /// (the velocity provably stays beyond 10 v_ε, see [`Plant::step`]); RK4 over `substeps`
     /// sub-steps, exactly as `rk4x4`, in the samples near a velocity reversal. About 2× faster
-    /// unlogged tracking loops, x1 within 3e-14 m of `rk4x4` on the paper's experiments; not
-    /// (yet) the default, because neither is within 1 nm of a 64-sub-step reference on the
-    /// loops with noise (docs/model.md § Plant).
+    /// unlogged tracking loops, x1 within 3e-14 m of `rk4x4` on the paper's experiments (and
+    /// within 1e-12 m of it when the plant alone replays a loop's inputs); not (yet) the
+    /// default, because neither is within 1 nm of a 64-sub-step reference where the stage
+    /// sticks and slips, `rk4x4` up to 5.8 nm after one sample (docs/model.md § Plant).
     Adaptive,
 }
 
