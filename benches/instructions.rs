@@ -383,7 +383,7 @@ fn count_all(filters: &[String]) -> ExitCode {
         return ExitCode::FAILURE;
     }
     println!(
-        "{:<28} {:>8} {:>14} {:>12}",
+        "{:<32} {:>8} {:>14} {:>12}",
         "case", "steps", "Ir (region)", "Ir / step"
     );
     let mut failed = false;
@@ -405,7 +405,7 @@ fn count_all(filters: &[String]) -> ExitCode {
         match (status, callgrind_total(&out)) {
             (Ok(s), Some(ir)) if s.success() => {
                 let per = ir as f64 / steps as f64;
-                println!("{name:<28} {steps:>8} {ir:>14} {per:>12.1}");
+                println!("{name:<32} {steps:>8} {ir:>14} {per:>12.1}");
             }
             (s, _) => {
                 eprintln!("{name}: valgrind failed ({s:?})");
