@@ -288,7 +288,7 @@ fn replayed_inputs_adaptive_x1_is_within_1_nm_of_rk4x4() {
 
 /// As [`replayed_inputs_adaptive_x1_is_within_1_nm_of_rk4x4`] with the 1 µm encoder on,
 /// and with windows up to the whole run (printed only beyond [`REPLAY_WINDOW`]: open loop, two
-/// integrators drift apart). About 90 s:
+/// integrators drift apart). About 70 s:
 /// `cargo test --test integrator replayed -- --ignored --nocapture`.
 #[test]
 #[ignore]
