@@ -414,6 +414,23 @@ impl ReferenceBounds {
                     acceleration_max: a * w * w,
                 }
             }
+            Reference::Harmonic {
+                amplitude,
+                period,
+                offset,
+                ramp_s,
+                ..
+            } => {
+                // θ̇ ≤ ω; during the smooth start θ̈ ≤ 1.5 ω / ramp_s, so |ÿ_d| ≤ a (θ̇² + θ̈).
+                let (a, w) = (amplitude.abs(), 2.0 * PI / period);
+                let start = if ramp_s > 0.0 { 1.5 * w / ramp_s } else { 0.0 };
+                Self {
+                    position_min: offset - a,
+                    position_max: offset + a,
+                    velocity_max: a * w,
+                    acceleration_max: a * (w * w + start),
+                }
+            }
         }
     }
 }

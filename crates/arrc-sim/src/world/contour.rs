@@ -26,7 +26,7 @@ use std::f64::consts::{PI, TAU};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{finite, positive, Result, SimError};
-use crate::world::reference::{Reference, ReferencePoint};
+use crate::world::reference::{smooth_angle, Reference, ReferencePoint};
 
 /// Direction of travel around a circle.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -144,22 +144,6 @@ pub struct ContourPoint {
     /// Revolutions (periods of the path) done at this instant, from 0: revolution `j` is
     /// `phase ∈ [j, j + 1)`.
     pub phase: f64,
-}
-
-/// `(θ, θ̇, θ̈)` of an angle that accelerates from rest to `omega` over `ramp` s with the cubic
-/// smoothstep `θ̇ = ω (3τ² − 2τ³)`, `τ = t/ramp`, then turns at `omega`.
-#[inline]
-fn smooth_angle(t: f64, omega: f64, ramp: f64) -> (f64, f64, f64) {
-    if t >= ramp {
-        return (omega * (t - 0.5 * ramp), omega, 0.0);
-    }
-    let tau = t / ramp;
-    let tau2 = tau * tau;
-    (
-        omega * ramp * (tau2 * tau - 0.5 * tau2 * tau2),
-        omega * (3.0 * tau2 - 2.0 * tau2 * tau),
-        omega * 6.0 * (tau - tau2) / ramp,
-    )
 }
 
 /// A point of a curve and its first two derivatives in the curve's parameter.
@@ -288,6 +272,32 @@ impl Contour {
     pub fn circle(&self) -> Option<([f64; 2], f64)> {
         match *self {
             Contour::Circle { centre, radius, .. } => Some((centre, radius)),
+            _ => None,
+        }
+    }
+
+    /// The single-axis reference whose motion is this contour's X axis, bit for bit: for a
+    /// CCW circle, the [`Reference::Harmonic`] of its radius, period, start angle, centre and
+    /// smooth start; for a pair, its X reference; `None` otherwise (a CW circle's X axis turns
+    /// the other way, a figure-8's is a sine). The single-axis loop on it is the X-Y loop's X
+    /// axis alone (`benches/xy.rs`'s baseline, tested in `tests/sim/xy.rs`).
+    pub fn x_reference(&self) -> Option<Reference> {
+        match *self {
+            Contour::Circle {
+                centre,
+                radius,
+                direction: Direction::Ccw,
+                start_angle,
+                ramp_s,
+                ..
+            } => Some(Reference::Harmonic {
+                amplitude: radius,
+                period: self.period(),
+                phase: start_angle,
+                offset: centre[0],
+                ramp_s,
+            }),
+            Contour::Pair { x, .. } => Some(x),
             _ => None,
         }
     }

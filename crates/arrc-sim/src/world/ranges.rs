@@ -141,6 +141,18 @@ pub(crate) fn check_reference(r: &Reference) -> Result<()> {
             check("reference.amplitude", amplitude, POS)?;
             check("reference.period", period, Range::closed(1e-4, 1e6, "s"))
         }
+        Reference::Harmonic {
+            amplitude,
+            period,
+            phase,
+            offset,
+            ..
+        } => {
+            check("reference.amplitude", amplitude, POS)?;
+            check("reference.offset", offset, POS)?;
+            check("reference.phase", phase, PHASE)?;
+            check("reference.period", period, Range::closed(1e-4, 1e6, "s"))
+        }
     }
 }
 

@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{finite, positive, Result};
 
-/// A desired trajectory; TOML `kind = "constant" | "cosine" | "sine"`.
+/// A desired trajectory; TOML `kind = "constant" | "cosine" | "sine" | "harmonic"`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum Reference {
@@ -35,6 +35,51 @@ pub enum Reference {
         #[serde(default = "default_period")]
         period: f64,
     },
+    /// `y_d = offset + amplitude · cos(phase + θ(t))`, where the angle θ accelerates from rest
+    /// to `ω = 2π / period` over `ramp_s` with the cubic smoothstep `θ̇ = ω (3τ² − 2τ³)`,
+    /// `τ = t / ramp_s`, then turns at ω (θ = ωt when `ramp_s = 0`): one axis of a circle with
+    /// its smooth start. With `phase` the start angle and `offset` the centre's coordinate, it is
+    /// the X axis of a CCW `circle` contour of the same radius, period and start, bit for bit
+    /// (tested in `tests/sim/xy.rs`): the single-axis loop on the motion of the X-Y loop's X
+    /// axis (`benches/xy.rs`).
+    Harmonic {
+        /// Amplitude a (the circle's radius), m (default 0.01).
+        #[serde(default = "default_harmonic_amplitude")]
+        amplitude: f64,
+        /// Period T, s (default 1).
+        #[serde(default = "default_period")]
+        period: f64,
+        /// Phase φ (the circle's start angle), rad (default 0: start at `offset + amplitude`).
+        #[serde(default)]
+        phase: f64,
+        /// Offset (the circle centre's coordinate), m (default 0).
+        #[serde(default)]
+        offset: f64,
+        /// Duration of the smooth start, s (default 0: full speed from `t = 0`).
+        #[serde(default)]
+        ramp_s: f64,
+    },
+}
+
+fn default_harmonic_amplitude() -> f64 {
+    0.01
+}
+
+/// `(θ, θ̇, θ̈)` of an angle that accelerates from rest to `omega` over `ramp` s with the cubic
+/// smoothstep `θ̇ = ω (3τ² − 2τ³)`, `τ = t/ramp`, then turns at `omega`: the smooth start of
+/// [`Reference::Harmonic`] and of the contours ([`Contour`](crate::Contour)).
+#[inline]
+pub(crate) fn smooth_angle(t: f64, omega: f64, ramp: f64) -> (f64, f64, f64) {
+    if t >= ramp {
+        return (omega * (t - 0.5 * ramp), omega, 0.0);
+    }
+    let tau = t / ramp;
+    let tau2 = tau * tau;
+    (
+        omega * ramp * (tau2 * tau - 0.5 * tau2 * tau2),
+        omega * (3.0 * tau2 - 2.0 * tau2 * tau),
+        omega * 6.0 * (tau - tau2) / ramp,
+    )
 }
 
 fn default_cosine_amplitude() -> f64 {
@@ -69,7 +114,7 @@ impl Default for Reference {
 
 impl Reference {
     /// The kinds accepted in TOML.
-    pub const KINDS: [&'static str; 3] = ["constant", "cosine", "sine"];
+    pub const KINDS: [&'static str; 4] = ["constant", "cosine", "sine", "harmonic"];
 
     /// Checks the parameters (errors name `reference.field`).
     pub fn validate(&self) -> Result<()> {
@@ -78,6 +123,26 @@ impl Reference {
             Reference::Cosine { amplitude, period } | Reference::Sine { amplitude, period } => {
                 finite("reference.amplitude", amplitude)?;
                 positive("reference.period", period)
+            }
+            Reference::Harmonic {
+                amplitude,
+                period,
+                phase,
+                offset,
+                ramp_s,
+            } => {
+                finite("reference.amplitude", amplitude)?;
+                positive("reference.period", period)?;
+                finite("reference.phase", phase)?;
+                finite("reference.offset", offset)?;
+                finite("reference.ramp_s", ramp_s)?;
+                if !(0.0..=100.0 * period).contains(&ramp_s) {
+                    return Err(crate::error::SimError::Inconsistent {
+                        field: "reference.ramp_s".into(),
+                        reason: format!("{ramp_s} s; allowed [0, 100 periods] s"),
+                    });
+                }
+                Ok(())
             }
         }
     }
@@ -109,6 +174,23 @@ impl Reference {
                     a_d: -amplitude * w * w * s,
                 }
             }
+            Reference::Harmonic {
+                amplitude,
+                period,
+                phase,
+                offset,
+                ramp_s,
+            } => {
+                // The expressions of `Contour::Circle`'s X axis, so that the two agree bit for
+                // bit.
+                let (th, w, al) = smooth_angle(t, std::f64::consts::TAU / period, ramp_s);
+                let (s, c) = (phase + th).sin_cos();
+                ReferencePoint {
+                    y_d: offset + amplitude * c,
+                    v_d: -amplitude * s * w,
+                    a_d: -amplitude * (c * w * w + s * al),
+                }
+            }
         }
     }
 
@@ -116,7 +198,9 @@ impl Reference {
     pub fn period(&self) -> Option<f64> {
         match *self {
             Reference::Constant { .. } => None,
-            Reference::Cosine { period, .. } | Reference::Sine { period, .. } => Some(period),
+            Reference::Cosine { period, .. }
+            | Reference::Sine { period, .. }
+            | Reference::Harmonic { period, .. } => Some(period),
         }
     }
 }
@@ -152,5 +236,39 @@ mod tests {
         assert!(p.v_d.abs() < 1e-14);
         let w = 2.0 * std::f64::consts::PI;
         assert!((p.a_d + w * w).abs() < 1e-12);
+    }
+
+    #[test]
+    fn harmonic_derivatives_and_smooth_start() {
+        let r = Reference::Harmonic {
+            amplitude: 0.01,
+            period: 1.0,
+            phase: 0.3,
+            offset: -0.002,
+            ramp_s: 0.25,
+        };
+        let h = 1e-6;
+        for &t in &[0.01, 0.1, 0.24, 0.26, 0.7, 1.3] {
+            let p = r.eval(t);
+            let (a, b) = (r.eval(t - h), r.eval(t + h));
+            assert!((p.v_d - (b.y_d - a.y_d) / (2.0 * h)).abs() < 1e-7, "{t}");
+            assert!((p.a_d - (b.v_d - a.v_d) / (2.0 * h)).abs() < 1e-5, "{t}");
+        }
+        let p = r.eval(0.0);
+        assert_eq!((p.v_d, p.a_d), (0.0, 0.0));
+        assert!((p.y_d - (-0.002 + 0.01 * 0.3_f64.cos())).abs() < 1e-17);
+        assert_eq!(r.period(), Some(1.0));
+        let bad = Reference::Harmonic {
+            amplitude: 0.01,
+            period: 1.0,
+            phase: 0.0,
+            offset: 0.0,
+            ramp_s: -1.0,
+        };
+        assert!(bad
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("reference.ramp_s"));
     }
 }
