@@ -112,16 +112,77 @@ pub fn circular_hysteresis(cw: &ContourMetrics, ccw: &ContourMetrics) -> Option<
 struct CircleSample {
     /// Position relative to the nominal centre, m.
     rel: [f64; 2],
-    /// Angle about the nominal centre in [0, 360) degrees.
+    /// Angle about the nominal centre in [0, 360) degrees, as [`BinRays::angle_key`] keeps it:
+    /// the angle itself, or the middle of the 1° bin it lies well inside.
     angle_deg: f64,
     /// Contour error (= radial deviation about the nominal centre), m.
     error: f64,
+}
+
+/// The angle of a sample about the circle's centre, for the figures.
+///
+/// The figures read two things of an angle `a = atan2(Δy, Δx)` in degrees (mapped to
+/// `[0, 360)`): its 1° bin `⌊a⌋` (the radial profile) and whether it is within
+/// [`REVERSAL_WINDOW_DEG`] of an axis reversal (the spikes); the bounds of both are whole
+/// degrees. So where a sample lies inside a bin by far more than `atan2`'s rounding, the middle
+/// of that bin gives the same figures, bit for bit, as the angle itself. [`BinRays::angle_key`]
+/// finds the bin by two cross products with the bin's bounding rays (the bin of the previous
+/// sample or a neighbour: the tool moves a fraction of a degree a sample) and takes `atan2`
+/// only when that test fails (a sample within 1e-9 rad of a whole degree, a jump of more than
+/// a bin, or a non-finite position), where `atan2` costs about ten times as much.
+#[derive(Debug)]
+struct BinRays {
+    /// `(cos k°, sin k°)` for k = 0..=360.
+    rays: Vec<[f64; 2]>,
+    /// The bin of the last sample.
+    bin: usize,
+}
+
+impl BinRays {
+    fn new() -> Self {
+        Self {
+            rays: (0..=PROFILE_BINS)
+                .map(|k| {
+                    let (s, c) = (k as f64).to_radians().sin_cos();
+                    [c, s]
+                })
+                .collect(),
+            bin: 0,
+        }
+    }
+
+    /// The angle of `rel` in `[0, 360)` degrees (see the type's docs): `k + 0.5` when `rel` is
+    /// inside bin `k` by more than 1e-9 rad, else the angle from `atan2`.
+    #[inline]
+    fn angle_key(&mut self, rel: [f64; 2]) -> f64 {
+        // |rel| ≤ |Δx| + |Δy|: a cross product above `margin` is an angle above 1e-9 rad,
+        // 10⁴ times the error of `atan2`, of the conversion to degrees and of the rays.
+        let margin = 1e-9 * (rel[0].abs() + rel[1].abs());
+        if margin > 1e-150 {
+            let n = PROFILE_BINS;
+            for k in [self.bin, (self.bin + 1) % n, (self.bin + n - 1) % n] {
+                if let (Some(a), Some(b)) = (self.rays.get(k), self.rays.get(k + 1)) {
+                    if a[0] * rel[1] - a[1] * rel[0] > margin
+                        && rel[0] * b[1] - rel[1] * b[0] > margin
+                    {
+                        self.bin = k;
+                        return k as f64 + 0.5;
+                    }
+                }
+            }
+        }
+        let a = rel[1].atan2(rel[0]).to_degrees();
+        let a = if a < 0.0 { a + 360.0 } else { a };
+        self.bin = (a.floor() as usize).min(PROFILE_BINS - 1);
+        a
+    }
 }
 
 /// The online accumulator of [`ContourMetrics`].
 #[derive(Debug)]
 pub struct ContourAccumulator {
     circle: Option<([f64; 2], f64)>,
+    rays: BinRays,
     current: Option<usize>,
     start_time: f64,
     samples: usize,
@@ -162,6 +223,14 @@ impl ContourAccumulator {
         scratch.try_reserve_exact(cap).map_err(oom)?;
         Ok(Self {
             circle,
+            rays: if circle.is_some() {
+                BinRays::new()
+            } else {
+                BinRays {
+                    rays: Vec::new(),
+                    bin: 0,
+                }
+            },
             current: None,
             start_time: 0.0,
             samples: 0,
@@ -199,10 +268,10 @@ impl ContourAccumulator {
         if let Some((c, _)) = self.circle {
             if self.buffer.len() < self.buffer.capacity() {
                 let rel = [p[0] - c[0], p[1] - c[1]];
-                let a = rel[1].atan2(rel[0]).to_degrees();
+                let angle_deg = self.rays.angle_key(rel);
                 self.buffer.push(CircleSample {
                     rel,
-                    angle_deg: if a < 0.0 { a + 360.0 } else { a },
+                    angle_deg,
                     error,
                 });
             }
@@ -283,15 +352,17 @@ impl ContourAccumulator {
         let mid = self.scratch.len() / 2;
         let (_, m, _) = self.scratch.select_nth_unstable_by(mid, f64::total_cmp);
         let median = *m;
-        // One pass for the four windows: each spike sees the samples in the same order as a
-        // pass of its own would.
+        // One pass for the four windows, each spike seeing the samples in the same order as a
+        // pass of its own would; a sample can only be within 5° of the reversal nearest to it
+        // (the others are 45° away or more), so that is the one window it is tested against.
         let mut spikes = [0.0_f64; 4];
         for s in b {
-            for (i, spike) in spikes.iter_mut().enumerate() {
-                let mut d = (s.angle_deg - 90.0 * i as f64).abs();
-                if d > 180.0 {
-                    d = 360.0 - d;
-                }
+            let i = ((s.angle_deg / 90.0).round() as usize) % 4;
+            let mut d = (s.angle_deg - 90.0 * i as f64).abs();
+            if d > 180.0 {
+                d = 360.0 - d;
+            }
+            if let Some(spike) = spikes.get_mut(i) {
                 if d <= REVERSAL_WINDOW_DEG && (s.error - median).abs() > spike.abs() {
                     *spike = s.error - median;
                 }
@@ -433,10 +504,19 @@ mod tests {
             - r.iter().copied().fold(f64::INFINITY, f64::min);
         assert_eq!(f.circular_deviation.to_bits(), range.to_bits());
         assert!(f.circular_deviation > 3e-6);
+        // The angles of `atan2` itself, not the buffer's keys.
+        let angle = |s: &CircleSample| {
+            let a = s.rel[1].atan2(s.rel[0]).to_degrees();
+            if a < 0.0 {
+                a + 360.0
+            } else {
+                a
+            }
+        };
         let mut spikes = [0.0_f64; 4];
         for (i, spike) in spikes.iter_mut().enumerate() {
             for s in &b {
-                let mut d = (s.angle_deg - 90.0 * i as f64).abs();
+                let mut d = (angle(s) - 90.0 * i as f64).abs();
                 if d > 180.0 {
                     d = 360.0 - d;
                 }
@@ -450,5 +530,78 @@ mod tests {
             f.reversal_spikes.map(f64::to_bits),
             spikes.map(f64::to_bits)
         );
+        assert!(spikes.iter().all(|s| *s != 0.0));
+        // The profile of the keys is that of the angles.
+        let mut sum = vec![0.0; PROFILE_BINS];
+        let mut count = vec![0u32; PROFILE_BINS];
+        for s in &b {
+            let bin = (angle(s).floor() as usize).min(PROFILE_BINS - 1);
+            sum[bin] += s.error;
+            count[bin] += 1;
+        }
+        let profile: Vec<u64> = sum
+            .iter()
+            .zip(&count)
+            .map(|(s, &c)| (s / f64::from(c)).to_bits())
+            .collect();
+        let keyed: Vec<u64> = acc.profile().iter().map(|v| v.to_bits()).collect();
+        assert_eq!(keyed, profile);
+        // Most samples took the cross products, not `atan2`.
+        let exact = b.iter().filter(|s| s.angle_deg.fract() != 0.5).count();
+        assert!(exact < b.len() / 10, "{exact} of {} by atan2", b.len());
+    }
+
+    /// The key of an angle is in the same 1° bin and the same reversal window as the angle of
+    /// `atan2`, on and beside every whole degree, after a jump, and for positions that are not
+    /// finite.
+    #[test]
+    fn angle_keys_keep_the_bin_and_the_window_of_atan2() {
+        let window = |a: f64| {
+            (0..4).find(|&i| {
+                let mut d = (a - 90.0 * f64::from(i)).abs();
+                if d > 180.0 {
+                    d = 360.0 - d;
+                }
+                d <= REVERSAL_WINDOW_DEG
+            })
+        };
+        let class = |a: f64| ((a.floor() as usize).min(PROFILE_BINS - 1), window(a));
+        let mut rays = BinRays::new();
+        let mut check = |rel: [f64; 2]| {
+            let a = rel[1].atan2(rel[0]).to_degrees();
+            let a = if a < 0.0 { a + 360.0 } else { a };
+            let key = rays.angle_key(rel);
+            if a.is_finite() {
+                assert_eq!(class(key), class(a), "{rel:?}: key {key}, angle {a}");
+            } else {
+                assert!(key.is_nan(), "{rel:?}: key {key}");
+            }
+        };
+        let r = 0.01;
+        for k in 0..3600 {
+            for off in [-1e-7, -1e-12, -1e-15, 0.0, 1e-15, 1e-12, 1e-7, 0.03, 0.5] {
+                let deg = f64::from(k) * 0.1 + off;
+                let (s, c) = deg.to_radians().sin_cos();
+                check([r * c, r * s]);
+            }
+        }
+        for k in (0..360).rev().step_by(7) {
+            let (s, c) = (f64::from(k) + 0.25).to_radians().sin_cos();
+            check([r * c, r * s]);
+        }
+        for rel in [
+            [0.0, 0.0],
+            [-0.0, 0.0],
+            [r, 0.0],
+            [r, -0.0],
+            [-r, 0.0],
+            [-r, -0.0],
+            [0.0, -r],
+            [1e-300, 1e-300],
+            [f64::INFINITY, 1.0],
+            [1.0, f64::NAN],
+        ] {
+            check(rel);
+        }
     }
 }
