@@ -2,9 +2,9 @@
 //! and the circular test's figures come out right on cases whose answer is known.
 
 use arrc_sim::{
-    circular_hysteresis, run, run_xy, AxisSpec, Contour, ContourAccumulator, ContourMetrics,
-    ControllerKind, Direction, Disturbance, Fault, Hooks, Reference, RunOptions, Scenario,
-    XyControllers, XyGeometry, XyRecording, XyScenario, PROFILE_BINS,
+    circular_hysteresis, run, run_xy, AxisName, AxisSpec, Contour, ContourAccumulator,
+    ContourMetrics, ControllerKind, Direction, Disturbance, Fault, Hooks, Reference, RunOptions,
+    Scenario, XyControllers, XyGeometry, XyRecording, XyScenario, PROFILE_BINS,
 };
 
 /// An X-Y scenario whose X axis is `single` (its plant, sensors, disturbances, faults,
@@ -103,6 +103,77 @@ fn with_y_at_rest_the_x_axis_is_the_single_axis_run_bit_for_bit() {
         let y = two.y.trace.signal("x1").unwrap();
         assert!(y.iter().all(|v| v.abs() < 5e-6), "{kind}: Y moved");
     }
+}
+
+/// The single-axis loop on the circle's X motion ([`Contour::x_reference`], the X axis's
+/// scenario): the X axis of the `circle` run, bit for bit (the axes do not interact), so the
+/// baseline of `benches/xy.rs` runs the very motion of the X-Y loop's X axis.
+#[test]
+fn the_single_axis_loop_on_the_circles_x_reference_is_its_x_axis_bit_for_bit() {
+    let mut xy = XyScenario::preset("circle").unwrap();
+    xy.duration_s = 1.5;
+    let mut single = xy.axis(AxisName::X);
+    single.reference = xy.contour.x_reference().unwrap();
+    assert!(matches!(single.reference, Reference::Harmonic { .. }));
+    for kind in [
+        ControllerKind::Arc,
+        ControllerKind::ArrcQ,
+        ControllerKind::Pid,
+    ] {
+        let one = run(&single, kind, &RunOptions::default(), Hooks::default()).unwrap();
+        let rec = XyRecording {
+            trace_every: Some(1),
+            progress: None,
+            sinks: Vec::new(),
+        };
+        let two = run_xy(&xy, XyControllers::both(kind), &RunOptions::default(), rec).unwrap();
+        let (a, b) = (&one.trace, &two.x.trace);
+        assert_eq!(a.signals(), b.signals(), "{kind}");
+        assert_eq!(a.len(), 15_000, "{kind}");
+        for s in a.signals() {
+            let (ca, cb) = (a.signal(s.name).unwrap(), b.signal(s.name).unwrap());
+            let same = ca.iter().zip(cb).all(|(p, q)| p.to_bits() == q.to_bits());
+            assert!(same && ca.len() == cb.len(), "{kind}: column {}", s.name);
+        }
+        // x_d is the contour's: the same column as the contour trace's.
+        let xd = two.contour_column("x_d").unwrap();
+        let yd = a.signal("y_d").unwrap();
+        assert!(xd.iter().zip(yd).all(|(p, q)| p.to_bits() == q.to_bits()));
+        assert_eq!(one.metrics, two.x.metrics, "{kind}");
+        // It starts at rest on its path and moves: the circle's smooth start, then 10 mm.
+        let v = a.signal("x2").unwrap();
+        assert_eq!((yd[0], v[0]), (0.01, 0.0));
+        assert!(yd.iter().any(|y| *y < -0.0099), "{kind}");
+    }
+    // The scenario file of the baseline's instruction counts is that scenario (10 s).
+    let mut full = XyScenario::preset("circle").unwrap().axis(AxisName::X);
+    full.reference = single.reference;
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../benches/scenarios");
+    let file = Scenario::from_file(format!("{dir}/circle-x.toml")).unwrap();
+    assert_eq!(file, full);
+    // The earlier baseline's: the same with a plain sine.
+    let sine = Scenario::from_file(format!("{dir}/circle-x-sine.toml")).unwrap();
+    full.name = "circle.x-sine".into();
+    full.reference = Reference::Sine {
+        amplitude: 0.01,
+        period: 1.0,
+    };
+    assert_eq!(sine, full);
+    // Only a CCW circle's X axis (and a pair's) is a single-axis reference.
+    let cw = Contour::Circle {
+        centre: [0.0; 2],
+        radius: 0.01,
+        period: Some(1.0),
+        feed_rate: None,
+        direction: Direction::Cw,
+        start_angle: 0.0,
+        ramp_s: 0.25,
+    };
+    assert_eq!(cw.x_reference(), None);
+    assert_eq!(
+        XyScenario::preset("figure8").unwrap().contour.x_reference(),
+        None
+    );
 }
 
 /// Distance from `p` to the segment `a`–`b`, and the signed side (right of a → b positive).
