@@ -138,6 +138,21 @@ struct BinRays {
     bin: usize,
 }
 
+/// The reversal (0: 0°, 1: 90°, 2: 180°, 3: 270°) within [`REVERSAL_WINDOW_DEG`] of the angle
+/// `a` in `[0, 360]` degrees, if any: the distance to the nearest multiple of 90° (around the
+/// circle), the only one that can be within 5° (the others are 45° away or more).
+#[inline]
+fn reversal_window(a: f64) -> Option<usize> {
+    // The nearest multiple of 90° (`as` truncates; NaN: 0), but for a tie at 45° + k·90°, far
+    // from every window.
+    let i = ((a * (1.0 / 90.0) + 0.5) as usize) % 4;
+    let mut d = (a - 90.0 * i as f64).abs();
+    if d > 180.0 {
+        d = 360.0 - d;
+    }
+    (d <= REVERSAL_WINDOW_DEG).then_some(i)
+}
+
 impl BinRays {
     fn new() -> Self {
         Self {
@@ -151,6 +166,14 @@ impl BinRays {
         }
     }
 
+    /// No rays (not a circle).
+    fn none() -> Self {
+        Self {
+            rays: Vec::new(),
+            bin: 0,
+        }
+    }
+
     /// The angle of `rel` in `[0, 360)` degrees (see the type's docs): `k + 0.5` when `rel` is
     /// inside bin `k` by more than 1e-9 rad, else the angle from `atan2`.
     #[inline]
@@ -159,15 +182,18 @@ impl BinRays {
         // 10⁴ times the error of `atan2`, of the conversion to degrees and of the rays.
         let margin = 1e-9 * (rel[0].abs() + rel[1].abs());
         if margin > 1e-150 {
+            let k = self.bin;
+            if self.inside(k, rel, margin) {
+                return k as f64 + 0.5;
+            }
             let n = PROFILE_BINS;
-            for k in [self.bin, (self.bin + 1) % n, (self.bin + n - 1) % n] {
-                if let (Some(a), Some(b)) = (self.rays.get(k), self.rays.get(k + 1)) {
-                    if a[0] * rel[1] - a[1] * rel[0] > margin
-                        && rel[0] * b[1] - rel[1] * b[0] > margin
-                    {
-                        self.bin = k;
-                        return k as f64 + 0.5;
-                    }
+            for k in [
+                if k + 1 == n { 0 } else { k + 1 },
+                if k == 0 { n - 1 } else { k - 1 },
+            ] {
+                if self.inside(k, rel, margin) {
+                    self.bin = k;
+                    return k as f64 + 0.5;
                 }
             }
         }
@@ -175,6 +201,17 @@ impl BinRays {
         let a = if a < 0.0 { a + 360.0 } else { a };
         self.bin = (a.floor() as usize).min(PROFILE_BINS - 1);
         a
+    }
+
+    /// Whether `rel` is inside bin `k` by more than `margin` from both its rays.
+    #[inline]
+    fn inside(&self, k: usize, rel: [f64; 2], margin: f64) -> bool {
+        match (self.rays.get(k), self.rays.get(k + 1)) {
+            (Some(a), Some(b)) => {
+                a[0] * rel[1] - a[1] * rel[0] > margin && rel[0] * b[1] - rel[1] * b[0] > margin
+            }
+            _ => false,
+        }
     }
 }
 
@@ -192,6 +229,7 @@ pub struct ContourAccumulator {
     max_ey: f64,
     buffer: Vec<CircleSample>,
     scratch: Vec<f64>,
+
     out: ContourMetrics,
 }
 
@@ -221,15 +259,13 @@ impl ContourAccumulator {
         };
         buffer.try_reserve_exact(cap).map_err(oom)?;
         scratch.try_reserve_exact(cap).map_err(oom)?;
+
         Ok(Self {
             circle,
             rays: if circle.is_some() {
                 BinRays::new()
             } else {
-                BinRays {
-                    rays: Vec::new(),
-                    bin: 0,
-                }
+                BinRays::none()
             },
             current: None,
             start_time: 0.0,
@@ -252,7 +288,8 @@ impl ContourAccumulator {
     /// error, and the axes' tracking errors.
     #[inline]
     pub fn push(&mut self, t: f64, phase: f64, p: [f64; 2], error: f64, e_x: f64, e_y: f64) {
-        let j = phase.max(0.0).floor() as usize;
+        // `as` truncates: the floor of a phase that is not negative (NaN: 0).
+        let j = phase.max(0.0) as usize;
         if self.current != Some(j) {
             if self.current.is_some() {
                 self.close(true);
@@ -330,8 +367,10 @@ impl ContourAccumulator {
         };
         let (mut sq_lo, mut sq_hi) = (f64::INFINITY, f64::NEG_INFINITY);
         let (mut rmin, mut rmax) = (f64::INFINITY, f64::NEG_INFINITY);
+        self.scratch.clear();
         for s in b {
             let (r2, _, _) = sq(s);
+            self.scratch.push(r2);
             sq_lo = sq_lo.min(r2);
             sq_hi = sq_hi.max(r2);
             rmin = rmin.min(s.error);
@@ -339,9 +378,9 @@ impl ContourAccumulator {
         }
         let (near_lo, near_hi) = (sq_lo * (1.0 + 1e-9), sq_hi * (1.0 - 1e-9));
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        for s in b {
-            let (r2, dx, dy) = sq(s);
+        for (s, &r2) in b.iter().zip(&self.scratch) {
             if r2 <= near_lo || r2 >= near_hi || !r2.is_finite() {
+                let (_, dx, dy) = sq(s);
                 let r = dx.hypot(dy);
                 lo = lo.min(r);
                 hi = hi.max(r);
@@ -353,17 +392,11 @@ impl ContourAccumulator {
         let (_, m, _) = self.scratch.select_nth_unstable_by(mid, f64::total_cmp);
         let median = *m;
         // One pass for the four windows, each spike seeing the samples in the same order as a
-        // pass of its own would; a sample can only be within 5° of the reversal nearest to it
-        // (the others are 45° away or more), so that is the one window it is tested against.
+        // pass of its own would.
         let mut spikes = [0.0_f64; 4];
         for s in b {
-            let i = ((s.angle_deg / 90.0).round() as usize) % 4;
-            let mut d = (s.angle_deg - 90.0 * i as f64).abs();
-            if d > 180.0 {
-                d = 360.0 - d;
-            }
-            if let Some(spike) = spikes.get_mut(i) {
-                if d <= REVERSAL_WINDOW_DEG && (s.error - median).abs() > spike.abs() {
+            if let Some(spike) = reversal_window(s.angle_deg).and_then(|i| spikes.get_mut(i)) {
+                if (s.error - median).abs() > spike.abs() {
                     *spike = s.error - median;
                 }
             }
@@ -385,7 +418,8 @@ impl ContourAccumulator {
         let mut sum = vec![0.0; PROFILE_BINS];
         let mut count = vec![0u32; PROFILE_BINS];
         for s in &self.buffer {
-            let bin = (s.angle_deg.floor() as usize).min(PROFILE_BINS - 1);
+            // `as` truncates: the floor of an angle in [0, 360] (NaN: 0).
+            let bin = (s.angle_deg as usize).min(PROFILE_BINS - 1);
             sum[bin] += s.error;
             count[bin] += 1;
         }
@@ -571,6 +605,7 @@ mod tests {
             let a = rel[1].atan2(rel[0]).to_degrees();
             let a = if a < 0.0 { a + 360.0 } else { a };
             let key = rays.angle_key(rel);
+            assert_eq!(reversal_window(key), window(key), "{rel:?}: key {key}");
             if a.is_finite() {
                 assert_eq!(class(key), class(a), "{rel:?}: key {key}, angle {a}");
             } else {

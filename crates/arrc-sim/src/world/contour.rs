@@ -427,6 +427,13 @@ impl Contour {
             let r = sub(p, centre);
             return r[0].hypot(r[1]) - radius;
         }
+        self.curve_error(p, t)
+    }
+
+    /// [`Contour::error`] of a curve (`figure8`, `pair`): the nearest-point method (kept out of
+    /// line, so that the circle's is inlined into the loop).
+    #[inline(never)]
+    fn curve_error(&self, p: [f64; 2], t: f64) -> f64 {
         let (s_d, period) = self.parameter(t);
         let mut best = self.nearest_from(p, s_d, period);
         if let Contour::Figure8 { .. } = self {
