@@ -592,7 +592,7 @@ mod tests {
     fn angle_keys_keep_the_bin_and_the_window_of_atan2() {
         let window = |a: f64| {
             (0..4).find(|&i| {
-                let mut d = (a - 90.0 * f64::from(i)).abs();
+                let mut d = (a - 90.0 * i as f64).abs();
                 if d > 180.0 {
                     d = 360.0 - d;
                 }
