@@ -229,7 +229,6 @@ pub struct ContourAccumulator {
     max_ey: f64,
     buffer: Vec<CircleSample>,
     scratch: Vec<f64>,
-
     out: ContourMetrics,
 }
 
@@ -259,7 +258,6 @@ impl ContourAccumulator {
         };
         buffer.try_reserve_exact(cap).map_err(oom)?;
         scratch.try_reserve_exact(cap).map_err(oom)?;
-
         Ok(Self {
             circle,
             rays: if circle.is_some() {
