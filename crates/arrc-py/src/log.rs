@@ -8,7 +8,7 @@
 //! taken for each 256 KiB read).
 
 use std::io::{self, Cursor, Read, Seek, SeekFrom};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use arrc_mcap::{LogData, Metadata, ReadLimits, ReadOptions, WriteOptions};
@@ -283,12 +283,27 @@ pub fn write_options(
     Ok(options)
 }
 
-/// `to_mcap` of a run: `write` (the Rust writer of the run's log, pure Rust) with the GIL
+/// `to_mcap` of a run (single-axis or X-Y): the Python arguments read into a path and
+/// [`WriteOptions`] (the scenario file the run came from, `origin`, protected from being
+/// replaced), then `write` (the Rust writer of the run's log, pure Rust) with the GIL
 /// released meanwhile.
-pub fn write_mcap<F>(py: Python<'_>, write: F) -> PyResult<()>
+pub fn to_mcap<F>(
+    py: Python<'_>,
+    path: &Bound<'_, PyAny>,
+    compression: Option<&Bound<'_, PyAny>>,
+    precision: Option<&Bound<'_, PyAny>>,
+    origin: Option<&PathBuf>,
+    write: F,
+) -> PyResult<()>
 where
-    F: FnOnce() -> arrc_sim::Result<PathBuf> + Send,
+    F: FnOnce(&Path, &WriteOptions) -> arrc_sim::Result<PathBuf> + Send,
 {
-    py.detach(write).map_err(PySimError)?;
+    let path = convert::path_arg(path, "path")?;
+    let options = write_options(
+        compression,
+        precision,
+        origin.into_iter().cloned().collect(),
+    )?;
+    py.detach(|| write(&path, &options)).map_err(PySimError)?;
     Ok(())
 }

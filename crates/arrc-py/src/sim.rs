@@ -12,7 +12,7 @@ use pyo3::prelude::*;
 use pyo3::types::{IntoPyDict, PyDict, PyModule, PyString};
 
 use crate::controllers::{matrix, PyController};
-use crate::convert::{json_to_py, opt_f64, parameter_value, path_arg, profile_arg, toml_value};
+use crate::convert::{json_to_py, opt_f64, parameter_value, profile_arg, toml_value};
 use crate::custom::{python_controller, FirstError, PyStepper};
 use crate::error::PySimError;
 
@@ -657,10 +657,10 @@ impl PySimResult {
         compression: Option<&Bound<'_, PyAny>>,
         precision: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
-        let path: PathBuf = path_arg(path, "path")?;
-        let protect = self.origin.iter().cloned().collect();
-        let options = crate::log::write_options(compression, precision, protect)?;
-        crate::log::write_mcap(py, || self.result.write_mcap(&path, &options))
+        let origin = self.origin.as_ref();
+        crate::log::to_mcap(py, path, compression, precision, origin, |path, options| {
+            self.result.write_mcap(path, options)
+        })
     }
 
     /// The kept samples as a pandas DataFrame indexed by time `t` (s): one column per signal

@@ -164,10 +164,10 @@ impl XyRun {
         compression: Option<&Bound<'_, PyAny>>,
         precision: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
-        let path = crate::convert::path_arg(path, "path")?;
-        let protect = self.origin.iter().cloned().collect();
-        let options = crate::log::write_options(compression, precision, protect)?;
-        crate::log::write_mcap(py, || self.result.write_mcap(&path, &options))
+        let origin = self.origin.as_ref();
+        crate::log::to_mcap(py, path, compression, precision, origin, |path, options| {
+            self.result.write_mcap(path, options)
+        })
     }
 }
 
