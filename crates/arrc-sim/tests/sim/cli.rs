@@ -1,10 +1,6 @@
 //! The `arrc-sim` binary: listing, runs, logs and error exits.
 
-use std::process::Command;
-
-fn cli() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_arrc-sim"))
-}
+use crate::cli;
 
 #[test]
 fn scenarios_lists_every_preset() {
@@ -28,11 +24,7 @@ fn run_prints_metrics_per_period_and_writes_a_log() {
         .arg(&path)
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    crate::assert_success(&out);
     let text = String::from_utf8(out.stdout).unwrap();
     assert!(
         text.contains("seed 3") && text.contains("20000 samples"),
@@ -131,11 +123,7 @@ fn a_scenario_file_runs_and_a_bad_one_is_refused_by_field() {
         .arg(&good)
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    crate::assert_success(&out);
     let bad = dir.join("bad.toml");
     std::fs::write(
         &bad,
@@ -391,11 +379,7 @@ fn a_faulty_preset_runs_from_the_cli_and_faults_can_be_set() {
         .args(["--duration", "3"])
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    crate::assert_success(&out);
     let text = String::from_utf8(out.stdout).unwrap();
     assert!(text.contains("held 104"), "{text}");
     let err = stderr_of(&[

@@ -252,17 +252,12 @@ fn bad_input_is_refused_with_the_field_named() {
 
 #[test]
 fn design_subcommand_prints_the_verdict_and_refuses_bad_input() {
-    let cli = || std::process::Command::new(env!("CARGO_BIN_EXE_arrc-sim"));
-    let out = cli()
+    let out = crate::cli()
         .args(["design", "--scenario", "tracking", "--controller", "arrc"])
         .args(["--payload-sweep", "0,9.1"])
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    crate::assert_success(&out);
     let text = String::from_utf8(out.stdout).unwrap();
     for want in [
         "gamma1 =",
@@ -274,7 +269,7 @@ fn design_subcommand_prints_the_verdict_and_refuses_bad_input() {
         assert!(text.contains(want), "{want} missing:\n{text}");
     }
     assert!(text.contains("at no payload listed"), "{text}");
-    let out = cli()
+    let out = crate::cli()
         .args(["design", "--scenario", "tracking", "--json", "--l1", "50"])
         .output()
         .unwrap();
@@ -288,7 +283,7 @@ fn design_subcommand_prints_the_verdict_and_refuses_bad_input() {
         &["design", "--scenario", "tracking", "--l1", "-3"],
         &["design", "--scenario", "nope"],
     ] {
-        let out = cli().args(args).output().unwrap();
+        let out = crate::cli().args(args).output().unwrap();
         assert!(!out.status.success(), "{args:?}");
         let err = String::from_utf8(out.stderr).unwrap();
         assert_eq!(err.lines().count(), 1, "{err}");

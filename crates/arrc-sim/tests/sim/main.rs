@@ -20,6 +20,20 @@ mod xy;
 mod xy_log;
 mod xy_sweep;
 
+/// The `arrc-sim` binary under test, as a command to give arguments.
+pub fn cli() -> std::process::Command {
+    std::process::Command::new(env!("CARGO_BIN_EXE_arrc-sim"))
+}
+
+/// Asserts that a finished command exited 0, showing its stderr when it did not.
+pub fn assert_success(out: &std::process::Output) {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
 /// A fresh, empty directory under cargo's per-target temporary directory.
 pub fn temp_dir(name: &str) -> std::path::PathBuf {
     let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"))

@@ -1,7 +1,7 @@
 //! Sweeps: the same table whatever `jobs` is, each row equal to its run alone, grid order, a
 //! bad spec refused before any run, and the `arrc-sim sweep` command.
 
-use std::process::Command;
+use crate::cli;
 
 use arrc_sim::sweep::{
     log_file_name, run_point, write_csv, Point, ScenarioSource, Sweep, SweepOptions, SweepSpec,
@@ -267,10 +267,6 @@ fn a_cancelled_sweep_stops_and_says_so() {
         }
         other => panic!("{other:?}"),
     }
-}
-
-fn cli() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_arrc-sim"))
 }
 
 #[test]

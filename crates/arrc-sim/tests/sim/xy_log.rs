@@ -5,6 +5,8 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use crate::cli;
+
 use arrc_sim::mcap_log::{read_log, read_metadata, LogData, ReadLimits, WriteOptions};
 use arrc_sim::{
     run_xy, ControllerKind, LogOptions, RunOptions, XyControllers, XyLogSink, XyRecording,
@@ -262,10 +264,6 @@ fn a_run_without_a_trace_has_no_log_to_write() {
     assert!(!path.exists());
 }
 
-fn cli() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_arrc-sim"))
-}
-
 #[test]
 fn arrc_sim_run_logs_an_x_y_scenario_with_equal_bytes_for_equal_seeds() {
     let dir = crate::temp_dir("xy-log-cli");
@@ -278,11 +276,7 @@ fn arrc_sim_run_logs_an_x_y_scenario_with_equal_bytes_for_equal_seeds() {
             .output()
             .unwrap();
         let text = String::from_utf8_lossy(&out.stdout);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        crate::assert_success(&out);
         assert!(text.contains(&format!("log: {name}")), "{text}");
         bytes.push(std::fs::read(dir.join(name)).unwrap());
     }
@@ -309,11 +303,7 @@ fn arrc_sim_run_logs_an_x_y_scenario_with_equal_bytes_for_equal_seeds() {
         .args(["--log-every", "5", "--log-precision", "f32"])
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    crate::assert_success(&out);
     let log = read_log(&dir.join("cc.mcap"), &ReadLimits::default()).unwrap();
     assert_eq!(log.topics[CONTOUR_TOPIC].len(), 1000);
     assert_eq!(log.metadata["arrc"]["controller"], "pid-cc");

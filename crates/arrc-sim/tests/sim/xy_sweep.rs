@@ -2,7 +2,7 @@
 //! (`--set`, a sweep's `[set]` and `[grid]`), errors naming the whole key, the X-Y sweep's
 //! columns, rows equal to their runs alone, and faults of an axis through the CLI.
 
-use std::process::Command;
+use crate::cli;
 
 use arrc_sim::sweep::{run_point, write_csv, Point, RowScalars, Sweep, SweepOptions, SweepSpec};
 use arrc_sim::{
@@ -166,10 +166,6 @@ fn an_override_runs_as_the_scenario_edited_by_hand() {
             .contour
     );
     assert_ne!(a.contour, b.contour, "the override changed nothing");
-}
-
-fn cli() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_arrc-sim"))
 }
 
 fn run_cli(args: &[&str]) -> (bool, String, String) {
