@@ -46,7 +46,9 @@ impl PlantSide {
     }
 
     /// `(x1, x2, y, v)` at the start of the sample, with the reading faults of `faults`; the
-    /// encoder reads `encoder.read(x1)` (the position itself on a single axis).
+    /// encoder reads `encoder.read(x1)` (the position itself on a single axis). Inlined into
+    /// both loops (the X-Y loop calls it twice a sample).
+    #[inline(always)]
     fn measure(
         &mut self,
         faults: &ActiveFaults,
@@ -140,7 +142,7 @@ impl<'a> Axis<'a> {
     }
 
     /// The faults of sample `k` (call once per sample) and the measurement at `t_k`.
-    #[inline]
+    #[inline(always)]
     pub fn measure(&mut self, k: u64) -> Measured {
         self.faults = if self.schedule.is_empty() {
             ActiveFaults::default()
@@ -154,7 +156,7 @@ impl<'a> Axis<'a> {
     }
 
     /// Steps `ctrl` on `input` unless a `missed-samples` fault holds its output; returns `u`.
-    #[inline]
+    #[inline(always)]
     pub fn control(&mut self, ctrl: &mut dyn SimController, input: &MotorInput<f64>) -> f64 {
         if !self.faults.missed {
             match ctrl.step(input, &mut self.control) {
@@ -169,7 +171,7 @@ impl<'a> Axis<'a> {
 
     /// The disturbance at `t`, then the plant over one sample with `u` (clipped to an active
     /// `actuator-limit`); returns `(d, u_applied)`.
-    #[inline]
+    #[inline(always)]
     pub fn advance(&mut self, u: f64, t: f64, ts: f64) -> (f64, f64) {
         let d = self.dist.value(t);
         let u_plant = match self.faults.u_max {

@@ -112,24 +112,36 @@ pub fn circular_hysteresis(cw: &ContourMetrics, ccw: &ContourMetrics) -> Option<
 struct CircleSample {
     /// Position relative to the nominal centre, m.
     rel: [f64; 2],
-    /// Angle about the nominal centre in [0, 360) degrees, as [`BinRays::angle_key`] keeps it:
-    /// the angle itself, or the middle of the 1° bin it lies well inside.
-    angle_deg: f64,
     /// Contour error (= radial deviation about the nominal centre), m.
     error: f64,
+}
+
+/// The angle of `rel` about the circle's centre in `[0, 360)` degrees, from `atan2`: the
+/// definition the figures follow.
+#[inline]
+fn atan2_deg(rel: [f64; 2]) -> f64 {
+    let a = rel[1].atan2(rel[0]).to_degrees();
+    if a < 0.0 {
+        a + 360.0
+    } else {
+        a
+    }
 }
 
 /// The angle of a sample about the circle's centre, for the figures.
 ///
 /// The figures read two things of an angle `a = atan2(Δy, Δx)` in degrees (mapped to
-/// `[0, 360)`): its 1° bin `⌊a⌋` (the radial profile) and whether it is within
+/// `[0, 360)`, [`atan2_deg`]): its 1° bin `⌊a⌋` (the radial profile) and whether it is within
 /// [`REVERSAL_WINDOW_DEG`] of an axis reversal (the spikes); the bounds of both are whole
-/// degrees. So where a sample lies inside a bin by far more than `atan2`'s rounding, the middle
-/// of that bin gives the same figures, bit for bit, as the angle itself. [`BinRays::angle_key`]
-/// finds the bin by two cross products with the bin's bounding rays (the bin of the previous
-/// sample or a neighbour: the tool moves a fraction of a degree a sample) and takes `atan2`
-/// only when that test fails (a sample within 1e-9 rad of a whole degree, a jump of more than
-/// a bin, or a non-finite position), where `atan2` costs about ten times as much.
+/// degrees, so both are decided by cross products with the rays at whole degrees wherever the
+/// sample is farther from a bound than `atan2`'s rounding, and `atan2` is taken only where it
+/// is not (within 1e-9 rad of a bound) or the position is not finite:
+///
+/// * [`BinRays::angle_key`]: the bin, by two cross products with the bin's bounding rays (the
+///   bin of the previous sample or a neighbour: the tool moves a fraction of a degree a
+///   sample);
+/// * [`BinRays::window`]: the reversal window, by one cross product with the ray at 5° of the
+///   position folded into the first octant.
 #[derive(Debug)]
 struct BinRays {
     /// `(cos k°, sin k°)` for k = 0..=360.
@@ -175,7 +187,7 @@ impl BinRays {
     }
 
     /// The angle of `rel` in `[0, 360)` degrees (see the type's docs): `k + 0.5` when `rel` is
-    /// inside bin `k` by more than 1e-9 rad, else the angle from `atan2`.
+    /// inside bin `k` by more than 1e-9 rad, else [`atan2_deg`].
     #[inline]
     fn angle_key(&mut self, rel: [f64; 2]) -> f64 {
         // |rel| ≤ |Δx| + |Δy|: a cross product above `margin` is an angle above 1e-9 rad,
@@ -197,8 +209,7 @@ impl BinRays {
                 }
             }
         }
-        let a = rel[1].atan2(rel[0]).to_degrees();
-        let a = if a < 0.0 { a + 360.0 } else { a };
+        let a = atan2_deg(rel);
         self.bin = (a.floor() as usize).min(PROFILE_BINS - 1);
         a
     }
@@ -213,23 +224,148 @@ impl BinRays {
             _ => false,
         }
     }
+
+    /// `reversal_window(atan2_deg(rel))`, by one cross product where `rel` is farther than
+    /// 1e-9 rad from a window's bound (see the type's docs).
+    #[inline]
+    fn window(&self, rel: [f64; 2]) -> Option<usize> {
+        let (ax, ay) = (rel[0].abs(), rel[1].abs());
+        let margin = 1e-9 * (ax + ay);
+        if let (true, Some(&[c, s])) = (margin > 1e-150, self.rays.get(5)) {
+            // Folded into the first octant, `(major, minor)` is at the angle from the nearer
+            // axis direction (0°, 90°, 180° or 270°), and its cross product with the ray at 5°
+            // is |rel|·sin(that angle − 5°).
+            let side = c * ax.min(ay) - s * ax.max(ay);
+            if side > margin {
+                return None;
+            }
+            if side < -margin {
+                return Some(if ax >= ay {
+                    if rel[0] > 0.0 {
+                        0
+                    } else {
+                        2
+                    }
+                } else if rel[1] > 0.0 {
+                    1
+                } else {
+                    3
+                });
+            }
+        }
+        reversal_window(atan2_deg(rel))
+    }
+
+    /// The radial profile of `samples` (see [`ContourMetrics::first_profile`]).
+    fn profile(&mut self, samples: &[CircleSample]) -> Vec<f64> {
+        let mut sum = vec![0.0; PROFILE_BINS];
+        let mut count = vec![0u32; PROFILE_BINS];
+        for s in samples {
+            // `as` truncates: the floor of an angle in [0, 360] (NaN: 0).
+            let bin = (self.angle_key(s.rel) as usize).min(PROFILE_BINS - 1);
+            sum[bin] += s.error;
+            count[bin] += 1;
+        }
+        sum.iter()
+            .zip(&count)
+            .map(|(s, &c)| if c > 0 { s / f64::from(c) } else { f64::NAN })
+            .collect()
+    }
+}
+
+/// The sums of the Kåsa fit's normal equations ([`kasa_centre`]), accumulated a point at a
+/// time.
+#[derive(Debug, Clone, Copy, Default)]
+struct KasaSums {
+    /// Σ x², Σ xy, Σ y², Σ x, Σ y, n.
+    xx: f64,
+    xy: f64,
+    yy: f64,
+    x: f64,
+    y: f64,
+    n: f64,
+    /// Σ x·ρ, Σ y·ρ, Σ ρ with ρ = −(x² + y²).
+    xr: f64,
+    yr: f64,
+    r: f64,
+}
+
+impl KasaSums {
+    #[inline]
+    fn add(&mut self, p: [f64; 2]) {
+        let rho = -(p[0] * p[0] + p[1] * p[1]);
+        self.xx += p[0] * p[0];
+        self.xy += p[0] * p[1];
+        self.yy += p[1] * p[1];
+        self.x += p[0];
+        self.y += p[1];
+        self.n += 1.0;
+        self.xr += p[0] * rho;
+        self.yr += p[1] * rho;
+        self.r += rho;
+    }
+
+    /// The fit's centre; `None` when the points are collinear.
+    fn centre(&self) -> Option<[f64; 2]> {
+        // Normal equations of [x y 1]·[D E F]ᵀ = ρ.
+        let a = [
+            [self.xx, self.xy, self.x],
+            [self.xy, self.yy, self.y],
+            [self.x, self.y, self.n],
+        ];
+        let sol = solve3(a, [self.xr, self.yr, self.r])?;
+        Some([-0.5 * sol[0], -0.5 * sol[1]])
+    }
 }
 
 /// The online accumulator of [`ContourMetrics`].
+///
+/// Per sample it keeps the revolution's statistics, the Kåsa sums and (circles) the sample;
+/// the figures are computed when the revolution closes, in one pass over its samples and a
+/// selection for the median, and the radial profiles (which need every sample's 1° bin) only
+/// for the two revolutions that have one: the first complete revolution, at its close, and
+/// the last, at [`ContourAccumulator::finish`] (the latest complete revolution's samples are
+/// kept until then, by swapping buffers, not copying).
 #[derive(Debug)]
 pub struct ContourAccumulator {
     circle: Option<([f64; 2], f64)>,
     rays: BinRays,
     current: Option<usize>,
+    /// The phases of the current revolution, `[from, until)` (empty before the first sample).
+    from: f64,
+    until: f64,
     start_time: f64,
     samples: usize,
     max_err: f64,
     sum_sq: f64,
     max_ex: f64,
     max_ey: f64,
+    /// Samples a revolution kept (circles), at most.
+    cap: usize,
+    kasa: KasaSums,
     buffer: Vec<CircleSample>,
-    scratch: Vec<f64>,
+    /// The latest complete revolution after the first (its profile may be the last one).
+    latest: Vec<CircleSample>,
+    latest_pending: bool,
+    /// The errors as [`total_order_key`]s, for the median.
+    keys: Vec<u64>,
+    /// The samples within a reversal window: (index in `buffer`, window).
+    windowed: Vec<(u32, u8)>,
     out: ContourMetrics,
+}
+
+/// `e` as an unsigned integer whose order is [`f64::total_cmp`]'s: the sign bit set for a
+/// positive value, every bit flipped for a negative one.
+#[inline]
+fn total_order_key(e: f64) -> u64 {
+    let bits = e.to_bits();
+    bits ^ (((bits as i64 >> 63) as u64) | (1 << 63))
+}
+
+/// The inverse of [`total_order_key`].
+#[inline]
+fn from_total_order_key(k: u64) -> f64 {
+    f64::from_bits(k ^ (((!k as i64 >> 63) as u64) | (1 << 63)))
 }
 
 impl ContourAccumulator {
@@ -251,13 +387,15 @@ impl ContourAccumulator {
         } else {
             0
         };
-        let mut buffer = Vec::new();
-        let mut scratch = Vec::new();
         let oom = |_| SimError::OutOfMemory {
             what: format!("the circular test's revolution ({cap} samples)"),
         };
+        let (mut buffer, mut latest) = (Vec::new(), Vec::new());
+        let (mut keys, mut windowed) = (Vec::new(), Vec::new());
         buffer.try_reserve_exact(cap).map_err(oom)?;
-        scratch.try_reserve_exact(cap).map_err(oom)?;
+        latest.try_reserve_exact(cap).map_err(oom)?;
+        keys.try_reserve_exact(cap).map_err(oom)?;
+        windowed.try_reserve_exact(cap).map_err(oom)?;
         Ok(Self {
             circle,
             rays: if circle.is_some() {
@@ -266,14 +404,21 @@ impl ContourAccumulator {
                 BinRays::none()
             },
             current: None,
+            from: f64::INFINITY,
+            until: f64::NEG_INFINITY,
             start_time: 0.0,
             samples: 0,
             max_err: 0.0,
             sum_sq: 0.0,
             max_ex: 0.0,
             max_ey: 0.0,
+            cap,
+            kasa: KasaSums::default(),
             buffer,
-            scratch,
+            latest,
+            latest_pending: false,
+            keys,
+            windowed,
             out: ContourMetrics {
                 per_revolution: Vec::new(),
                 first_profile: None,
@@ -284,16 +429,10 @@ impl ContourAccumulator {
 
     /// One sample: time, contour phase (revolutions), the tool's true position, its contour
     /// error, and the axes' tracking errors.
-    #[inline]
+    #[inline(always)]
     pub fn push(&mut self, t: f64, phase: f64, p: [f64; 2], error: f64, e_x: f64, e_y: f64) {
-        // `as` truncates: the floor of a phase that is not negative (NaN: 0).
-        let j = phase.max(0.0) as usize;
-        if self.current != Some(j) {
-            if self.current.is_some() {
-                self.close(true);
-            }
-            self.current = Some(j);
-            self.start_time = t;
+        if !(phase >= self.from && phase < self.until) {
+            self.next_revolution(phase, t);
         }
         self.samples += 1;
         self.max_err = self.max_err.max(error.abs());
@@ -301,16 +440,35 @@ impl ContourAccumulator {
         self.max_ex = self.max_ex.max(e_x.abs());
         self.max_ey = self.max_ey.max(e_y.abs());
         if let Some((c, _)) = self.circle {
-            if self.buffer.len() < self.buffer.capacity() {
+            if self.buffer.len() < self.cap {
                 let rel = [p[0] - c[0], p[1] - c[1]];
-                let angle_deg = self.rays.angle_key(rel);
-                self.buffer.push(CircleSample {
-                    rel,
-                    angle_deg,
-                    error,
-                });
+                self.kasa.add(rel);
+                self.buffer.push(CircleSample { rel, error });
             }
         }
+    }
+
+    /// A sample at `phase`, outside `[from, until)`: closes the current revolution (if any)
+    /// and starts the sample's, at time `t`, unless it is the current one.
+    #[cold]
+    #[inline(never)]
+    fn next_revolution(&mut self, phase: f64, t: f64) {
+        // `as` truncates: the floor of a phase that is not negative (NaN: 0).
+        let j = phase.max(0.0) as usize;
+        if self.current == Some(j) {
+            return;
+        }
+        if self.current.is_some() {
+            self.close(true);
+        }
+        self.current = Some(j);
+        self.start_time = t;
+        // The phases of revolution j (0 takes the negative ones too); empty where `j + 1` is
+        // not a distinct f64, and then every sample comes here.
+        (self.from, self.until) = match j {
+            0 => (f64::NEG_INFINITY, 1.0),
+            _ => (j as f64, (j as f64) + 1.0),
+        };
     }
 
     fn close(&mut self, complete: bool) {
@@ -321,11 +479,14 @@ impl ContourAccumulator {
             None
         };
         if complete && self.circle.is_some() {
-            let profile = self.profile();
             if self.out.first_profile.is_none() {
-                self.out.first_profile = Some(profile.clone());
+                let profile = self.rays.profile(&self.buffer);
+                self.out.last_profile = Some(profile.clone());
+                self.out.first_profile = Some(profile);
+            } else {
+                std::mem::swap(&mut self.buffer, &mut self.latest);
+                self.latest_pending = true;
             }
-            self.out.last_profile = Some(profile);
         }
         let n = self.samples.max(1) as f64;
         self.out.per_revolution.push(RevolutionMetrics {
@@ -344,6 +505,7 @@ impl ContourAccumulator {
         self.sum_sq = 0.0;
         self.max_ex = 0.0;
         self.max_ey = 0.0;
+        self.kasa = KasaSums::default();
         self.buffer.clear();
     }
 
@@ -353,47 +515,35 @@ impl ContourAccumulator {
         if b.len() < 3 {
             return None;
         }
-        let lsq = kasa_centre(b.iter().map(|s| s.rel))?;
-        // The range of the radii `hypot(Δx, Δy)` about the least-squares centre, with `hypot`
-        // (the costly part) only for the samples that can hold the extremes: those whose
-        // squared radius is within 1e-9 (relative) of the largest or the smallest (`hypot` is
-        // within 1 ulp, the square within 2: an extreme radius is always among them), or not
-        // finite. The same values as `hypot` of every sample, for a fraction of the cost.
-        let sq = |s: &CircleSample| {
-            let (dx, dy) = (s.rel[0] - lsq[0], s.rel[1] - lsq[1]);
-            (dx * dx + dy * dy, dx, dy)
-        };
+        let lsq = self.kasa.centre()?;
+        // One pass: the squared radii about the least-squares centre (the radii's range is
+        // that of their square roots: `sqrt` is monotonic and correctly rounded), the radial
+        // deviations' range, the errors' keys for the median, and the samples within a
+        // reversal window.
         let (mut sq_lo, mut sq_hi) = (f64::INFINITY, f64::NEG_INFINITY);
         let (mut rmin, mut rmax) = (f64::INFINITY, f64::NEG_INFINITY);
-        self.scratch.clear();
-        for s in b {
-            let (r2, _, _) = sq(s);
-            self.scratch.push(r2);
+        self.keys.clear();
+        self.keys.extend(b.iter().map(|s| total_order_key(s.error)));
+        self.windowed.clear();
+        for (i, s) in b.iter().enumerate() {
+            let (dx, dy) = (s.rel[0] - lsq[0], s.rel[1] - lsq[1]);
+            let r2 = dx * dx + dy * dy;
             sq_lo = sq_lo.min(r2);
             sq_hi = sq_hi.max(r2);
             rmin = rmin.min(s.error);
             rmax = rmax.max(s.error);
-        }
-        let (near_lo, near_hi) = (sq_lo * (1.0 + 1e-9), sq_hi * (1.0 - 1e-9));
-        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        for (s, &r2) in b.iter().zip(&self.scratch) {
-            if r2 <= near_lo || r2 >= near_hi || !r2.is_finite() {
-                let (_, dx, dy) = sq(s);
-                let r = dx.hypot(dy);
-                lo = lo.min(r);
-                hi = hi.max(r);
+            if let Some(w) = self.rays.window(s.rel) {
+                // `i` < cap ≤ MAX_MEMORY < 2³² and `w` < 4.
+                self.windowed.push((i as u32, w as u8));
             }
         }
-        self.scratch.clear();
-        self.scratch.extend(b.iter().map(|s| s.error));
-        let mid = self.scratch.len() / 2;
-        let (_, m, _) = self.scratch.select_nth_unstable_by(mid, f64::total_cmp);
-        let median = *m;
-        // One pass for the four windows, each spike seeing the samples in the same order as a
-        // pass of its own would.
+        let mid = self.keys.len() / 2;
+        let (_, m, _) = self.keys.select_nth_unstable(mid);
+        let median = from_total_order_key(*m);
+        // Each spike sees its window's samples in order, as a pass of its own would.
         let mut spikes = [0.0_f64; 4];
-        for s in b {
-            if let Some(spike) = reversal_window(s.angle_deg).and_then(|i| spikes.get_mut(i)) {
+        for &(i, w) in &self.windowed {
+            if let (Some(s), Some(spike)) = (b.get(i as usize), spikes.get_mut(usize::from(w))) {
                 if (s.error - median).abs() > spike.abs() {
                     *spike = s.error - median;
                 }
@@ -404,7 +554,7 @@ impl ContourAccumulator {
                 lsq[0] + self.circle.map_or(0.0, |c| c.0[0]),
                 lsq[1] + self.circle.map_or(0.0, |c| c.0[1]),
             ],
-            circular_deviation: hi - lo,
+            circular_deviation: sq_hi.sqrt() - sq_lo.sqrt(),
             radial_max: rmax,
             radial_min: rmin,
             reversal_spikes: spikes,
@@ -412,25 +562,13 @@ impl ContourAccumulator {
         })
     }
 
-    fn profile(&self) -> Vec<f64> {
-        let mut sum = vec![0.0; PROFILE_BINS];
-        let mut count = vec![0u32; PROFILE_BINS];
-        for s in &self.buffer {
-            // `as` truncates: the floor of an angle in [0, 360] (NaN: 0).
-            let bin = (s.angle_deg as usize).min(PROFILE_BINS - 1);
-            sum[bin] += s.error;
-            count[bin] += 1;
-        }
-        sum.iter()
-            .zip(&count)
-            .map(|(s, &c)| if c > 0 { s / f64::from(c) } else { f64::NAN })
-            .collect()
-    }
-
     /// The metrics (the current revolution closed as partial, unless the run ended exactly at
     /// its end).
     pub fn finish(mut self) -> ContourMetrics {
         self.close(false);
+        if self.latest_pending {
+            self.out.last_profile = Some(self.rays.profile(&self.latest));
+        }
         self.out
     }
 }
@@ -438,21 +576,11 @@ impl ContourAccumulator {
 /// Centre of the algebraic (Kåsa) least-squares circle through `points`: minimises
 /// `Σ (x² + y² + D x + E y + F)²`; `None` when the points are collinear.
 pub fn kasa_centre(points: impl Iterator<Item = [f64; 2]>) -> Option<[f64; 2]> {
-    // Normal equations of [x y 1]·[D E F]ᵀ = −(x² + y²).
-    let mut a = [[0.0_f64; 3]; 3];
-    let mut b = [0.0_f64; 3];
+    let mut sums = KasaSums::default();
     for p in points {
-        let row = [p[0], p[1], 1.0];
-        let rhs = -(p[0] * p[0] + p[1] * p[1]);
-        for ((a_i, b_i), r_i) in a.iter_mut().zip(b.iter_mut()).zip(row) {
-            for (a_ij, r_j) in a_i.iter_mut().zip(row) {
-                *a_ij += r_i * r_j;
-            }
-            *b_i += r_i * rhs;
-        }
+        sums.add(p);
     }
-    let sol = solve3(a, b)?;
-    Some([-0.5 * sol[0], -0.5 * sol[1]])
+    sums.centre()
 }
 
 /// Solves the 3×3 system by Gaussian elimination with partial pivoting.
@@ -496,10 +624,10 @@ mod tests {
         assert!(kasa_centre([[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]].into_iter()).is_none());
     }
 
-    /// The circular deviation (`hypot` only near the extremes) is, bit for bit, the range of
-    /// `hypot` over every sample, and the spikes those of a pass per window.
+    /// The one pass gives, bit for bit, the range of the radii of every sample, the spikes of a
+    /// pass per window on the angles of `atan2`, and the profile of those angles.
     #[test]
-    fn the_figures_are_those_of_hypot_and_a_pass_per_window_bit_for_bit() {
+    fn the_figures_are_those_of_every_radius_and_a_pass_per_window_bit_for_bit() {
         let contour = Contour::Circle {
             centre: [0.001, -0.002],
             radius: 0.01,
@@ -522,7 +650,8 @@ mod tests {
             let a = k as f64 / n as f64 * std::f64::consts::TAU;
             let r = 0.01 + 2e-6 * (3.0 * a).sin() + 1e-7 * noise();
             let p = [0.001 + r * a.cos(), -0.002 + r * a.sin()];
-            let eps = (p[0] - 0.001).hypot(p[1] + 0.002) - 0.01;
+            let (dx, dy) = (p[0] - 0.001, p[1] + 0.002);
+            let eps = (dx * dx + dy * dy).sqrt() - 0.01;
             acc.push(k as f64 * 1e-4, k as f64 / n as f64, p, eps, 0.0, 0.0);
         }
         let b = acc.buffer.clone();
@@ -530,7 +659,10 @@ mod tests {
         let lsq = kasa_centre(b.iter().map(|s| s.rel)).unwrap();
         let r: Vec<f64> = b
             .iter()
-            .map(|s| (s.rel[0] - lsq[0]).hypot(s.rel[1] - lsq[1]))
+            .map(|s| {
+                let (dx, dy) = (s.rel[0] - lsq[0], s.rel[1] - lsq[1]);
+                (dx * dx + dy * dy).sqrt()
+            })
             .collect();
         let range = r.iter().copied().fold(f64::NEG_INFINITY, f64::max)
             - r.iter().copied().fold(f64::INFINITY, f64::min);
@@ -576,16 +708,55 @@ mod tests {
             .zip(&count)
             .map(|(s, &c)| (s / f64::from(c)).to_bits())
             .collect();
-        let keyed: Vec<u64> = acc.profile().iter().map(|v| v.to_bits()).collect();
+        let keyed: Vec<u64> = acc.rays.profile(&b).iter().map(|v| v.to_bits()).collect();
         assert_eq!(keyed, profile);
         // Most samples took the cross products, not `atan2`.
-        let exact = b.iter().filter(|s| s.angle_deg.fract() != 0.5).count();
+        let exact = b
+            .iter()
+            .filter(|s| acc.rays.angle_key(s.rel).fract() != 0.5)
+            .count();
         assert!(exact < b.len() / 10, "{exact} of {} by atan2", b.len());
     }
 
+    /// The median's keys order the errors as `total_cmp` does, and give them back bit for bit:
+    /// on random bit patterns (NaNs among them), both zeros, infinities and subnormals.
+    #[test]
+    fn error_keys_follow_total_cmp() {
+        let mut x = 0x2545_f491_4f6c_dd1d_u64;
+        let mut v: Vec<f64> = (0..2000)
+            .map(|_| {
+                x ^= x << 13;
+                x ^= x >> 7;
+                x ^= x << 17;
+                f64::from_bits(x)
+            })
+            .collect();
+        v.extend([
+            0.0,
+            -0.0,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            -f64::NAN,
+            1e-310,
+        ]);
+        v.extend([-1e-310, 1e-6, -1e-6, f64::MIN_POSITIVE, f64::MAX, f64::MIN]);
+        for (a, b) in v.iter().zip(v.iter().rev().chain(v.iter().skip(1))) {
+            assert_eq!(
+                total_order_key(*a).cmp(&total_order_key(*b)),
+                a.total_cmp(b),
+                "{a} {b}"
+            );
+            assert_eq!(
+                from_total_order_key(total_order_key(*a)).to_bits(),
+                a.to_bits()
+            );
+        }
+    }
+
     /// The key of an angle is in the same 1° bin and the same reversal window as the angle of
-    /// `atan2`, on and beside every whole degree, after a jump, and for positions that are not
-    /// finite.
+    /// `atan2`, and the window of the cross product is that of `atan2`: on and beside every
+    /// whole degree, after a jump, and for positions that are not finite.
     #[test]
     fn angle_keys_keep_the_bin_and_the_window_of_atan2() {
         let window = |a: f64| {
@@ -604,6 +775,7 @@ mod tests {
             let a = if a < 0.0 { a + 360.0 } else { a };
             let key = rays.angle_key(rel);
             assert_eq!(reversal_window(key), window(key), "{rel:?}: key {key}");
+            assert_eq!(rays.window(rel), window(a), "{rel:?}: angle {a}");
             if a.is_finite() {
                 assert_eq!(class(key), class(a), "{rel:?}: key {key}, angle {a}");
             } else {
