@@ -380,7 +380,7 @@ impl Scenario {
             SimError::ScenarioParse {
                 origin: origin.map(Path::to_path_buf),
                 detail: Box::new(ParseDetail {
-                    reason: source.message().to_string(),
+                    reason: parse_reason(&source, text),
                     line: start.and_then(|at| line_column(text, at)),
                     key: start.and_then(|at| key_before(text, at)),
                     table: start.and_then(|at| enclosing_table(text, at)),
@@ -570,6 +570,20 @@ fn key_before(text: &str, offset: usize) -> Option<String> {
     let (key, _) = line.split_once('=')?;
     let key = key.trim().trim_start_matches('{').trim();
     (!key.is_empty() && !key.starts_with('[')).then(|| key.to_string())
+}
+
+/// The reason of a scenario file's parse error. toml reads a non-string where a name is wanted
+/// (`integrator = 4`, `system = 4.5`) as "wanted string or table", which does not say what was
+/// given: the value's text (elided) is said instead, as for an override.
+fn parse_reason(e: &toml::de::Error, text: &str) -> String {
+    let given = e.span().and_then(|span| text.get(span));
+    match given {
+        Some(v) if e.message() == "wanted string or table" => format!(
+            "expected a name (a string), got `{}`",
+            crate::error::elide(v.trim(), 100)
+        ),
+        _ => e.message().to_string(),
+    }
 }
 
 /// Line and column (from 1, the column in characters) of byte `offset` of `text`.

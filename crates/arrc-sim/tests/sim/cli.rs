@@ -282,6 +282,35 @@ fn a_memory_past_the_limit_names_the_period_that_sized_it() {
 }
 
 #[test]
+fn a_non_string_where_a_name_is_wanted_in_a_scenario_file_says_what_was_given() {
+    let dir = crate::temp_dir("cli-name-in-file");
+    for (text, given) in [
+        ("name = \"x\"\n[plant]\nintegrator = 4\n", "got `4`"),
+        ("name = \"x\"\nsystem = 4.5\n", "got `4.5`"),
+        (
+            "name = \"x\"\n[plant]\nintegrator = [1, 2]\n",
+            "got `[1, 2]`",
+        ),
+    ] {
+        let path = dir.join("bad.toml");
+        std::fs::write(&path, text).unwrap();
+        let err = stderr_of(&[
+            "run",
+            "--scenario",
+            path.to_str().unwrap(),
+            "--controller",
+            "arc",
+        ]);
+        assert!(
+            err.contains("expected a name (a string)") && err.contains(given),
+            "{text}: {err}"
+        );
+        assert!(!err.contains("wanted string or table"), "{err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+    }
+}
+
+#[test]
 fn a_toml_error_is_one_line_with_the_reason_first_and_a_huge_input_is_not_echoed() {
     let dir = crate::temp_dir("cli-toml-errors");
     let bad = dir.join("bad.toml");
