@@ -263,8 +263,10 @@ impl BinRays {
         for s in samples {
             // `as` truncates: the floor of an angle in [0, 360] (NaN: 0).
             let bin = (self.angle_key(s.rel) as usize).min(PROFILE_BINS - 1);
-            sum[bin] += s.error;
-            count[bin] += 1;
+            if let (Some(sum), Some(count)) = (sum.get_mut(bin), count.get_mut(bin)) {
+                *sum += s.error;
+                *count += 1;
+            }
         }
         sum.iter()
             .zip(&count)
@@ -273,8 +275,7 @@ impl BinRays {
     }
 }
 
-/// The sums of the Kåsa fit's normal equations ([`kasa_centre`]), accumulated a point at a
-/// time.
+/// The sums of the Kåsa fit's normal equations ([`kasa_centre`]).
 #[derive(Debug, Clone, Copy, Default)]
 struct KasaSums {
     /// Σ x², Σ xy, Σ y², Σ x, Σ y, n.
@@ -320,9 +321,9 @@ impl KasaSums {
 
 /// The online accumulator of [`ContourMetrics`].
 ///
-/// Per sample it keeps the revolution's statistics, the Kåsa sums and (circles) the sample;
-/// the figures are computed when the revolution closes, in one pass over its samples and a
-/// selection for the median, and the radial profiles (which need every sample's 1° bin) only
+/// Per sample it keeps the revolution's statistics and (circles) the sample; the figures are
+/// computed when the revolution closes, in a pass for the Kåsa fit, one over its samples and
+/// a selection for the median, and the radial profiles (which need every sample's 1° bin) only
 /// for the two revolutions that have one: the first complete revolution, at its close, and
 /// the last, at [`ContourAccumulator::finish`] (the latest complete revolution's samples are
 /// kept until then, by swapping buffers, not copying).
@@ -342,7 +343,6 @@ pub struct ContourAccumulator {
     max_ey: f64,
     /// Samples a revolution kept (circles), at most.
     cap: usize,
-    kasa: KasaSums,
     buffer: Vec<CircleSample>,
     /// The latest complete revolution after the first (its profile may be the last one).
     latest: Vec<CircleSample>,
@@ -413,7 +413,6 @@ impl ContourAccumulator {
             max_ex: 0.0,
             max_ey: 0.0,
             cap,
-            kasa: KasaSums::default(),
             buffer,
             latest,
             latest_pending: false,
@@ -442,7 +441,6 @@ impl ContourAccumulator {
         if let Some((c, _)) = self.circle {
             if self.buffer.len() < self.cap {
                 let rel = [p[0] - c[0], p[1] - c[1]];
-                self.kasa.add(rel);
                 self.buffer.push(CircleSample { rel, error });
             }
         }
@@ -505,7 +503,6 @@ impl ContourAccumulator {
         self.sum_sq = 0.0;
         self.max_ex = 0.0;
         self.max_ey = 0.0;
-        self.kasa = KasaSums::default();
         self.buffer.clear();
     }
 
@@ -515,7 +512,7 @@ impl ContourAccumulator {
         if b.len() < 3 {
             return None;
         }
-        let lsq = self.kasa.centre()?;
+        let lsq = kasa_centre(b.iter().map(|s| s.rel))?;
         // One pass: the squared radii about the least-squares centre (the radii's range is
         // that of their square roots: `sqrt` is monotonic and correctly rounded), the radial
         // deviations' range, the errors' keys for the median, and the samples within a

@@ -151,7 +151,24 @@ impl MetricsAccumulator {
     }
 
     /// One sample: time `t` (s, increasing), tracking error `e1` (m) and control `u` (V).
+    #[inline]
     pub fn push(&mut self, t: f64, e1: f64, u: f64) {
+        let j = self.period_of(t);
+        self.push_in(j, t, e1, u);
+    }
+
+    /// The period a sample at time `t` falls in (from the first sample's time, or `t` itself
+    /// for the first sample).
+    #[inline]
+    fn period_of(&self, t: f64) -> usize {
+        let t0 = self.t0.unwrap_or(t);
+        ((t - t0) / self.period_s * (1.0 + 1e-9) + 1e-9)
+            .floor()
+            .max(0.0) as usize
+    }
+
+    /// [`MetricsAccumulator::push`] of a sample in period `j = self.period_of(t)`.
+    fn push_in(&mut self, j: usize, t: f64, e1: f64, u: f64) {
         let t0 = *self.t0.get_or_insert(t);
         let k = self.n;
         // The newest candidate is the previous sample: this is the sample after it.
@@ -162,9 +179,6 @@ impl MetricsAccumulator {
         }
         self.n += 1;
         self.t_last = t;
-        let j = ((t - t0) / self.period_s * (1.0 + 1e-9) + 1e-9)
-            .floor()
-            .max(0.0) as usize;
         let new_period = self.per_period.last().is_none_or(|p| p.index != j);
         if new_period {
             self.close();
@@ -283,6 +297,37 @@ impl MetricsAccumulator {
             chattering,
             converged: converged(transient, final_error),
         })
+    }
+}
+
+/// The accumulators of the X-Y loop's two axes, fed the same sample times: the period of a
+/// sample is computed once for both (their first samples, and so their periods, are the
+/// same), and each axis's metrics are those of its own [`MetricsAccumulator`], bit for bit.
+#[derive(Debug, Clone)]
+pub struct MetricsPair([MetricsAccumulator; 2]);
+
+impl MetricsPair {
+    /// Two [`MetricsAccumulator::with_capacity`].
+    pub fn with_capacity(period_s: f64, samples: u64, ts: f64) -> Result<Self> {
+        Ok(Self([
+            MetricsAccumulator::with_capacity(period_s, samples, ts)?,
+            MetricsAccumulator::with_capacity(period_s, samples, ts)?,
+        ]))
+    }
+
+    /// One sample at time `t` of both axes: their tracking errors `e1` and controls `u`.
+    #[inline]
+    pub fn push(&mut self, t: f64, e1: [f64; 2], u: [f64; 2]) {
+        let j = self.0[0].period_of(t);
+        for ((acc, e), u) in self.0.iter_mut().zip(e1).zip(u) {
+            acc.push_in(j, t, e, u);
+        }
+    }
+
+    /// Both axes' metrics.
+    pub fn finish(self) -> Result<[Metrics; 2]> {
+        let [a, b] = self.0;
+        Ok([a.finish()?, b.finish()?])
     }
 }
 

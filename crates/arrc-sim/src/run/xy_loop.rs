@@ -18,7 +18,7 @@ use crate::error::{Result, SimError};
 use crate::run::axis::{input, write_loop_values, Axis, PlantSide, StatusCounts};
 use crate::run::closed_loop::{loop_info, RunOptions};
 use crate::run::contour_metrics::{ContourAccumulator, ContourMetrics};
-use crate::run::metrics::{Metrics, MetricsAccumulator};
+use crate::run::metrics::{Metrics, MetricsPair};
 use crate::run::sink::{AxisSample, Layout, Sink, XyLayout, XySink};
 use crate::run::trace::{Trace, TraceSink};
 use crate::scenario::{on_axis, AxisName, XyScenario};
@@ -252,10 +252,7 @@ pub fn run_xy(
         }
     }
     let info = loop_info(&axes[0]);
-    let mut metrics = [
-        MetricsAccumulator::with_capacity(info.period_s, n, info.ts)?,
-        MetricsAccumulator::with_capacity(info.period_s, n, info.ts)?,
-    ];
+    let mut metrics = MetricsPair::with_capacity(info.period_s, n, info.ts)?;
     let mut contour_acc = ContourAccumulator::new(
         &scenario.contour,
         scenario.contour.period() * scenario.sample_rate_hz,
@@ -313,8 +310,7 @@ pub fn run_xy(
         write_loop_values(&mut ly, t, &d.y, &my, dist_y, applied_y);
         let p = geometry.tool(mx.x1, my.x1);
         let eps = contour.error(p, t);
-        metrics[0].push(t, lx[li::E1], ux);
-        metrics[1].push(t, ly[li::E1], uy);
+        metrics.push(t, [lx[li::E1], ly[li::E1]], [ux, uy]);
         contour_acc.push(t, d.phase, p, eps, lx[li::E1], ly[li::E1]);
         if let Some(tr) = traces[0].as_mut() {
             tr.sample(k, &lx, &ax.control, &ax.faults)?;
@@ -366,7 +362,7 @@ pub fn run_xy(
     }
     let (cx_counts, cx_faults) = (ax.counts, ax.fault_counts());
     let (cy_counts, cy_faults) = (ay.counts, ay.fault_counts());
-    let [mx, my] = metrics;
+    let [mx, my] = metrics.finish()?;
     let mut traces = traces
         .into_iter()
         .map(|t| t.map(TraceSink::into_trace).unwrap_or_default());
@@ -382,7 +378,7 @@ pub fn run_xy(
     Ok(XyRunResult {
         x: XyAxisResult {
             settings: sx,
-            metrics: mx.finish()?,
+            metrics: mx,
             counts: cx_counts,
             faults: cx_faults,
             trace: tx,
@@ -391,7 +387,7 @@ pub fn run_xy(
         },
         y: XyAxisResult {
             settings: sy,
-            metrics: my.finish()?,
+            metrics: my,
             counts: cy_counts,
             faults: cy_faults,
             trace: ty,
