@@ -14,7 +14,7 @@ ir() {
     valgrind --tool=callgrind --callgrind-out-file=/dev/null "$B" run "$@" 2>&1 >/dev/null |
         sed -n 's/.*I *refs: *//p' | tr -d ,
 }
-ratio() { echo "scale=3; $1 / $2" | bc; }
+ratio() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.3f", a / b }'; }
 echo "integrator controller first:single first:circle first:ratio steady:single steady:circle steady:ratio"
 for I in rk4x4 adaptive; do
     for C in arc arrc-q pid; do

@@ -135,7 +135,8 @@ fn atan2_deg(rel: [f64; 2]) -> f64 {
 /// [`REVERSAL_WINDOW_DEG`] of an axis reversal (the spikes); the bounds of both are whole
 /// degrees, so both are decided by cross products with the rays at whole degrees wherever the
 /// sample is farther from a bound than `atan2`'s rounding, and `atan2` is taken only where it
-/// is not (within 1e-9 rad of a bound) or the position is not finite:
+/// is not (within 1e-9 rad of a bound), where the position is not finite or within 1e-141 m
+/// of the centre, and (for the bin) after a jump of more than one bin:
 ///
 /// * [`BinRays::angle_key`]: the bin, by two cross products with the bin's bounding rays (the
 ///   bin of the previous sample or a neighbour: the tool moves a fraction of a degree a
@@ -231,7 +232,8 @@ impl BinRays {
     fn window(&self, rel: [f64; 2]) -> Option<usize> {
         let (ax, ay) = (rel[0].abs(), rel[1].abs());
         let margin = 1e-9 * (ax + ay);
-        if let (true, Some(&[c, s])) = (margin > 1e-150, self.rays.get(5)) {
+        let ray = self.rays.get(REVERSAL_WINDOW_DEG as usize);
+        if let (true, Some(&[c, s])) = (margin > 1e-150, ray) {
             // Folded into the first octant, `(major, minor)` is at the angle from the nearer
             // axis direction (0°, 90°, 180° or 270°), and its cross product with the ray at 5°
             // is |rel|·sin(that angle − 5°).
@@ -275,8 +277,9 @@ impl BinRays {
     }
 }
 
-/// The sums of the Kåsa fit's normal equations ([`kasa_centre`]).
-#[derive(Debug, Clone, Copy, Default)]
+/// The sums of the Kåsa fit's normal equations ([`kasa_centre`]): each distinct entry once
+/// (the matrix is symmetric), in the order of the points.
+#[derive(Debug, Default)]
 struct KasaSums {
     /// Σ x², Σ xy, Σ y², Σ x, Σ y, n.
     xx: f64,
@@ -286,12 +289,13 @@ struct KasaSums {
     y: f64,
     n: f64,
     /// Σ x·ρ, Σ y·ρ, Σ ρ with ρ = −(x² + y²).
-    xr: f64,
-    yr: f64,
-    r: f64,
+    x_rho: f64,
+    y_rho: f64,
+    rho: f64,
 }
 
 impl KasaSums {
+    /// Adds the point `p`.
     #[inline]
     fn add(&mut self, p: [f64; 2]) {
         let rho = -(p[0] * p[0] + p[1] * p[1]);
@@ -301,9 +305,9 @@ impl KasaSums {
         self.x += p[0];
         self.y += p[1];
         self.n += 1.0;
-        self.xr += p[0] * rho;
-        self.yr += p[1] * rho;
-        self.r += rho;
+        self.x_rho += p[0] * rho;
+        self.y_rho += p[1] * rho;
+        self.rho += rho;
     }
 
     /// The fit's centre; `None` when the points are collinear.
@@ -314,7 +318,7 @@ impl KasaSums {
             [self.xy, self.yy, self.y],
             [self.x, self.y, self.n],
         ];
-        let sol = solve3(a, [self.xr, self.yr, self.r])?;
+        let sol = solve3(a, [self.x_rho, self.y_rho, self.rho])?;
         Some([-0.5 * sol[0], -0.5 * sol[1]])
     }
 }
@@ -369,8 +373,9 @@ fn from_total_order_key(k: u64) -> f64 {
 }
 
 impl ContourAccumulator {
-    /// For a run of `contour` with `samples_per_rev` samples a revolution (circles keep one
-    /// revolution's samples, refused beyond [`MAX_MEMORY`]).
+    /// For a run of `contour` with `samples_per_rev` samples a revolution (circles keep the
+    /// current revolution's samples, refused beyond [`MAX_MEMORY`], and from the second
+    /// complete revolution on the latest complete one's, for its profile).
     pub fn new(contour: &Contour, samples_per_rev: f64) -> Result<Self> {
         let circle = contour.circle();
         let cap = if circle.is_some() {
@@ -390,10 +395,9 @@ impl ContourAccumulator {
         let oom = |_| SimError::OutOfMemory {
             what: format!("the circular test's revolution ({cap} samples)"),
         };
-        let (mut buffer, mut latest) = (Vec::new(), Vec::new());
+        let (mut buffer, latest) = (Vec::new(), Vec::new());
         let (mut keys, mut windowed) = (Vec::new(), Vec::new());
         buffer.try_reserve_exact(cap).map_err(oom)?;
-        latest.try_reserve_exact(cap).map_err(oom)?;
         keys.try_reserve_exact(cap).map_err(oom)?;
         windowed.try_reserve_exact(cap).map_err(oom)?;
         Ok(Self {
@@ -482,8 +486,7 @@ impl ContourAccumulator {
                 self.out.last_profile = Some(profile.clone());
                 self.out.first_profile = Some(profile);
             } else {
-                std::mem::swap(&mut self.buffer, &mut self.latest);
-                self.latest_pending = true;
+                self.keep_latest();
             }
         }
         let n = self.samples.max(1) as f64;
@@ -506,6 +509,21 @@ impl ContourAccumulator {
         self.buffer.clear();
     }
 
+    /// Keeps the closing (complete) revolution's samples as the latest complete one, whose
+    /// profile [`ContourAccumulator::finish`] computes if it is the last, by swapping them into
+    /// the spare buffer, which becomes the next revolution's; without room for the spare, its
+    /// profile now.
+    fn keep_latest(&mut self) {
+        self.latest.clear();
+        if self.latest.try_reserve_exact(self.cap).is_ok() {
+            std::mem::swap(&mut self.buffer, &mut self.latest);
+            self.latest_pending = true;
+        } else {
+            self.out.last_profile = Some(self.rays.profile(&self.buffer));
+            self.latest_pending = false;
+        }
+    }
+
     /// The circle figures of the buffered revolution (`None` with fewer than 3 samples).
     fn figures(&mut self) -> Option<CircleFigures> {
         let b = &self.buffer;
@@ -513,10 +531,10 @@ impl ContourAccumulator {
             return None;
         }
         let lsq = kasa_centre(b.iter().map(|s| s.rel))?;
-        // One pass: the squared radii about the least-squares centre (the radii's range is
-        // that of their square roots: `sqrt` is monotonic and correctly rounded), the radial
-        // deviations' range, the errors' keys for the median, and the samples within a
-        // reversal window.
+        // The errors' keys for the median, then one pass: the squared radii about the
+        // least-squares centre (the radii's range is that of their square roots: `sqrt` is
+        // monotonic and correctly rounded), the radial deviations' range, and the samples
+        // within a reversal window.
         let (mut sq_lo, mut sq_hi) = (f64::INFINITY, f64::NEG_INFINITY);
         let (mut rmin, mut rmax) = (f64::INFINITY, f64::NEG_INFINITY);
         self.keys.clear();
@@ -559,8 +577,8 @@ impl ContourAccumulator {
         })
     }
 
-    /// The metrics (the current revolution closed as partial, unless the run ended exactly at
-    /// its end).
+    /// The metrics, the current revolution closed as partial (a revolution is complete only
+    /// when a later sample exists).
     pub fn finish(mut self) -> ContourMetrics {
         self.close(false);
         if self.latest_pending {
@@ -738,17 +756,97 @@ mod tests {
             1e-310,
         ]);
         v.extend([-1e-310, 1e-6, -1e-6, f64::MIN_POSITIVE, f64::MAX, f64::MIN]);
-        for (a, b) in v.iter().zip(v.iter().rev().chain(v.iter().skip(1))) {
-            assert_eq!(
-                total_order_key(*a).cmp(&total_order_key(*b)),
-                a.total_cmp(b),
-                "{a} {b}"
-            );
+        // Every value against the special ones and 50 others, and back.
+        let others: Vec<f64> = v.iter().rev().take(63).copied().collect();
+        for a in &v {
+            for b in &others {
+                assert_eq!(
+                    total_order_key(*a).cmp(&total_order_key(*b)),
+                    a.total_cmp(b),
+                    "{a} {b}"
+                );
+            }
             assert_eq!(
                 from_total_order_key(total_order_key(*a)).to_bits(),
                 a.to_bits()
             );
         }
+    }
+
+    /// The first profile is the first complete revolution's and the last the last complete
+    /// one's, with revolutions that differ (each revolution's radius its own), for runs that end
+    /// after 1, 2, 3 and 5 complete revolutions and a partial one.
+    #[test]
+    fn the_profiles_are_the_first_and_the_last_complete_revolutions() {
+        let n = 3600;
+        for complete in [1, 2, 3, 5] {
+            let mut acc = ContourAccumulator::new(&Contour::default(), n as f64).unwrap();
+            for rev in 0..=complete {
+                // The last revolution partial: half of it.
+                let len = if rev == complete { n / 2 } else { n };
+                for i in 0..len {
+                    let phase = rev as f64 + (i as f64 + 0.5) / n as f64;
+                    let a = phase * std::f64::consts::TAU;
+                    let r = 0.01 + 1e-6 * (rev as f64 + 1.0);
+                    let p = [r * a.cos(), r * a.sin()];
+                    let eps = (p[0] * p[0] + p[1] * p[1]).sqrt() - 0.01;
+                    acc.push(phase, phase, p, eps, 0.0, 0.0);
+                }
+            }
+            let m = acc.finish();
+            let mean = |profile: &Option<Vec<f64>>| {
+                let p = profile.as_ref().unwrap();
+                assert_eq!(p.len(), PROFILE_BINS);
+                p.iter().sum::<f64>() / p.len() as f64
+            };
+            assert!((mean(&m.first_profile) - 1e-6).abs() < 1e-12, "{complete}");
+            let last = 1e-6 * complete as f64;
+            assert!((mean(&m.last_profile) - last).abs() < 1e-12, "{complete}");
+            assert_eq!(m.per_revolution.len(), complete + 1);
+            assert!(!m.per_revolution[complete].complete);
+        }
+    }
+
+    /// A sample's revolution is `⌊max(phase, 0)⌋` (NaN: 0) whichever way the phase moves: the
+    /// bounds kept for the current revolution find the same revolutions.
+    #[test]
+    fn revolutions_follow_the_floor_of_the_phase() {
+        let mut acc = ContourAccumulator::new(&Contour::default(), 10.0).unwrap();
+        let phases = [
+            -0.5,
+            0.2,
+            0.99,
+            1.0,
+            1.5,
+            0.5,
+            2.0,
+            f64::NAN,
+            0.0,
+            7.25,
+            7.5,
+            -3.0,
+        ];
+        for (k, &phase) in phases.iter().enumerate() {
+            let a = k as f64;
+            acc.push(
+                k as f64,
+                phase,
+                [0.01 * a.cos(), 0.01 * a.sin()],
+                0.0,
+                0.0,
+                0.0,
+            );
+        }
+        let m = acc.finish();
+        let got: Vec<(usize, usize)> = m
+            .per_revolution
+            .iter()
+            .map(|r| (r.index, r.samples))
+            .collect();
+        assert_eq!(
+            got,
+            [(0, 3), (1, 2), (0, 1), (2, 1), (0, 2), (7, 2), (0, 1)]
+        );
     }
 
     /// The key of an angle is in the same 1° bin and the same reversal window as the angle of

@@ -462,3 +462,34 @@ impl RunScalars {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Each axis of a [`MetricsPair`] has the metrics of its own accumulator, bit for bit.
+    #[test]
+    fn a_pair_is_two_accumulators() {
+        let (period, ts, n) = (0.37, 1e-3, 2000_u64);
+        let mut pair = MetricsPair::with_capacity(period, n, ts).unwrap();
+        let mut alone = [
+            MetricsAccumulator::with_capacity(period, n, ts).unwrap(),
+            MetricsAccumulator::with_capacity(period, n, ts).unwrap(),
+        ];
+        for k in 0..n {
+            let t = 0.25 + k as f64 * ts;
+            let e = [1e-6 * (7.0 * t).sin(), 2e-6 * (3.0 * t).cos() * (-t).exp()];
+            let u = [(11.0 * t).sin(), 0.1 * k as f64 % 0.7];
+            pair.push(t, e, u);
+            for ((a, e), u) in alone.iter_mut().zip(e).zip(u) {
+                a.push(t, e, u);
+            }
+        }
+        let [a, b] = alone;
+        let (a, b) = (a.finish().unwrap(), b.finish().unwrap());
+        let [pa, pb] = pair.finish().unwrap();
+        assert_eq!(format!("{pa:?}"), format!("{a:?}"));
+        assert_eq!(format!("{pb:?}"), format!("{b:?}"));
+        assert!(a.per_period.len() > 4 && a != b);
+    }
+}

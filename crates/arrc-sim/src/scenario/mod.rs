@@ -380,7 +380,8 @@ impl Scenario {
             SimError::ScenarioParse {
                 origin: origin.map(Path::to_path_buf),
                 detail: Box::new(ParseDetail {
-                    reason: parse_reason(&source, text),
+                    reason: parse_reason(&source, text)
+                        .unwrap_or_else(|| source.message().to_string()),
                     line: start.and_then(|at| line_column(text, at)),
                     key: start.and_then(|at| key_before(text, at)),
                     table: start.and_then(|at| enclosing_table(text, at)),
@@ -572,18 +573,18 @@ fn key_before(text: &str, offset: usize) -> Option<String> {
     (!key.is_empty() && !key.starts_with('[')).then(|| key.to_string())
 }
 
-/// The reason of a scenario file's parse error. toml reads a non-string where a name is wanted
-/// (`integrator = 4`, `system = 4.5`) as "wanted string or table", which does not say what was
-/// given: the value's text (elided) is said instead, as for an override.
-fn parse_reason(e: &toml::de::Error, text: &str) -> String {
-    let given = e.span().and_then(|span| text.get(span));
-    match given {
-        Some(v) if e.message() == "wanted string or table" => format!(
+/// The reason of a scenario file's parse error (single-axis or X-Y). toml reads a non-string
+/// where a name is wanted (`integrator = 4`, `system = 4.5`) as "wanted string or table",
+/// which does not say what was given: the value as written in the file (control characters
+/// escaped, elided) is said instead.
+pub(crate) fn parse_reason(e: &toml::de::Error, text: &str) -> Option<String> {
+    let given = e.span().and_then(|span| text.get(span))?;
+    (e.message() == "wanted string or table").then(|| {
+        format!(
             "expected a name (a string), got `{}`",
-            crate::error::elide(v.trim(), 100)
-        ),
-        _ => e.message().to_string(),
-    }
+            crate::error::one_line(&crate::error::elide(given.trim(), 100))
+        )
+    })
 }
 
 /// Line and column (from 1, the column in characters) of byte `offset` of `text`.

@@ -242,7 +242,11 @@ impl XyScenario {
     pub fn from_toml_str(text: &str) -> Result<XyScenario> {
         let s: XyScenario = toml::from_str(text).map_err(|e| SimError::Inconsistent {
             field: "scenario".into(),
-            reason: crate::error::one_line(&e.to_string()),
+            reason: match crate::scenario::parse_reason(&e, text) {
+                // toml's own message says where; a better reason in front of it.
+                Some(reason) => format!("{reason}: {}", crate::error::one_line(&e.to_string())),
+                None => crate::error::one_line(&e.to_string()),
+            },
         })?;
         s.validate()?;
         Ok(s)

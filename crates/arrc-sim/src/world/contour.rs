@@ -425,8 +425,8 @@ impl Contour {
     pub fn error(&self, p: [f64; 2], t: f64) -> f64 {
         if let Contour::Circle { centre, radius, .. } = *self {
             let r = sub(p, centre);
-            // √(Δx² + Δy²), not `hypot`: the same to an ulp at a stage's scales (no overflow
-            // or underflow between 1e-150 m and 1e150 m), for a tenth of the cost.
+            // √(Δx² + Δy²), not `hypot`: the same to an ulp or two at a stage's scales (no
+            // overflow or underflow between 1e-150 m and 1e150 m), for a tenth of the cost.
             return (r[0] * r[0] + r[1] * r[1]).sqrt() - radius;
         }
         self.curve_error(p, t)

@@ -308,6 +308,25 @@ fn a_non_string_where_a_name_is_wanted_in_a_scenario_file_says_what_was_given() 
         assert!(!err.contains("wanted string or table"), "{err}");
         assert_eq!(err.lines().count(), 1, "{err}");
     }
+    // An X-Y scenario file: the reason first, toml's location after it.
+    let path = dir.join("bad-xy.toml");
+    std::fs::write(
+        &path,
+        "name = \"c\"\n[contour]\nkind = \"circle\"\n[x.plant]\nintegrator = 4\n",
+    )
+    .unwrap();
+    let err = stderr_of(&[
+        "run",
+        "--scenario",
+        path.to_str().unwrap(),
+        "--controller",
+        "arc",
+    ]);
+    assert!(
+        err.contains("expected a name (a string), got `4`") && err.contains("line 5"),
+        "{err}"
+    );
+    assert_eq!(err.lines().count(), 1, "{err}");
 }
 
 #[test]
