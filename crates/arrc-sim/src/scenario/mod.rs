@@ -580,11 +580,15 @@ fn key_before(text: &str, offset: usize) -> Option<String> {
 pub(crate) fn parse_reason(e: &toml::de::Error, text: &str) -> Option<String> {
     let given = e.span().and_then(|span| text.get(span))?;
     (e.message() == "wanted string or table").then(|| {
-        format!(
-            "expected a name (a string), got `{}`",
-            crate::error::one_line(&crate::error::elide(given.trim(), 100))
-        )
+        let given = crate::error::one_line(&crate::error::elide(given.trim(), 100));
+        name_expected(&format!("`{given}`"))
     })
+}
+
+/// The reason given where a name is wanted and `given` (as the error shows it) is not one:
+/// the same words for a scenario file and an override.
+pub(crate) fn name_expected(given: &str) -> String {
+    format!("expected a name (a string), got {given}")
 }
 
 /// Line and column (from 1, the column in characters) of byte `offset` of `text`.

@@ -224,8 +224,6 @@ pub fn set_parameter(
     Ok(())
 }
 
-/// `key` as an error shows it: on one line (a key with a line break, found by fuzzing, made
-/// the message two lines) and elided past 100 characters.
 /// The value given to an override, as an error shows it (`integer 4`).
 fn given_value(value: &toml::Value) -> String {
     crate::error::elide(&format!("{} {value}", value.type_str()), 100)
@@ -236,12 +234,14 @@ fn given_value(value: &toml::Value) -> String {
 /// only", which names neither what was given nor what is wanted: that one is said again.
 fn value_reason(e: &toml::de::Error, given: &str) -> String {
     if e.message().contains("unit variant, expected string only") {
-        format!("expected a name (a string), got {given}")
+        crate::scenario::name_expected(given)
     } else {
         crate::error::one_line(&e.to_string())
     }
 }
 
+/// `key` as an error shows it: on one line (a key with a line break, found by fuzzing, made
+/// the message two lines) and elided past 100 characters.
 fn shown(key: &str) -> String {
     crate::error::elide(key, 100)
 }

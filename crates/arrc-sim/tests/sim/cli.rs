@@ -186,6 +186,17 @@ fn stderr_of(args: &[&str]) -> String {
     String::from_utf8(out.stderr).unwrap()
 }
 
+/// The error of `arrc-sim run --scenario <path> --controller arc` (which must fail).
+fn run_file_error(path: &std::path::Path) -> String {
+    stderr_of(&[
+        "run",
+        "--scenario",
+        path.to_str().unwrap(),
+        "--controller",
+        "arc",
+    ])
+}
+
 #[test]
 fn absurd_magnitudes_are_refused_with_the_field_and_its_range() {
     let base = [
@@ -294,13 +305,7 @@ fn a_non_string_where_a_name_is_wanted_in_a_scenario_file_says_what_was_given() 
     ] {
         let path = dir.join("bad.toml");
         std::fs::write(&path, text).unwrap();
-        let err = stderr_of(&[
-            "run",
-            "--scenario",
-            path.to_str().unwrap(),
-            "--controller",
-            "arc",
-        ]);
+        let err = run_file_error(&path);
         assert!(
             err.contains("expected a name (a string)") && err.contains(given),
             "{text}: {err}"
@@ -315,13 +320,7 @@ fn a_non_string_where_a_name_is_wanted_in_a_scenario_file_says_what_was_given() 
         "name = \"c\"\n[contour]\nkind = \"circle\"\n[x.plant]\nintegrator = 4\n",
     )
     .unwrap();
-    let err = stderr_of(&[
-        "run",
-        "--scenario",
-        path.to_str().unwrap(),
-        "--controller",
-        "arc",
-    ]);
+    let err = run_file_error(&path);
     assert!(
         err.contains("expected a name (a string), got `4`") && err.contains("line 5"),
         "{err}"
@@ -338,13 +337,7 @@ fn a_toml_error_is_one_line_with_the_reason_first_and_a_huge_input_is_not_echoed
         "name = \"x\"\nduration_s = 1.0\nfoo = 1\n[reference]\nkind = \"cosine\"\n",
     )
     .unwrap();
-    let err = stderr_of(&[
-        "run",
-        "--scenario",
-        bad.to_str().unwrap(),
-        "--controller",
-        "arc",
-    ]);
+    let err = run_file_error(&bad);
     assert_eq!(err.lines().count(), 1, "{err}");
     assert!(
         err.starts_with("arrc-sim: error: unknown field `foo`") && err.contains("line 3, column 1"),
@@ -356,13 +349,7 @@ fn a_toml_error_is_one_line_with_the_reason_first_and_a_huge_input_is_not_echoed
     text.push_str(&"a".repeat(20_000_000));
     text.push_str("\"\n");
     std::fs::write(&big, text).unwrap();
-    let err = stderr_of(&[
-        "run",
-        "--scenario",
-        big.to_str().unwrap(),
-        "--controller",
-        "arc",
-    ]);
+    let err = run_file_error(&big);
     assert_eq!(err.lines().count(), 1);
     assert!(err.len() < 1000, "{} bytes", err.len());
     let err = stderr_of(&[
