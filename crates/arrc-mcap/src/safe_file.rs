@@ -71,6 +71,8 @@ fn kind(ft: fs::FileType) -> &'static str {
 
 /// The paths of the live temporaries of this process (see [`remove_temporaries`]).
 static LIVE: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+/// Set by [`remove_temporaries`]: no temporary is created after it.
+static STOPPING: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
 
 fn live() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
     LIVE.lock()
@@ -81,7 +83,11 @@ fn live() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
 /// not yet renamed; returns how many it removed. For a signal handler's thread (SIGINT,
 /// SIGTERM, SIGHUP) just before the process exits: the targets keep their previous content.
 pub fn remove_temporaries() -> usize {
-    let paths = std::mem::take(&mut *live());
+    let paths = {
+        let mut l = live();
+        STOPPING.store(true, std::sync::atomic::Ordering::SeqCst);
+        std::mem::take(&mut *l)
+    };
     paths.iter().filter(|p| fs::remove_file(p).is_ok()).count()
 }
 
@@ -91,11 +97,6 @@ pub(crate) struct Temp {
 }
 
 impl Temp {
-    fn new(file: NamedTempFile) -> Temp {
-        live().push(file.path().to_path_buf());
-        Temp { file: Some(file) }
-    }
-
     fn unregister(&self) {
         if let Some(f) = &self.file {
             let mut l = live();
@@ -209,14 +210,25 @@ pub(crate) fn create_temp(path: &Path, protect: &[PathBuf]) -> Result<Temp> {
         // As `File::create` would (the process umask still applies); tempfile's default is 0600.
         builder.permissions(fs::Permissions::from_mode(0o644));
     }
-    builder
+    // Created and listed under one lock, and none once the process is stopping: a signal's
+    // cleanup (`remove_temporaries`, on another thread) cannot miss one being created.
+    let mut live = live();
+    if STOPPING.load(std::sync::atomic::Ordering::SeqCst) {
+        return Err(Error::Io {
+            action: "the process is stopping: no temporary file beside",
+            path: path.to_path_buf(),
+            source: io::Error::from(io::ErrorKind::Interrupted),
+        });
+    }
+    let file = builder
         .tempfile_in(parent_dir(path))
-        .map(Temp::new)
         .map_err(|source| Error::Io {
             action: storage_action(&source, "cannot create a temporary file beside"),
             path: path.to_path_buf(),
             source,
-        })
+        })?;
+    live.push(file.path().to_path_buf());
+    Ok(Temp { file: Some(file) })
 }
 
 /// The error action for an I/O error while writing the log of `path`: disk full is named.
