@@ -138,10 +138,10 @@ fn atan2_deg(rel: [f64; 2]) -> f64 {
 /// is not (within 1e-9 rad of a bound), where the position is not finite or within 1e-141 m
 /// of the centre, and (for the bin) after a jump of more than one bin:
 ///
-/// * [`BinRays::angle_key`]: the bin, by two cross products with the bin's bounding rays (the
+/// * [`BinRays::bin`]: the bin, by two cross products with the bin's bounding rays (the
 ///   bin of the previous sample or a neighbour: the tool moves a fraction of a degree a
 ///   sample);
-/// * [`BinRays::window`]: the reversal window, by one cross product with the ray at 5° of the
+/// * [`window`]: the reversal window, by one cross product with the ray at 5° of the
 ///   position folded into the first octant.
 #[derive(Debug)]
 struct BinRays {
@@ -187,17 +187,29 @@ impl BinRays {
         }
     }
 
-    /// The angle of `rel` in `[0, 360)` degrees (see the type's docs): `k + 0.5` when `rel` is
-    /// inside bin `k` by more than 1e-9 rad, else [`atan2_deg`].
+    /// The 1° bin of `rel`, `⌊atan2_deg(rel)⌋` (359 for 360, 0 for NaN; see the type's docs).
     #[inline]
-    fn angle_key(&mut self, rel: [f64; 2]) -> f64 {
+    fn bin(&mut self, rel: [f64; 2]) -> usize {
+        match self.bin_by_rays(rel) {
+            Some(k) => k,
+            None => {
+                self.bin = (atan2_deg(rel).floor() as usize).min(PROFILE_BINS - 1);
+                self.bin
+            }
+        }
+    }
+
+    /// The bin `k` that `rel` is inside by more than 1e-9 rad, among the last sample's bin and
+    /// its neighbours, if any.
+    #[inline]
+    fn bin_by_rays(&mut self, rel: [f64; 2]) -> Option<usize> {
         // |rel| ≤ |Δx| + |Δy|: a cross product above `margin` is an angle above 1e-9 rad,
         // 10⁴ times the error of `atan2`, of the conversion to degrees and of the rays.
         let margin = 1e-9 * (rel[0].abs() + rel[1].abs());
         if margin > 1e-150 {
             let k = self.bin;
             if self.inside(k, rel, margin) {
-                return k as f64 + 0.5;
+                return Some(k);
             }
             let n = PROFILE_BINS;
             for k in [
@@ -206,65 +218,97 @@ impl BinRays {
             ] {
                 if self.inside(k, rel, margin) {
                     self.bin = k;
-                    return k as f64 + 0.5;
+                    return Some(k);
                 }
             }
         }
-        let a = atan2_deg(rel);
-        self.bin = (a.floor() as usize).min(PROFILE_BINS - 1);
-        a
+        None
     }
 
     /// Whether `rel` is inside bin `k` by more than `margin` from both its rays.
     #[inline]
     fn inside(&self, k: usize, rel: [f64; 2], margin: f64) -> bool {
-        match (self.rays.get(k), self.rays.get(k + 1)) {
-            (Some(a), Some(b)) => {
-                a[0] * rel[1] - a[1] * rel[0] > margin && rel[0] * b[1] - rel[1] * b[0] > margin
-            }
-            _ => false,
-        }
+        self.bounds(k)
+            .is_some_and(|[a, b]| between(a, b, rel, margin))
     }
 
-    /// `reversal_window(atan2_deg(rel))`, by one cross product where `rel` is farther than
-    /// 1e-9 rad from a window's bound (see the type's docs).
+    /// The rays that bound bin `k` (`None` beyond the last bin or without rays).
     #[inline]
-    fn window(&self, rel: [f64; 2]) -> Option<usize> {
-        let (ax, ay) = (rel[0].abs(), rel[1].abs());
-        let margin = 1e-9 * (ax + ay);
-        let ray = self.rays.get(REVERSAL_WINDOW_DEG as usize);
-        if let (true, Some(&[c, s])) = (margin > 1e-150, ray) {
-            // Folded into the first octant, `(major, minor)` is at the angle from the nearer
-            // axis direction (0°, 90°, 180° or 270°), and its cross product with the ray at 5°
-            // is |rel|·sin(that angle − 5°).
-            let side = c * ax.min(ay) - s * ax.max(ay);
-            if side > margin {
-                return None;
-            }
-            if side < -margin {
-                return Some(if ax >= ay {
-                    if rel[0] > 0.0 {
-                        0
-                    } else {
-                        2
-                    }
-                } else if rel[1] > 0.0 {
-                    1
-                } else {
-                    3
-                });
-            }
+    fn bounds(&self, k: usize) -> Option<[[f64; 2]; 2]> {
+        match (self.rays.get(k), self.rays.get(k + 1)) {
+            (Some(&a), Some(&b)) => Some([a, b]),
+            _ => None,
         }
-        reversal_window(atan2_deg(rel))
     }
 
+    /// The ray at [`REVERSAL_WINDOW_DEG`], `(cos, sin)`, for [`window`] (NaN without rays:
+    /// [`window`] then takes `atan2`).
+    fn window_ray(&self) -> [f64; 2] {
+        self.rays
+            .get(REVERSAL_WINDOW_DEG as usize)
+            .copied()
+            .unwrap_or([f64::NAN; 2])
+    }
+}
+
+/// Whether `rel` is on the left of ray `a` and the right of ray `b` by more than `margin`.
+#[inline]
+fn between(a: [f64; 2], b: [f64; 2], rel: [f64; 2], margin: f64) -> bool {
+    a[0] * rel[1] - a[1] * rel[0] > margin && rel[0] * b[1] - rel[1] * b[0] > margin
+}
+
+/// `reversal_window(atan2_deg(rel))`, by one cross product with `ray` ([`BinRays::window_ray`])
+/// where `rel` is farther than 1e-9 rad from a window's bound (see [`BinRays`]'s docs).
+#[inline]
+fn window([c, s]: [f64; 2], rel: [f64; 2]) -> Option<usize> {
+    let (ax, ay) = (rel[0].abs(), rel[1].abs());
+    let margin = 1e-9 * (ax + ay);
+    if margin > 1e-150 {
+        // Folded into the first octant, `(major, minor)` is at the angle from the nearer
+        // axis direction (0°, 90°, 180° or 270°), and its cross product with the ray at 5°,
+        // `c·minor − s·major`, is |rel|·sin(that angle − 5°). It is the smaller of the two
+        // folds' (they differ by (c + s)·|ax − ay|); where rounding could order them the
+        // other way (ax ≈ ay, at 45°), both are far above `margin`. Finite here (`margin` is).
+        let (by_x, by_y) = (c * ay - s * ax, c * ax - s * ay);
+        let side = if by_x < by_y { by_x } else { by_y };
+        if side > margin {
+            return None;
+        }
+        if side < -margin {
+            return Some(if ax >= ay {
+                if rel[0] > 0.0 {
+                    0
+                } else {
+                    2
+                }
+            } else if rel[1] > 0.0 {
+                1
+            } else {
+                3
+            });
+        }
+    }
+    reversal_window(atan2_deg(rel))
+}
+
+impl BinRays {
     /// The radial profile of `samples` (see [`ContourMetrics::first_profile`]).
     fn profile(&mut self, samples: &[CircleSample]) -> Vec<f64> {
         let mut sum = vec![0.0; PROFILE_BINS];
         let mut count = vec![0u32; PROFILE_BINS];
+        // The last sample's bin and its rays, in locals ([`BinRays::bin`] with its first test
+        // inlined: the tool stays some 28 samples in a bin at 10 kHz and 1 rev/s).
+        let (mut k, mut rays) = (self.bin, self.bounds(self.bin));
         for s in samples {
-            // `as` truncates: the floor of an angle in [0, 360] (NaN: 0).
-            let bin = (self.angle_key(s.rel) as usize).min(PROFILE_BINS - 1);
+            let margin = 1e-9 * (s.rel[0].abs() + s.rel[1].abs());
+            let bin = match rays {
+                Some([a, b]) if margin > 1e-150 && between(a, b, s.rel, margin) => k,
+                _ => {
+                    k = self.bin(s.rel);
+                    rays = self.bounds(k);
+                    k
+                }
+            };
             if let (Some(sum), Some(count)) = (sum.get_mut(bin), count.get_mut(bin)) {
                 *sum += s.error;
                 *count += 1;
@@ -326,8 +370,9 @@ impl KasaSums {
 /// The online accumulator of [`ContourMetrics`].
 ///
 /// Per sample it keeps the revolution's statistics and (circles) the sample; the figures are
-/// computed when the revolution closes, in a pass for the Kåsa fit, one over its samples and
-/// a selection for the median, and the radial profiles (which need every sample's 1° bin) only
+/// computed when the revolution closes, in a pass for the Kåsa fit, one over its samples (which
+/// also keeps the errors within a bracket of the median, from every 16th error) and a
+/// selection for the median among those, and the radial profiles (which need every sample's 1° bin) only
 /// for the two revolutions that have one: the first complete revolution, at its close, and
 /// the last, at [`ContourAccumulator::finish`] (the latest complete revolution's samples are
 /// kept until then, by swapping buffers, not copying).
@@ -351,9 +396,14 @@ pub struct ContourAccumulator {
     /// The latest complete revolution after the first (its profile may be the last one).
     latest: Vec<CircleSample>,
     latest_pending: bool,
-    /// The errors as [`total_order_key`]s, for the median.
+    /// The errors within the median's bracket as [`total_order_key`]s (all of them when the
+    /// bracket misses), for the median: `cap` long, written in place, so that the figures'
+    /// pass calls nothing (a call there would spill its accumulators).
     keys: Vec<u64>,
-    /// The samples within a reversal window: (index in `buffer`, window).
+    /// Every [`MEDIAN_SAMPLE_STRIDE`]-th error's key, for the bracket ([`median_bracket`]).
+    sample_keys: Vec<u64>,
+    /// The samples within a reversal window: (index in `buffer`, window); `cap` long, as
+    /// `keys`.
     windowed: Vec<(u32, u8)>,
     out: ContourMetrics,
 }
@@ -396,10 +446,15 @@ impl ContourAccumulator {
             what: format!("the circular test's revolution ({cap} samples)"),
         };
         let (mut buffer, latest) = (Vec::new(), Vec::new());
-        let (mut keys, mut windowed) = (Vec::new(), Vec::new());
+        let (mut keys, mut sample_keys, mut windowed) = (Vec::new(), Vec::new(), Vec::new());
         buffer.try_reserve_exact(cap).map_err(oom)?;
         keys.try_reserve_exact(cap).map_err(oom)?;
+        keys.resize(cap, 0);
+        sample_keys
+            .try_reserve_exact(cap.div_ceil(MEDIAN_SAMPLE_STRIDE))
+            .map_err(oom)?;
         windowed.try_reserve_exact(cap).map_err(oom)?;
+        windowed.resize(cap, (0, 0));
         Ok(Self {
             circle,
             rays: if circle.is_some() {
@@ -421,6 +476,7 @@ impl ContourAccumulator {
             latest,
             latest_pending: false,
             keys,
+            sample_keys,
             windowed,
             out: ContourMetrics {
                 per_revolution: Vec::new(),
@@ -438,10 +494,19 @@ impl ContourAccumulator {
             self.next_revolution(phase, t);
         }
         self.samples += 1;
-        self.max_err = self.max_err.max(error.abs());
+        // The maxima by comparisons, which pass over a NaN as `f64::max` does (the maxima
+        // start at +0 and hold magnitudes, so no tie of ±0 can make them differ).
+        let (ae, ax, ay) = (error.abs(), e_x.abs(), e_y.abs());
+        if ae > self.max_err {
+            self.max_err = ae;
+        }
         self.sum_sq += error * error;
-        self.max_ex = self.max_ex.max(e_x.abs());
-        self.max_ey = self.max_ey.max(e_y.abs());
+        if ax > self.max_ex {
+            self.max_ex = ax;
+        }
+        if ay > self.max_ey {
+            self.max_ey = ay;
+        }
         if let Some((c, _)) = self.circle {
             if self.buffer.len() < self.cap {
                 let rel = [p[0] - c[0], p[1] - c[1]];
@@ -531,33 +596,71 @@ impl ContourAccumulator {
             return None;
         }
         let lsq = kasa_centre(b.iter().map(|s| s.rel))?;
-        // The errors' keys for the median, then one pass: the squared radii about the
+        // A bracket of the median's key, then one pass: the squared radii about the
         // least-squares centre (the radii's range is that of their square roots: `sqrt` is
-        // monotonic and correctly rounded), the radial deviations' range, and the samples
-        // within a reversal window.
-        let (mut sq_lo, mut sq_hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        // monotonic and correctly rounded), the radial deviations' range, the samples within
+        // a reversal window, and the errors below and within the bracket.
+        let (from, span) = match median_bracket(b, &mut self.sample_keys) {
+            Some([lo, hi]) => (lo, hi - lo),
+            None => (0, u64::MAX),
+        };
+        let (mut below, mut in_bracket, mut in_windows) = (0, 0, 0);
+        // The greatest r² as the least −r² (both a `min`, which the compiler pairs).
+        let (mut sq_lo, mut neg_sq_hi) = (f64::INFINITY, f64::INFINITY);
         let (mut rmin, mut rmax) = (f64::INFINITY, f64::NEG_INFINITY);
-        self.keys.clear();
-        self.keys.extend(b.iter().map(|s| total_order_key(s.error)));
-        self.windowed.clear();
+        let ray = self.rays.window_ray();
+        // The ranges by comparisons, which pass over a NaN as `f64::min` and `max` do (the
+        // errors are never -0, so no tie of ±0 can make them differ).
         for (i, s) in b.iter().enumerate() {
             let (dx, dy) = (s.rel[0] - lsq[0], s.rel[1] - lsq[1]);
             let r2 = dx * dx + dy * dy;
-            sq_lo = sq_lo.min(r2);
-            sq_hi = sq_hi.max(r2);
-            rmin = rmin.min(s.error);
-            rmax = rmax.max(s.error);
-            if let Some(w) = self.rays.window(s.rel) {
-                // `i` < cap ≤ MAX_MEMORY < 2³² and `w` < 4.
-                self.windowed.push((i as u32, w as u8));
+            if r2 < sq_lo {
+                sq_lo = r2;
+            }
+            if -r2 < neg_sq_hi {
+                neg_sq_hi = -r2;
+            }
+            if s.error < rmin {
+                rmin = s.error;
+            }
+            if s.error > rmax {
+                rmax = s.error;
+            }
+            let key = total_order_key(s.error);
+            below += usize::from(key < from);
+            if key.wrapping_sub(from) <= span {
+                if let Some(k) = self.keys.get_mut(in_bracket) {
+                    *k = key;
+                    in_bracket += 1;
+                }
+            }
+            if let Some(w) = window(ray, s.rel) {
+                if let Some(slot) = self.windowed.get_mut(in_windows) {
+                    // `i` < cap ≤ MAX_MEMORY < 2³² and `w` < 4.
+                    *slot = (i as u32, w as u8);
+                    in_windows += 1;
+                }
             }
         }
-        let mid = self.keys.len() / 2;
-        let (_, m, _) = self.keys.select_nth_unstable(mid);
-        let median = from_total_order_key(*m);
+        // The median: the error of rank `mid` in `total_cmp`'s order (the upper one of an
+        // even count), selected among the bracket's when it is there, else among all.
+        let mid = b.len() / 2;
+        let (keys, rank) = match mid.checked_sub(below).filter(|&r| r < in_bracket) {
+            Some(r) => (self.keys.get_mut(..in_bracket), r),
+            None => {
+                for (k, s) in self.keys.iter_mut().zip(b) {
+                    *k = total_order_key(s.error);
+                }
+                (self.keys.get_mut(..b.len()), mid)
+            }
+        };
+        let median = match keys.filter(|k| rank < k.len()) {
+            Some(k) => from_total_order_key(*k.select_nth_unstable(rank).1),
+            None => f64::NAN,
+        };
         // Each spike sees its window's samples in order, as a pass of its own would.
         let mut spikes = [0.0_f64; 4];
-        for &(i, w) in &self.windowed {
+        for &(i, w) in self.windowed.iter().take(in_windows) {
             if let (Some(s), Some(spike)) = (b.get(i as usize), spikes.get_mut(usize::from(w))) {
                 if (s.error - median).abs() > spike.abs() {
                     *spike = s.error - median;
@@ -569,7 +672,7 @@ impl ContourAccumulator {
                 lsq[0] + self.circle.map_or(0.0, |c| c.0[0]),
                 lsq[1] + self.circle.map_or(0.0, |c| c.0[1]),
             ],
-            circular_deviation: sq_hi.sqrt() - sq_lo.sqrt(),
+            circular_deviation: (-neg_sq_hi).sqrt() - sq_lo.sqrt(),
             radial_max: rmax,
             radial_min: rmin,
             reversal_spikes: spikes,
@@ -586,6 +689,33 @@ impl ContourAccumulator {
         }
         self.out
     }
+}
+
+/// Every this many samples' error is in the sample of [`median_bracket`].
+const MEDIAN_SAMPLE_STRIDE: usize = 16;
+
+/// Keys ([`total_order_key`]) `[lo, hi]` that likely bracket the median of `samples`' errors:
+/// the ranks `m/2 ± 2√m` of every [`MEDIAN_SAMPLE_STRIDE`]-th error (m of them, in `scratch`),
+/// which miss the median only where the sample's quantiles are far from the whole's; `None`
+/// for fewer than 64 (a revolution of under 1 024 samples: every error is then selected among).
+fn median_bracket(samples: &[CircleSample], scratch: &mut Vec<u64>) -> Option<[u64; 2]> {
+    scratch.clear();
+    scratch.extend(
+        samples
+            .iter()
+            .step_by(MEDIAN_SAMPLE_STRIDE)
+            .map(|s| total_order_key(s.error)),
+    );
+    let m = scratch.len();
+    let d = 2 * (m as f64).sqrt() as usize;
+    let (lo, hi) = (m / 2 - d.min(m / 2), m / 2 + d);
+    if m < 64 || hi >= m {
+        return None;
+    }
+    let (below_hi, &mut hi_key, _) = scratch.select_nth_unstable(hi);
+    // `lo` < `hi` = `below_hi.len()`.
+    let (_, &mut lo_key, _) = below_hi.select_nth_unstable(lo);
+    Some([lo_key, hi_key])
 }
 
 /// Centre of the algebraic (Kåsa) least-squares circle through `points`: minimises
@@ -728,9 +858,83 @@ mod tests {
         // Most samples took the cross products, not `atan2`.
         let exact = b
             .iter()
-            .filter(|s| acc.rays.angle_key(s.rel).fract() != 0.5)
+            .filter(|s| acc.rays.bin_by_rays(s.rel).is_none())
             .count();
         assert!(exact < b.len() / 10, "{exact} of {} by atan2", b.len());
+    }
+
+    /// The median is the error of rank `n / 2` in `total_cmp`'s order and the radial range
+    /// that of `f64::min` and `max`, whether the bracket of every 16th error holds the median
+    /// or misses it (errors whose every 16th is an outlier), for small and large revolutions,
+    /// ties, infinities and NaNs of both signs.
+    #[test]
+    fn the_median_and_the_range_are_those_of_a_sort_whether_the_bracket_holds_or_not() {
+        let contour = Contour::Circle {
+            centre: [0.0, 0.0],
+            radius: 0.01,
+            period: Some(1.0),
+            feed_rate: None,
+            direction: crate::world::contour::Direction::Ccw,
+            start_angle: 0.0,
+            ramp_s: 0.0,
+        };
+        let mut x = 0x853c_49e6_748f_ea9b_u64;
+        let mut noise = move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let (mut held, mut missed) = (0, 0);
+        for n in [3_usize, 4, 63, 1023, 1024, 1025, 4096, 10_001] {
+            let kinds: [&dyn Fn(usize, f64) -> f64; 7] = [
+                &|i, u| 2e-6 * (i as f64 * 0.01).sin() + 1e-7 * u,
+                &|i, _| if i % 16 == 0 { 1e-3 } else { -1e-6 },
+                &|i, u| if i % 16 == 0 { -1e-3 } else { 1e-6 * u },
+                &|i, _| i as f64 * 1e-9,
+                &|_, _| 5e-7,
+                &|i, u| match i % 97 {
+                    0 => f64::NAN,
+                    1 => -f64::NAN,
+                    2 => f64::INFINITY,
+                    3 => f64::NEG_INFINITY,
+                    _ => u * 1e-6,
+                },
+                &|_, u| (u * 4.0).round() * 1e-7,
+            ];
+            for kind in kinds {
+                let mut acc = ContourAccumulator::new(&contour, n as f64).unwrap();
+                let errors: Vec<f64> = (0..n).map(|i| kind(i, noise())).collect();
+                for (i, &e) in errors.iter().enumerate() {
+                    let a = i as f64 / n as f64 * std::f64::consts::TAU;
+                    acc.buffer.push(CircleSample {
+                        rel: [0.01 * a.cos(), 0.01 * a.sin()],
+                        error: e,
+                    });
+                }
+                let mut sorted = errors.clone();
+                sorted.sort_by(f64::total_cmp);
+                let median = sorted[n / 2];
+                let mut scratch = Vec::new();
+                if let Some([lo, hi]) = median_bracket(&acc.buffer, &mut scratch) {
+                    let k = total_order_key(median);
+                    let below = errors.iter().filter(|e| total_order_key(**e) < lo).count();
+                    let inside = (lo..=hi).contains(&k) && below <= n / 2;
+                    if inside {
+                        held += 1;
+                    } else {
+                        missed += 1;
+                    }
+                }
+                let f = acc.figures().unwrap();
+                assert_eq!(f.median_error.to_bits(), median.to_bits(), "n {n}");
+                let min = errors.iter().copied().fold(f64::INFINITY, f64::min);
+                let max = errors.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                assert_eq!(f.radial_min.to_bits(), min.to_bits(), "n {n}");
+                assert_eq!(f.radial_max.to_bits(), max.to_bits(), "n {n}");
+            }
+        }
+        assert!(held >= 10 && missed >= 4, "held {held}, missed {missed}");
     }
 
     /// The median's keys order the errors as `total_cmp` does, and give them back bit for bit:
@@ -849,12 +1053,12 @@ mod tests {
         );
     }
 
-    /// The key of an angle is in the same 1° bin and the same reversal window as the angle of
-    /// `atan2`, and the window of the cross product is that of `atan2`: on and beside every
-    /// whole degree, after a jump, and for positions that are not finite.
+    /// The bin and the reversal window of the cross products are those of the angle of
+    /// `atan2`: on and beside every whole degree, after a jump, and for positions that are not
+    /// finite.
     #[test]
-    fn angle_keys_keep_the_bin_and_the_window_of_atan2() {
-        let window = |a: f64| {
+    fn bins_and_windows_are_those_of_atan2() {
+        let window_of = |a: f64| {
             (0..4).find(|&i| {
                 let mut d = (a - 90.0 * i as f64).abs();
                 if d > 180.0 {
@@ -863,19 +1067,19 @@ mod tests {
                 d <= REVERSAL_WINDOW_DEG
             })
         };
-        let class = |a: f64| ((a.floor() as usize).min(PROFILE_BINS - 1), window(a));
         let mut rays = BinRays::new();
         let mut check = |rel: [f64; 2]| {
             let a = rel[1].atan2(rel[0]).to_degrees();
             let a = if a < 0.0 { a + 360.0 } else { a };
-            let key = rays.angle_key(rel);
-            assert_eq!(reversal_window(key), window(key), "{rel:?}: key {key}");
-            assert_eq!(rays.window(rel), window(a), "{rel:?}: angle {a}");
-            if a.is_finite() {
-                assert_eq!(class(key), class(a), "{rel:?}: key {key}, angle {a}");
-            } else {
-                assert!(key.is_nan(), "{rel:?}: key {key}");
-            }
+            assert_eq!(reversal_window(a), window_of(a), "{rel:?}: angle {a}");
+            assert_eq!(
+                window(rays.window_ray(), rel),
+                window_of(a),
+                "{rel:?}: angle {a}"
+            );
+            // `as` takes NaN to 0.
+            let bin = (a.floor() as usize).min(PROFILE_BINS - 1);
+            assert_eq!(rays.bin(rel), bin, "{rel:?}: angle {a}");
         };
         let r = 0.01;
         for k in 0..3600 {
