@@ -268,7 +268,8 @@ fn window([c, s]: [f64; 2], rel: [f64; 2]) -> Option<usize> {
         // axis direction (0°, 90°, 180° or 270°), and its cross product with the ray at 5°,
         // `c·minor − s·major`, is |rel|·sin(that angle − 5°). It is the smaller of the two
         // folds' (they differ by (c + s)·|ax − ay|); where rounding could order them the
-        // other way (ax ≈ ay, at 45°), both are far above `margin`. Finite here (`margin` is).
+        // other way (ax ≈ ay, at 45°), both are far above `margin`. An infinite coordinate
+        // makes `margin` infinite, and then neither test below holds: `atan2` decides.
         let (by_x, by_y) = (c * ay - s * ax, c * ax - s * ay);
         let side = if by_x < by_y { by_x } else { by_y };
         if side > margin {
@@ -370,12 +371,12 @@ impl KasaSums {
 /// The online accumulator of [`ContourMetrics`].
 ///
 /// Per sample it keeps the revolution's statistics and (circles) the sample; the figures are
-/// computed when the revolution closes, in a pass for the Kåsa fit, one over its samples (which
-/// also keeps the errors within a bracket of the median, from every 16th error) and a
-/// selection for the median among those, and the radial profiles (which need every sample's 1° bin) only
-/// for the two revolutions that have one: the first complete revolution, at its close, and
-/// the last, at [`ContourAccumulator::finish`] (the latest complete revolution's samples are
-/// kept until then, by swapping buffers, not copying).
+/// computed when the revolution closes, in a pass for the Kåsa fit, one over its samples
+/// (which also keeps the errors within a bracket of the median taken from every 16th error)
+/// and a selection for the median among those. The radial profiles (which need every sample's
+/// 1° bin) are computed only for the two revolutions that have one: the first complete
+/// revolution, at its close, and the last, at [`ContourAccumulator::finish`] (the latest
+/// complete revolution's samples are kept until then, by swapping buffers, not copying).
 #[derive(Debug)]
 pub struct ContourAccumulator {
     circle: Option<([f64; 2], f64)>,
@@ -423,18 +424,22 @@ fn from_total_order_key(k: u64) -> f64 {
 }
 
 impl ContourAccumulator {
-    /// For a run of `contour` with `samples_per_rev` samples a revolution (circles keep the
-    /// current revolution's samples, refused beyond [`MAX_MEMORY`], and from the second
-    /// complete revolution on the latest complete one's, for its profile).
-    pub fn new(contour: &Contour, samples_per_rev: f64) -> Result<Self> {
+    /// For a run of `contour` sampled at `sample_rate_hz` (circles keep the current
+    /// revolution's samples, as many as its longest revolution holds
+    /// ([`Contour::longest_revolution`]: the first, with the smooth start), refused beyond
+    /// [`MAX_MEMORY`], and from the second complete revolution on the latest complete one's,
+    /// for its profile).
+    pub fn new(contour: &Contour, sample_rate_hz: f64) -> Result<Self> {
         let circle = contour.circle();
         let cap = if circle.is_some() {
-            let n = samples_per_rev.ceil() + 1.0;
+            let n = (contour.longest_revolution() * sample_rate_hz).ceil() + 1.0;
             if n.is_nan() || n > MAX_MEMORY as f64 {
                 return Err(SimError::Inconsistent {
                     field: "contour.period".into(),
                     reason: format!(
-                        "{n} samples a revolution; the circular test keeps at most {MAX_MEMORY}"
+                        "{n} samples in the longest revolution (the first: the period and half \
+                         the smooth start, contour.ramp_s); the circular test keeps at most \
+                         {MAX_MEMORY}"
                     ),
                 });
             }
@@ -600,17 +605,20 @@ impl ContourAccumulator {
         // least-squares centre (the radii's range is that of their square roots: `sqrt` is
         // monotonic and correctly rounded), the radial deviations' range, the samples within
         // a reversal window, and the errors below and within the bracket.
-        let (from, span) = match median_bracket(b, &mut self.sample_keys) {
+        // The bracket's keys are `[bracket_lo, bracket_lo + span]`; without one, every key.
+        let (bracket_lo, span) = match median_bracket(b, &mut self.sample_keys) {
             Some([lo, hi]) => (lo, hi - lo),
             None => (0, u64::MAX),
         };
+        // `push` keeps at most `cap` samples, the length of both buffers written below.
+        debug_assert!(b.len() <= self.keys.len() && b.len() <= self.windowed.len());
         let (mut below, mut in_bracket, mut in_windows) = (0, 0, 0);
         // The greatest r² as the least −r² (both a `min`, which the compiler pairs).
         let (mut sq_lo, mut neg_sq_hi) = (f64::INFINITY, f64::INFINITY);
         let (mut rmin, mut rmax) = (f64::INFINITY, f64::NEG_INFINITY);
         let ray = self.rays.window_ray();
-        // The ranges by comparisons, which pass over a NaN as `f64::min` and `max` do (the
-        // errors are never -0, so no tie of ±0 can make them differ).
+        // The ranges by comparisons, which pass over a NaN as `f64::min` and `max` do (a tie
+        // of ±0 keeps the first: the run's contour errors, `√(Δx² + Δy²) − R`, are never −0).
         for (i, s) in b.iter().enumerate() {
             let (dx, dy) = (s.rel[0] - lsq[0], s.rel[1] - lsq[1]);
             let r2 = dx * dx + dy * dy;
@@ -627,8 +635,8 @@ impl ContourAccumulator {
                 rmax = s.error;
             }
             let key = total_order_key(s.error);
-            below += usize::from(key < from);
-            if key.wrapping_sub(from) <= span {
+            below += usize::from(key < bracket_lo);
+            if key.wrapping_sub(bracket_lo) <= span {
                 if let Some(k) = self.keys.get_mut(in_bracket) {
                     *k = key;
                     in_bracket += 1;
@@ -643,7 +651,8 @@ impl ContourAccumulator {
             }
         }
         // The median: the error of rank `mid` in `total_cmp`'s order (the upper one of an
-        // even count), selected among the bracket's when it is there, else among all.
+        // even count), selected among the bracket's when its rank is there (always without a
+        // bracket: every key is then in it, none below), else among all.
         let mid = b.len() / 2;
         let (keys, rank) = match mid.checked_sub(below).filter(|&r| r < in_bracket) {
             Some(r) => (self.keys.get_mut(..in_bracket), r),
@@ -697,7 +706,7 @@ const MEDIAN_SAMPLE_STRIDE: usize = 16;
 /// Keys ([`total_order_key`]) `[lo, hi]` that likely bracket the median of `samples`' errors:
 /// the ranks `m/2 ± 2√m` of every [`MEDIAN_SAMPLE_STRIDE`]-th error (m of them, in `scratch`),
 /// which miss the median only where the sample's quantiles are far from the whole's; `None`
-/// for fewer than 64 (a revolution of under 1 024 samples: every error is then selected among).
+/// for fewer than 64 (a revolution of under 1 009 samples: every error is then selected among).
 fn median_bracket(samples: &[CircleSample], scratch: &mut Vec<u64>) -> Option<[u64; 2]> {
     scratch.clear();
     scratch.extend(
@@ -902,7 +911,7 @@ mod tests {
                 },
                 &|_, u| (u * 4.0).round() * 1e-7,
             ];
-            for kind in kinds {
+            for (j, kind) in kinds.iter().enumerate() {
                 let mut acc = ContourAccumulator::new(&contour, n as f64).unwrap();
                 let errors: Vec<f64> = (0..n).map(|i| kind(i, noise())).collect();
                 for (i, &e) in errors.iter().enumerate() {
@@ -920,6 +929,8 @@ mod tests {
                     let k = total_order_key(median);
                     let below = errors.iter().filter(|e| total_order_key(**e) < lo).count();
                     let inside = (lo..=hi).contains(&k) && below <= n / 2;
+                    // Where every 16th error is the outlier the bracket is the outlier's alone.
+                    assert_eq!(inside, !matches!(j, 1 | 2), "n {n}, errors {j}");
                     if inside {
                         held += 1;
                     } else {
@@ -934,7 +945,8 @@ mod tests {
                 assert_eq!(f.radial_max.to_bits(), max.to_bits(), "n {n}");
             }
         }
-        assert!(held >= 10 && missed >= 4, "held {held}, missed {missed}");
+        // A bracket for the 5 sizes of at least 1 009 samples.
+        assert_eq!((held, missed), (25, 10));
     }
 
     /// The median's keys order the errors as `total_cmp` does, and give them back bit for bit:

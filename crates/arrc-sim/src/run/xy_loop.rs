@@ -253,10 +253,7 @@ pub fn run_xy(
     }
     let info = loop_info(&axes[0]);
     let mut metrics = MetricsPair::with_capacity(info.period_s, n, info.ts)?;
-    let mut contour_acc = ContourAccumulator::new(
-        &scenario.contour,
-        scenario.contour.period() * scenario.sample_rate_hz,
-    )?;
+    let mut contour_acc = ContourAccumulator::new(&scenario.contour, scenario.sample_rate_hz)?;
     let rows = match recording.trace_every {
         Some(every) => n.div_ceil(every) as usize,
         None => 0,

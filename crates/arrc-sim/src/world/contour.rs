@@ -268,6 +268,21 @@ impl Contour {
         }
     }
 
+    /// The longest a revolution lasts, s: the period, plus half the smooth start for a circle
+    /// or a figure-8. Their angle θ never leads the full-speed angle ωt (its speed is at most
+    /// ω) and lags it by at most ω·ramp_s/2 (`θ(t) ≥ ω (t − ramp_s/2)`, equal from `ramp_s`
+    /// on), so a revolution that ends at `t` began no later than `t − period − ramp_s/2`; the
+    /// first one, with the whole smooth start, lasts exactly that. A pair's phase is
+    /// `t / period`.
+    pub fn longest_revolution(&self) -> f64 {
+        match *self {
+            Contour::Circle { ramp_s, .. } | Contour::Figure8 { ramp_s, .. } => {
+                self.period() + 0.5 * ramp_s
+            }
+            Contour::Pair { .. } => self.period(),
+        }
+    }
+
     /// The circle's centre and radius, for a circle.
     pub fn circle(&self) -> Option<([f64; 2], f64)> {
         match *self {

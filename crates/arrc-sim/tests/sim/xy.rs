@@ -1,10 +1,12 @@
 //! The X-Y stage: the loop is the single-axis loop twice, the contour errors are exact to 1 nm,
 //! and the circular test's figures come out right on cases whose answer is known.
 
+use arrc_sim::contour_index as ci;
 use arrc_sim::{
     circular_hysteresis, run, run_xy, AxisName, AxisSpec, Contour, ContourAccumulator,
     ContourMetrics, ControllerKind, Direction, Disturbance, Fault, Hooks, Reference, RunOptions,
     Scenario, XyControllers, XyGeometry, XyRecording, XyScenario, PROFILE_BINS,
+    REVERSAL_WINDOW_DEG,
 };
 
 /// An X-Y scenario whose X axis is `single` (its plant, sensors, disturbances, faults,
@@ -409,6 +411,45 @@ fn a_simulated_out_of_square_stage_shows_its_ellipse_at_45_degrees() {
         (hysteresis[1] - hysteresis[0]).abs() < 1e-6,
         "hysteresis {hysteresis:?}"
     );
+}
+
+/// The first revolution, which the smooth start makes the longest (1.125 s on the preset), is
+/// in its figures whole: its radial profile has every 1° bin (it lacked 315°-359° when the
+/// accumulator kept a period's samples), and the first profile is that revolution's.
+#[test]
+fn the_first_revolution_with_its_smooth_start_keeps_every_sample() {
+    let mut s = XyScenario::preset("circle").unwrap();
+    s.duration_s = 2.5;
+    let rec = XyRecording {
+        trace_every: Some(1),
+        ..XyRecording::default()
+    };
+    let r = run_xy(
+        &s,
+        XyControllers::both(ControllerKind::Arc),
+        &RunOptions::default(),
+        rec,
+    )
+    .unwrap();
+    let m = &r.contour;
+    assert_eq!(m.per_revolution[0].samples, 11_250);
+    let first = m.first_profile.as_ref().unwrap();
+    let missing: Vec<usize> = (0..first.len())
+        .filter(|&b| !first[b].is_finite())
+        .collect();
+    assert!(missing.is_empty(), "bins without samples: {missing:?}");
+    // Its 0° spike sees the window's both sides: the largest |error − median| within 5° of
+    // +X over the revolution's samples, from the trace.
+    let c = &r.contour_trace;
+    let (xt, yt, eps) = (&c[ci::X_TOOL], &c[ci::Y_TOOL], &c[ci::CONTOUR_ERROR]);
+    let centre = s.contour.circle().unwrap().0;
+    let fig = m.per_revolution[0].circle.unwrap();
+    let angle = |k: usize| (yt[k] - centre[1]).atan2(xt[k] - centre[0]).to_degrees();
+    let spike = (0..11_250)
+        .filter(|&k| angle(k).abs() <= REVERSAL_WINDOW_DEG)
+        .map(|k| eps[k] - fig.median_error)
+        .fold(0.0_f64, |m, e| if e.abs() > m.abs() { e } else { m });
+    assert_eq!(fig.reversal_spikes[0].to_bits(), spike.to_bits());
 }
 
 #[test]
