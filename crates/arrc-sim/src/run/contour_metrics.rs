@@ -326,7 +326,7 @@ impl BinRays {
 /// (the matrix is symmetric), in the order of the points.
 #[derive(Debug, Default)]
 struct KasaSums {
-    /// Σ x², Σ xy, Σ y², Σ x, Σ y, n.
+    /// Σ x², Σ xy, Σ y², Σ x, Σ y, and n (set by [`kasa_centre`] from its count).
     xx: f64,
     xy: f64,
     yy: f64,
@@ -349,7 +349,6 @@ impl KasaSums {
         self.yy += p[1] * p[1];
         self.x += p[0];
         self.y += p[1];
-        self.n += 1.0;
         self.x_rho += p[0] * rho;
         self.y_rho += p[1] * rho;
         self.rho += rho;
@@ -731,9 +730,13 @@ fn median_bracket(samples: &[CircleSample], scratch: &mut Vec<u64>) -> Option<[u
 /// `Σ (x² + y² + D x + E y + F)²`; `None` when the points are collinear.
 pub fn kasa_centre(points: impl Iterator<Item = [f64; 2]>) -> Option<[f64; 2]> {
     let mut sums = KasaSums::default();
+    let mut n = 0_u64;
     for p in points {
         sums.add(p);
+        n += 1;
     }
+    // The count as a float, exact below 2⁵³ (what a sum of ones would give).
+    sums.n = n as f64;
     sums.centre()
 }
 
