@@ -770,6 +770,29 @@ fn solve3(mut a: [[f64; 3]; 3], mut b: [f64; 3]) -> Option<[f64; 3]> {
 mod tests {
     use super::*;
 
+    /// A CCW circle of 10 mm about `centre`, one revolution a second, with no smooth start.
+    fn circle_at(centre: [f64; 2]) -> Contour {
+        Contour::Circle {
+            centre,
+            radius: 0.01,
+            period: Some(1.0),
+            feed_rate: None,
+            direction: crate::world::contour::Direction::Ccw,
+            start_angle: 0.0,
+            ramp_s: 0.0,
+        }
+    }
+
+    /// Uniform noise in [-0.5, 0.5) from a xorshift generator seeded with `x`.
+    fn noise_from(mut x: u64) -> impl FnMut() -> f64 {
+        move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        }
+    }
+
     #[test]
     fn kasa_finds_an_offset_circle() {
         let pts = (0..100).map(|i| {
@@ -785,24 +808,10 @@ mod tests {
     /// pass per window on the angles of `atan2`, and the profile of those angles.
     #[test]
     fn the_figures_are_those_of_every_radius_and_a_pass_per_window_bit_for_bit() {
-        let contour = Contour::Circle {
-            centre: [0.001, -0.002],
-            radius: 0.01,
-            period: Some(1.0),
-            feed_rate: None,
-            direction: crate::world::contour::Direction::Ccw,
-            start_angle: 0.0,
-            ramp_s: 0.0,
-        };
+        let contour = circle_at([0.001, -0.002]);
         let n = 10_000;
         let mut acc = ContourAccumulator::new(&contour, n as f64).unwrap();
-        let mut x = 0x9e37_79b9_7f4a_7c15_u64;
-        let mut noise = || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut noise = noise_from(0x9e37_79b9_7f4a_7c15);
         for k in 0..n {
             let a = k as f64 / n as f64 * std::f64::consts::TAU;
             let r = 0.01 + 2e-6 * (3.0 * a).sin() + 1e-7 * noise();
@@ -881,22 +890,8 @@ mod tests {
     /// ties, infinities and NaNs of both signs.
     #[test]
     fn the_median_and_the_range_are_those_of_a_sort_whether_the_bracket_holds_or_not() {
-        let contour = Contour::Circle {
-            centre: [0.0, 0.0],
-            radius: 0.01,
-            period: Some(1.0),
-            feed_rate: None,
-            direction: crate::world::contour::Direction::Ccw,
-            start_angle: 0.0,
-            ramp_s: 0.0,
-        };
-        let mut x = 0x853c_49e6_748f_ea9b_u64;
-        let mut noise = move || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let contour = circle_at([0.0, 0.0]);
+        let mut noise = noise_from(0x853c_49e6_748f_ea9b);
         let (mut held, mut missed) = (0, 0);
         for n in [3_usize, 4, 63, 1023, 1024, 1025, 4096, 10_001] {
             let kinds: [&dyn Fn(usize, f64) -> f64; 7] = [
