@@ -249,6 +249,34 @@ impl BinRays {
             .copied()
             .unwrap_or([f64::NAN; 2])
     }
+
+    /// The radial profile of `samples` (see [`ContourMetrics::first_profile`]).
+    fn profile(&mut self, samples: &[CircleSample]) -> Vec<f64> {
+        let mut sum = vec![0.0; PROFILE_BINS];
+        let mut count = vec![0u32; PROFILE_BINS];
+        // The last sample's bin and its rays, in locals ([`BinRays::bin`] with its first test
+        // inlined: the tool stays some 28 samples in a bin at 10 kHz and 1 rev/s).
+        let (mut k, mut rays) = (self.bin, self.bounds(self.bin));
+        for s in samples {
+            let margin = 1e-9 * (s.rel[0].abs() + s.rel[1].abs());
+            let bin = match rays {
+                Some([a, b]) if margin > 1e-150 && between(a, b, s.rel, margin) => k,
+                _ => {
+                    k = self.bin(s.rel);
+                    rays = self.bounds(k);
+                    k
+                }
+            };
+            if let (Some(sum), Some(count)) = (sum.get_mut(bin), count.get_mut(bin)) {
+                *sum += s.error;
+                *count += 1;
+            }
+        }
+        sum.iter()
+            .zip(&count)
+            .map(|(s, &c)| if c > 0 { s / f64::from(c) } else { f64::NAN })
+            .collect()
+    }
 }
 
 /// Whether `rel` is on the left of ray `a` and the right of ray `b` by more than `margin`.
@@ -290,36 +318,6 @@ fn window([c, s]: [f64; 2], rel: [f64; 2]) -> Option<usize> {
         }
     }
     reversal_window(atan2_deg(rel))
-}
-
-impl BinRays {
-    /// The radial profile of `samples` (see [`ContourMetrics::first_profile`]).
-    fn profile(&mut self, samples: &[CircleSample]) -> Vec<f64> {
-        let mut sum = vec![0.0; PROFILE_BINS];
-        let mut count = vec![0u32; PROFILE_BINS];
-        // The last sample's bin and its rays, in locals ([`BinRays::bin`] with its first test
-        // inlined: the tool stays some 28 samples in a bin at 10 kHz and 1 rev/s).
-        let (mut k, mut rays) = (self.bin, self.bounds(self.bin));
-        for s in samples {
-            let margin = 1e-9 * (s.rel[0].abs() + s.rel[1].abs());
-            let bin = match rays {
-                Some([a, b]) if margin > 1e-150 && between(a, b, s.rel, margin) => k,
-                _ => {
-                    k = self.bin(s.rel);
-                    rays = self.bounds(k);
-                    k
-                }
-            };
-            if let (Some(sum), Some(count)) = (sum.get_mut(bin), count.get_mut(bin)) {
-                *sum += s.error;
-                *count += 1;
-            }
-        }
-        sum.iter()
-            .zip(&count)
-            .map(|(s, &c)| if c > 0 { s / f64::from(c) } else { f64::NAN })
-            .collect()
-    }
 }
 
 /// The sums of the Kåsa fit's normal equations ([`kasa_centre`]): each distinct entry once

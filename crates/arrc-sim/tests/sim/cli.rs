@@ -186,8 +186,10 @@ fn stderr_of(args: &[&str]) -> String {
     String::from_utf8(out.stderr).unwrap()
 }
 
-/// The error of `arrc-sim run --scenario <path> --controller arc` (which must fail).
-fn run_file_error(path: &std::path::Path) -> String {
+/// The error of `arrc-sim run --scenario <path> --controller arc` (which must fail), with
+/// `text` written at `path` first.
+fn run_file_error(path: &std::path::Path, text: &str) -> String {
+    std::fs::write(path, text).unwrap();
     stderr_of(&[
         "run",
         "--scenario",
@@ -304,8 +306,7 @@ fn a_non_string_where_a_name_is_wanted_in_a_scenario_file_says_what_was_given() 
         ),
     ] {
         let path = dir.join("bad.toml");
-        std::fs::write(&path, text).unwrap();
-        let err = run_file_error(&path);
+        let err = run_file_error(&path, text);
         assert!(
             err.contains("expected a name (a string)") && err.contains(given),
             "{text}: {err}"
@@ -315,12 +316,10 @@ fn a_non_string_where_a_name_is_wanted_in_a_scenario_file_says_what_was_given() 
     }
     // An X-Y scenario file: the reason first, toml's location after it.
     let path = dir.join("bad-xy.toml");
-    std::fs::write(
+    let err = run_file_error(
         &path,
         "name = \"c\"\n[contour]\nkind = \"circle\"\n[x.plant]\nintegrator = 4\n",
-    )
-    .unwrap();
-    let err = run_file_error(&path);
+    );
     assert!(
         err.contains("expected a name (a string), got `4`") && err.contains("line 5"),
         "{err}"
@@ -332,12 +331,10 @@ fn a_non_string_where_a_name_is_wanted_in_a_scenario_file_says_what_was_given() 
 fn a_toml_error_is_one_line_with_the_reason_first_and_a_huge_input_is_not_echoed() {
     let dir = crate::temp_dir("cli-toml-errors");
     let bad = dir.join("bad.toml");
-    std::fs::write(
+    let err = run_file_error(
         &bad,
         "name = \"x\"\nduration_s = 1.0\nfoo = 1\n[reference]\nkind = \"cosine\"\n",
-    )
-    .unwrap();
-    let err = run_file_error(&bad);
+    );
     assert_eq!(err.lines().count(), 1, "{err}");
     assert!(
         err.starts_with("arrc-sim: error: unknown field `foo`") && err.contains("line 3, column 1"),
@@ -348,8 +345,7 @@ fn a_toml_error_is_one_line_with_the_reason_first_and_a_huge_input_is_not_echoed
     let mut text = String::from("name = \"x\"\nduration_s = 1.0\nfoo = \"");
     text.push_str(&"a".repeat(20_000_000));
     text.push_str("\"\n");
-    std::fs::write(&big, text).unwrap();
-    let err = run_file_error(&big);
+    let err = run_file_error(&big, &text);
     assert_eq!(err.lines().count(), 1);
     assert!(err.len() < 1000, "{} bytes", err.len());
     let err = stderr_of(&[
