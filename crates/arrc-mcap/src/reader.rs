@@ -252,6 +252,27 @@ impl From<String> for E {
 
 type R<T> = std::result::Result<T, E>;
 
+/// A name read from a log, as an error shows it: on one line (control characters escaped: the
+/// fuzzer found a compression name with a line break in it) and at most 100 characters.
+fn shown(name: &str) -> String {
+    let mut out: String = name
+        .chars()
+        .take(100)
+        .flat_map(|c| {
+            let escaped: Vec<char> = if c.is_control() {
+                c.escape_default().collect()
+            } else {
+                vec![c]
+            };
+            escaped
+        })
+        .collect();
+    if name.chars().nth(100).is_some() {
+        out.push('…');
+    }
+    out
+}
+
 fn at(log: &str, offset: u64, e: E) -> Error {
     let log = log.to_string();
     match e {
@@ -272,9 +293,9 @@ fn at(log: &str, offset: u64, e: E) -> Error {
         },
         E::Unsupported(topic, encoding, schema_encoding) => Error::UnsupportedEncoding {
             log,
-            topic,
-            encoding,
-            schema_encoding,
+            topic: shown(&topic),
+            encoding: shown(&encoding),
+            schema_encoding: shown(&schema_encoding),
         },
     }
 }
@@ -1272,7 +1293,8 @@ impl<'o> State<'o> {
             }
             other => {
                 return Err(E::Corrupt(format!(
-                    "unsupported chunk compression `{other}`"
+                    "unsupported chunk compression `{}`",
+                    shown(other)
                 )))
             }
         }

@@ -203,3 +203,15 @@ fn decoded_descriptor_amplification_is_bounded() {
     );
     assert!(largest / 2 <= 512, "{sizes:?}");
 }
+
+/// A chunk whose compression name holds a line break (found by the `mcap_read` fuzz target) is
+/// refused on one line, with the name escaped.
+#[test]
+fn a_compression_name_with_a_line_break_is_refused_on_one_line() {
+    let bytes = include_bytes!("data/compression-name-with-a-newline.mcap");
+    let e = read_log_bytes(bytes, &ReadOptions::default()).unwrap_err();
+    let m = e.to_string();
+    assert!(matches!(e, Error::Corrupt { .. }), "{m}");
+    assert!(!m.contains('\n') && !m.contains('\r'), "{m:?}");
+    assert!(m.contains("unsupported chunk compression `zs\\nd`"), "{m}");
+}
