@@ -74,13 +74,14 @@ pub enum Integrator {
     /// Classic RK4 over `substeps` equal sub-steps in every sample (4 by default). The default.
     #[default]
     Rk4x4,
-    /// One RK4 step per sample where the friction sign is not stiff over the whole sample
-    /// (the velocity provably stays beyond 10 v_ε, see [`Plant::step`]); RK4 over `substeps`
-    /// sub-steps, exactly as `rk4x4`, in the samples near a velocity reversal. About 2× faster
-    /// unlogged tracking loops, x1 within 3e-14 m of `rk4x4` on the paper's experiments (and
-    /// within 1e-12 m of it when the plant alone replays a loop's inputs); not (yet) the
-    /// default, because neither is within 1 nm of a 64-sub-step reference where the stage
-    /// sticks and slips, `rk4x4` up to 5.8 nm after one sample (docs/model.md § Plant).
+    /// Three kinds of sample, chosen from the state and the input (see [`Plant::step`]):
+    /// where the friction is exactly `A_f·sign(v)` over the whole sample (sliding), the
+    /// solution's Taylor series in time; where the friction sign is not stiff (the velocity
+    /// provably stays beyond 10 v_ε), one RK4 step; near a velocity reversal, RK4 over
+    /// `substeps` sub-steps, exactly as `rk4x4`. Over 2× faster unlogged tracking loops, x1
+    /// within 2e-15 m of `rk4x4` on the paper's experiments; not the default, because neither
+    /// is within 1 nm of a 64-sub-step reference where the stage sticks and slips, `rk4x4` up
+    /// to 5.5 nm after one sample (docs/model.md § Plant).
     Adaptive,
 }
 
@@ -328,6 +329,17 @@ const BUMP_STEP: f64 = 0.1;
 /// Beyond `q² = (v/v_s)² > 40` the Stribeck bump is taken as 0 ([`Plant::friction`]).
 const BUMP_EXPONENT: f64 = 40.0;
 
+/// [`Plant::friction`] rounds `tanh(v/v_ε)` to ±1 (and skips the call) where `|v/v_ε|` is at
+/// least this (`tanh` rounds to exactly ±1 in f64 from 19.1).
+const SIGN_SATURATION: f64 = 19.5;
+
+/// `adaptive`: a sample slides (the friction is exactly `A_f·sign(v)` in f64 over all of it)
+/// when the velocity provably stays beyond `20 v_ε` and `6.4 v_s` (6.4² = 40.96): margins over
+/// [`SIGN_SATURATION`] and `√`[`BUMP_EXPONENT`] so that the rounded ratios `v/v_ε` and
+/// `(v/v_s)²` of [`Plant::friction`] are past its thresholds too.
+const SLIDING_SIGN_RATIO: f64 = 20.0;
+const SLIDING_BUMP_RATIO: f64 = 6.4;
+
 /// `adaptive`: the largest `ts · smooth_rate` for one RK4 step per sample (RK4's local error on
 /// a mode of rate λ is about `(ts·λ)⁵/120`, below 1e-7 of that mode's amplitude here).
 const SMOOTH_STEP: f64 = 0.1;
@@ -343,8 +355,6 @@ pub struct Plant {
     inv_sign_velocity: f64,
     /// 2π / pitch, rad/m.
     wave_number: f64,
-    /// Highest harmonic order present (0 without cogging).
-    max_order: f64,
     /// Per order k = 1..=max: (A cos φ, A sin φ), summed over harmonics of equal order.
     harmonics: Vec<(f64, f64)>,
     /// `adaptive`: bound on the slope of the right-hand side where the friction sign is
@@ -358,6 +368,11 @@ pub struct Plant {
     /// `adaptive`: the velocity beyond which the Stribeck bump is 0, `√40 v_s` (−∞ without
     /// it), m/s.
     bump_velocity: f64,
+    /// `adaptive`: the velocity beyond which the friction is exactly `A_f·sign(v)`,
+    /// `max(20 v_ε, 6.4 v_s)` over the friction terms present (−∞ without friction), m/s.
+    sliding_velocity: f64,
+    /// Wave number of the highest cogging harmonic, `max k · 2π/p`, rad/m (0 without cogging).
+    max_wave: f64,
     /// `adaptive`: the degree-7 cogging polynomial of the one-step samples, kept over samples
     /// while they stay within its reach (its `x1` is NaN when there is none).
     wide: Anchor<8>,
@@ -373,6 +388,25 @@ struct Anchor<const K: usize> {
     coeffs: [f64; K],
     /// Largest |x − x1| for which the polynomial is used.
     reach: f64,
+}
+
+impl<const K: usize> Anchor<K> {
+    /// The first `N` Taylor coefficients of the polynomial about `x1 + delta`, `F_EM⁽ᵐ⁾/m!`
+    /// for m = 0..N (repeated synthetic division: pass m leaves the m-th in place).
+    #[inline(always)]
+    fn shifted<const N: usize>(&self, delta: f64) -> [f64; N] {
+        let mut a = self.coeffs;
+        for m in 0..N.min(K) {
+            for j in (m..K - 1).rev() {
+                a[j] += delta * a[j + 1];
+            }
+        }
+        let mut out = [0.0; N];
+        for (o, c) in out.iter_mut().zip(a) {
+            *o = c;
+        }
+        out
+    }
 }
 
 impl Plant {
@@ -425,6 +459,18 @@ impl Plant {
         } else {
             BUMP_EXPONENT.sqrt() * params.stribeck_velocity
         };
+        let sliding_velocity = f64::max(
+            if params.coulomb_friction == 0.0 && params.stribeck_friction == 0.0 {
+                f64::NEG_INFINITY
+            } else {
+                SLIDING_SIGN_RATIO * params.sign_velocity
+            },
+            if params.stribeck_friction == 0.0 {
+                f64::NEG_INFINITY
+            } else {
+                SLIDING_BUMP_RATIO * params.stribeck_velocity
+            },
+        );
         Ok(Self {
             wide: Anchor {
                 x1: f64::NAN,
@@ -432,6 +478,8 @@ impl Plant {
                 reach: 0.0,
             },
             bump_velocity,
+            sliding_velocity,
+            max_wave: max_order as f64 * wave_number,
             smooth_rate,
             force_bound,
             smooth_velocity,
@@ -439,7 +487,6 @@ impl Plant {
             inv_stribeck_velocity: 1.0 / params.stribeck_velocity,
             inv_sign_velocity: 1.0 / params.sign_velocity,
             wave_number,
-            max_order: max_order as f64,
             harmonics,
             x1: params.initial_position,
             x2: params.initial_velocity,
@@ -491,7 +538,7 @@ impl Plant {
         }
         let r = v * self.inv_sign_velocity;
         // tanh(r) rounds to exactly ±1 in f64 for |r| ≥ 19.1; skip the call there.
-        let sign = if r.abs() >= 19.5 {
+        let sign = if r.abs() >= SIGN_SATURATION {
             r.signum()
         } else {
             r.tanh()
@@ -574,7 +621,7 @@ impl Plant {
         Anchor {
             x1: x0,
             coeffs,
-            reach: limit / (self.max_order * self.wave_number),
+            reach: limit / self.max_wave,
         }
     }
 
@@ -633,6 +680,71 @@ impl Plant {
         (bump_ok && v0 - dv >= self.smooth_velocity).then_some(dv)
     }
 
+    /// One sliding sample of length `ts` with the held force `force = u + d`: where the friction
+    /// is exactly `A_f·sign(v)` over the whole sample (see [`Plant::step`]), (43) reads
+    /// `M ẋ2 = force − A_f·sign(x2) − B x2 − F_EM(x1)`, and its solution is summed as a Taylor
+    /// series in time to the sixth derivative of x2, every derivative from the state at the
+    /// sample's start (the cogging's derivatives from the `anchor` polynomial, shifted to x1).
+    /// With `G_m = F_EM⁽ᵐ⁾(x1)/M`, `β = B/M`, `vₙ = x2⁽ⁿ⁾` (each the time derivative of the
+    /// one before, by the chain rule through `ẋ1 = v`):
+    ///
+    /// ```text
+    /// v1 = (force − A_f·sign(v))/M − β v − G0
+    /// v2 = −β v1 − G1 v
+    /// v3 = −β v2 − G1 v1 − G2 v²
+    /// v4 = −β v3 − G1 v2 − 3 G2 v v1 − G3 v³
+    /// v5 = −β v4 − G1 v3 − G2 (4 v v2 + 3 v1²) − 6 G3 v² v1 − G4 v⁴
+    /// v6 = −β v5 − G1 v4 − G2 (5 v v3 + 10 v1 v2) − G3 (10 v² v2 + 15 v v1²) − 10 G4 v³ v1 − G5 v⁵
+    /// ```
+    ///
+    /// The series is in the small numbers `β ts` (4e-4 at the defaults), `k ω v ts` (the
+    /// highest harmonic's phase step, ≤ 0.01 rad by the caller's condition) and `k ω v1 ts²`
+    /// (8e-4 at the full 10 V on the bare stage). The terms left out, from `ts⁷/7! · v7` on, are
+    /// about 1e-16 m/s per sample at the full input (`ts⁶/6! · v6` alone is 2.6e-15 m/s there,
+    /// which is why it is kept); against RK4 with 64 sub-steps a sample is within 1e-15 m/s
+    /// (`sliding_samples_match_rk4_with_64_substeps`). No term waits on a right-hand side
+    /// evaluated at another, so this is a short chain of multiply-adds instead of RK4's four
+    /// dependent evaluations of (43).
+    #[inline(always)]
+    fn slide(&self, anchor: &Anchor<8>, force: f64, ts: f64) -> (f64, f64) {
+        let (x, v) = (self.x1, self.x2);
+        let im = self.inv_mass;
+        let [c0, c1, c2, c3, c4, c5] = anchor.shifted::<6>(x - anchor.x1);
+        let (g0, g1, g2) = (c0 * im, c1 * im, 2.0 * c2 * im);
+        let (g3, g4, g5) = (6.0 * c3 * im, 24.0 * c4 * im, 120.0 * c5 * im);
+        let beta = self.params.viscous_friction * im;
+        let coulomb = self.params.coulomb_friction * v.signum();
+        let vv = v * v;
+        let v1 = (force - coulomb) * im - beta * v - g0;
+        let v2 = -beta * v1 - g1 * v;
+        let v3 = -beta * v2 - g1 * v1 - g2 * vv;
+        let v4 = -beta * v3 - g1 * v2 - 3.0 * g2 * v * v1 - g3 * vv * v;
+        let v5 = -beta * v4
+            - g1 * v3
+            - g2 * (4.0 * v * v2 + 3.0 * v1 * v1)
+            - 6.0 * g3 * vv * v1
+            - g4 * vv * vv;
+        let v6 = -beta * v5
+            - g1 * v4
+            - g2 * (5.0 * v * v3 + 10.0 * v1 * v2)
+            - g3 * (10.0 * vv * v2 + 15.0 * v * v1 * v1)
+            - 10.0 * g4 * vv * v * v1
+            - g5 * vv * vv * v;
+        let t = ts;
+        let (t2, t3, t4, t5, t6, t7) = (
+            0.5 * t,
+            t * (1.0 / 3.0),
+            0.25 * t,
+            0.2 * t,
+            t * (1.0 / 6.0),
+            t * (1.0 / 7.0),
+        );
+        let x_next =
+            x + t * (v + t2 * (v1 + t3 * (v2 + t4 * (v3 + t5 * (v4 + t6 * (v5 + t7 * v6))))));
+        let v_next = v + t * (v1 + t2 * (v2 + t3 * (v3 + t4 * (v4 + t5 * (v5 + t6 * v6)))));
+        (x_next, v_next)
+    }
+
     /// RK4 over `n` equal sub-steps of `[t0, t0 + ts)` from the current state, with the
     /// disturbance `d(t, x1, x2)` at every stage.
     #[inline(always)]
@@ -669,9 +781,12 @@ impl Plant {
 
     /// Advances one sample of length `ts` with the input `u` (V, saturated then held: ZOH) and a
     /// disturbance `d` (V) held constant over the sample, with the scenario's
-    /// [`Integrator`]: `rk4x4`, RK4 over `substeps` sub-steps; `adaptive`, one RK4 step when
-    /// the velocity provably stays beyond 10 v_ε during the sample (the friction sign is then
-    /// not stiff), RK4 over `substeps` sub-steps otherwise (docs/model.md § Plant).
+    /// [`Integrator`]: `rk4x4`, RK4 over `substeps` sub-steps; `adaptive`, when the velocity
+    /// provably stays beyond 10 v_ε during the sample (the friction sign is then not stiff),
+    /// either the solution's Taylor series in time (to the sixth derivative of x2), if the
+    /// velocity also stays beyond `max(20 v_ε, 6.4 v_s)` (the friction is then exactly
+    /// `A_f·sign(v)`) and the highest cogging harmonic's phase moves at most 0.01 rad, or one
+    /// RK4 step; RK4 over `substeps` sub-steps otherwise (docs/model.md § Plant).
     ///
     /// The caller checks `ts` once ([`PlantParams::check_sample_time`]). Allocation-free.
     #[inline]
@@ -691,8 +806,15 @@ impl Plant {
                 if !within {
                     self.wide = self.anchor(self.x1, WIDE_TAYLOR_LIMIT);
                 }
-                let anchor = self.wide;
-                self.rk4(&anchor, u_applied, 0.0, ts, 1, &|_, _, _| d)
+                // Sliding: the friction is A_f·sign(v) over the whole sample, and the highest
+                // harmonic's phase moves at most 0.01 rad (see `slide`).
+                let sliding = self.x2.abs() - dv >= self.sliding_velocity
+                    && travel * self.max_wave <= TAYLOR_LIMIT;
+                if sliding {
+                    self.slide(&self.wide, u_applied + d, ts)
+                } else {
+                    self.rk4(&self.wide, u_applied, 0.0, ts, 1, &|_, _, _| d)
+                }
             }
             None => {
                 let anchor: Anchor<6> = self.anchor(self.x1, TAYLOR_LIMIT);
@@ -835,6 +957,117 @@ mod tests {
                 );
             }
         }
+    }
+
+    fn factorial_of(n: usize) -> f64 {
+        (1..=n).map(|k| k as f64).product()
+    }
+
+    /// The Taylor shift of the wide polynomial against the series' derivatives,
+    /// `F_EM⁽ᵐ⁾(x)/m! = Σ A_k (kω)ᵐ sin(kωx + φ_k + mπ/2)/m!`, within the polynomial's reach.
+    #[test]
+    fn shifted_cogging_polynomial_gives_the_series_derivatives() {
+        let params = PlantParams {
+            cogging: vec![
+                CoggingHarmonic {
+                    order: 1,
+                    amplitude: 0.02,
+                    phase: 0.3,
+                },
+                CoggingHarmonic {
+                    order: 3,
+                    amplitude: 0.007,
+                    phase: -1.0,
+                },
+            ],
+            ..Default::default()
+        };
+        let plant = Plant::new(params.clone()).unwrap();
+        let w = plant.wave_number;
+        let factorial = [1.0, 1.0, 2.0, 6.0, 24.0];
+        for &x0 in &[0.0, 0.0123, -0.4] {
+            let wide: Anchor<8> = plant.anchor(x0, WIDE_TAYLOR_LIMIT);
+            for frac in [0.0, 0.3, -0.7, 1.0] {
+                let x = x0 + frac * wide.reach;
+                let shifted = wide.shifted::<5>(x - x0);
+                for (m, (&got, f)) in shifted.iter().zip(factorial).enumerate() {
+                    let (direct, scale) = params.cogging.iter().fold((0.0, 0.0), |(s, a), h| {
+                        let kw = f64::from(h.order) * w;
+                        let phase = kw * x + h.phase + m as f64 * std::f64::consts::FRAC_PI_2;
+                        let size = h.amplitude * kw.powi(m as i32) / f;
+                        (s + size * phase.sin(), a + size)
+                    });
+                    // The polynomial has degree 7: its m-th coefficient leaves out the
+                    // degree-8 term, (0.05)^(8−m)/(8−m)! of `scale` at the edge of the reach.
+                    let left_out = 0.05_f64.powi(8 - m as i32) / factorial_of(8 - m);
+                    let tol = scale * (2.0 * left_out + 1e-14);
+                    assert!(
+                        (got - direct).abs() <= tol,
+                        "x0 {x0} x {x} m {m}: {got:e} vs {direct:e} (tol {tol:e})"
+                    );
+                }
+            }
+        }
+    }
+
+    /// `adaptive`'s sliding samples (the Taylor series in time of `Plant::slide`) against RK4
+    /// with 64 sub-steps, from states across the paper's speeds, under every input sign; and
+    /// the slide taken exactly where the bound of `Plant::step` allows it (not at 1 m/s, nor
+    /// where the velocity may come near a reversal: those samples take RK4).
+    #[test]
+    fn sliding_samples_match_rk4_with_64_substeps() {
+        let ts = 1e-4;
+        let adaptive = PlantParams {
+            integrator: Integrator::Adaptive,
+            ..Default::default()
+        };
+        let reference = PlantParams {
+            substeps: 64,
+            ..Default::default()
+        };
+        let (mut fast, mut fine) = (
+            Plant::new(adaptive).unwrap(),
+            Plant::new(reference).unwrap(),
+        );
+        let (mut worst_x, mut worst_v, mut slid) = (0.0_f64, 0.0_f64, 0);
+        for &x0 in &[0.0, 0.0123, -0.4] {
+            for &v0 in &[0.02, -0.05, 0.3, -0.31, 1.0] {
+                for &(u, d) in &[(0.0, 0.0), (2.5, 0.3), (-10.0, 0.0), (12.0, -1.0)] {
+                    fast.set_state(x0, v0);
+                    fine.set_state(x0, v0);
+                    let a = fast.step(u, d, ts);
+                    let b = fine.step(u, d, ts);
+                    // Which path: the slide from the same state and polynomial, bit for bit,
+                    // exactly where the documented bound says the sample slides.
+                    let mut probe = fast.clone();
+                    probe.set_state(x0, v0);
+                    probe.wide = fast.wide;
+                    let force = probe.saturate(u) + d;
+                    let took_slide = probe.slide(&probe.wide, force, ts) == (a.x1, a.x2);
+                    let p = &probe.params;
+                    let dv = ts * (force.abs() + p.viscous_friction * v0.abs() + 0.145)
+                        / (p.mass - ts * p.viscous_friction);
+                    let phase = (v0.abs() + dv) * ts * 2.0 * probe.wave_number;
+                    let slides = v0.abs() - dv >= 6.4 * 0.002 && phase <= 0.01;
+                    assert_eq!(took_slide, slides, "x0 {x0} v0 {v0} u {u} d {d}");
+                    if slides {
+                        slid += 1;
+                        worst_x = worst_x.max((a.x1 - b.x1).abs());
+                        worst_v = worst_v.max((a.x2 - b.x2).abs());
+                    }
+                }
+            }
+        }
+        // Of the 60 cases, 1 m/s never slides (the highest harmonic's phase moves 0.021 rad
+        // in a sample, over the slide's 0.01), nor do 20 mm/s under the larger inputs and
+        // −50 mm/s under −10 V (the velocity may come within 6.4 v_s of the bump).
+        assert_eq!(slid, 36);
+        // Rounding: one ulp of x1 = 0.4 m is 5.6e-17 m, of 0.3 m/s 5.6e-17 m/s, and the
+        // reference adds 64 sub-steps' increments to each (measured: 2.2e-16 m, 2.8e-16 m/s;
+        // without the sixth derivative, 2.6e-15 m/s).
+        println!("sliding samples against RK4x64: x1 {worst_x:e} m, x2 {worst_v:e} m/s");
+        assert!(worst_x <= 1e-15, "x1: {worst_x:e} m");
+        assert!(worst_v <= 1e-15, "x2: {worst_v:e} m/s");
     }
 
     #[test]
