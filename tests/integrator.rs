@@ -65,7 +65,8 @@ fn motor_experiments() -> Vec<Experiment> {
 /// Quantisation off, ideal profile, the presets without noise (the loops that do not amplify a
 /// difference of integration: there `rk4x4` itself is within 1 nm of RK4 with 64 sub-steps,
 /// except ARC, ARRC and arrc-q on `tracking-step`, 1.3-3.6 nm): every experiment's x1 within
-/// 1 nm of `rk4x4` (measured: at most 7.3e-11 m).
+/// 1 nm of `rk4x4` (measured: at most 1.2e-15 m; 7.3e-11 m before the sliding samples' Taylor
+/// series).
 #[test]
 fn adaptive_x1_is_within_1_nm_of_rk4x4() {
     let mut worst = 0.0_f64;
@@ -274,7 +275,8 @@ fn replay_rows(exact: bool, windows: &[usize]) -> Vec<String> {
 /// a difference of rounding. With the encoder's quantisation off, the inputs of every motor
 /// experiment's `rk4x4` closed loop on both profiles are replayed open loop through
 /// [`Plant::step`](arrc_sim::Plant) from the recorded state every 1, 10 and 1000 samples:
-/// `adaptive` is within 1 nm of `rk4x4` (measured: at most 8.9e-13 m). Printed beside it:
+/// `adaptive` is within 1 nm of `rk4x4` (measured: at most 8.8e-14 m; 8.9e-13 m before the
+/// sliding samples' Taylor series). Printed beside it:
 /// both against RK4 with 64 sub-steps, where `rk4x4` itself is farther than 1 nm on 13 of the
 /// 38 rows after one sample and on 22 after 10 (its sub-step is 1.2 times the friction sign's
 /// time constant, so the sticking near a reversal is integrated to a few %), and `adaptive`,

@@ -10,10 +10,10 @@ import pytest
 import arrc
 
 # The encoder's quantisation off (sensors.resolution = 0), so that one flipped rounding cannot
-# fork the two closed loops; docs/model.md: with it off, "adaptive" is within 2.5e-14 m of
+# fork the two closed loops; docs/model.md: with it off, "adaptive" is within 3.5e-15 m of
 # "rk4x4" on every motor experiment of `arrc-sim paper` (this run is a prefix of one of them).
 QUANTISATION_OFF = {"sensors.resolution": 0}
-ADAPTIVE_DISTANCE_M = 2.5e-14
+ADAPTIVE_DISTANCE_M = 3.5e-15
 
 
 def run(controller: str, **overrides: object) -> arrc.SimResult:
@@ -37,9 +37,25 @@ def test_adaptive_is_a_different_run_within_the_documented_distance(controller: 
     assert len(adaptive) == len(rk4x4)
     np.testing.assert_array_equal(adaptive.t, rk4x4.t)
     dx1 = np.abs(adaptive.x1 - rk4x4.x1)
-    # Another integration: the one-step samples of the smooth regions change x1's last bits.
+    # Another integration: the sliding samples' series and the one-step samples change x1's
+    # last bits.
     assert dx1.max() > 0.0, "adaptive gave the rk4x4 run bit for bit"
     assert dx1.max() <= ADAPTIVE_DISTANCE_M, f"max |x1 adaptive - x1 rk4x4| = {dx1.max():e} m"
+
+
+@pytest.mark.parametrize("integrator", ["rk4x4", "adaptive"])
+def test_equal_seeds_give_the_same_run_and_log_bytes(integrator: str, tmp_path) -> None:
+    def noisy() -> arrc.SimResult:
+        return arrc.simulate(
+            "noise", "arc", duration=0.3, seed=7, **{"plant.integrator": integrator}
+        )
+
+    a, b = noisy(), noisy()
+    for name in a.signals:
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
+    a.to_mcap(tmp_path / "a.mcap")
+    b.to_mcap(tmp_path / "b.mcap")
+    assert (tmp_path / "a.mcap").read_bytes() == (tmp_path / "b.mcap").read_bytes()
 
 
 def test_the_dunder_spelling_is_the_same_field() -> None:

@@ -427,23 +427,40 @@ fn a_faulty_preset_runs_from_the_cli_and_faults_can_be_set() {
 }
 
 /// `--set plant.integrator=...`: both integrators run, each twice with the same bytes on stdout
-/// (deterministic), and an unknown name is refused with the allowed ones.
+/// and in the log (deterministic), and an unknown name is refused with the allowed ones.
 #[test]
 fn set_plant_integrator_runs_both_and_refuses_an_unknown_one() {
-    let run = |value: &str| {
+    let dir = crate::temp_dir("cli-integrator");
+    let run = |value: &str, out: &std::path::Path| {
         cli()
-            .args(["run", "--scenario", "tracking", "--controller", "arc"])
-            .args(["--duration", "0.5", "--set"])
+            .args(["run", "--scenario", "noise", "--controller", "arc"])
+            .args(["--seed", "5", "--duration", "0.5", "--set"])
             .arg(format!("plant.integrator={value}"))
+            .arg("--out")
+            .arg(out)
             .output()
             .unwrap()
     };
     for name in ["rk4x4", "adaptive"] {
-        let (a, b) = (run(name), run(name));
+        let (pa, pb) = (
+            dir.join(format!("{name}-a.mcap")),
+            dir.join(format!("{name}-b.mcap")),
+        );
+        let (a, b) = (run(name, &pa), run(name, &pb));
         assert!(a.status.success(), "{}", String::from_utf8_lossy(&a.stderr));
-        assert_eq!(a.stdout, b.stdout, "{name}");
+        // The same report, but for the line naming the log's path.
+        let report = |o: &std::process::Output| {
+            let text = String::from_utf8_lossy(&o.stdout).into_owned();
+            text.lines()
+                .filter(|l| !l.starts_with("log: "))
+                .collect::<Vec<_>>()
+                .join("\n")
+        };
+        assert_eq!(report(&a), report(&b), "{name}");
+        let (la, lb) = (std::fs::read(&pa).unwrap(), std::fs::read(&pb).unwrap());
+        assert!(la == lb, "{name}: the two logs differ");
     }
-    let bad = run("euler");
+    let bad = run("euler", &dir.join("euler.mcap"));
     assert!(!bad.status.success());
     let err = String::from_utf8_lossy(&bad.stderr);
     assert!(

@@ -2,8 +2,8 @@
 
 use arrc_sim::mcap_log::{read_log, ReadLimits, WriteOptions};
 use arrc_sim::{
-    apply_override, run, run_with, ControllerKind, Hooks, Recording, RunOptions, RunResult,
-    Scenario, System,
+    apply_override, run, run_with, ControllerKind, Hooks, Integrator, Recording, RunOptions,
+    RunResult, Scenario, System,
 };
 
 fn col<'a>(r: &'a RunResult, name: &str) -> &'a [f64] {
@@ -11,7 +11,17 @@ fn col<'a>(r: &'a RunResult, name: &str) -> &'a [f64] {
 }
 
 fn short(name: &str, kind: ControllerKind, duration_s: f64) -> RunResult {
-    let s = Scenario::preset(name).unwrap();
+    short_with(name, kind, duration_s, Integrator::default())
+}
+
+fn short_with(
+    name: &str,
+    kind: ControllerKind,
+    duration_s: f64,
+    integrator: Integrator,
+) -> RunResult {
+    let mut s = Scenario::preset(name).unwrap();
+    s.plant.integrator = integrator;
     run(
         &s,
         kind,
@@ -27,9 +37,13 @@ fn short(name: &str, kind: ControllerKind, duration_s: f64) -> RunResult {
 #[test]
 fn same_scenario_controller_and_seed_give_bit_identical_samples_and_bytes() {
     let dir = crate::temp_dir("determinism");
-    for kind in [ControllerKind::Arc, ControllerKind::Arrc] {
-        let a = short("noise", kind, 0.3);
-        let b = short("noise", kind, 0.3);
+    // Under both plant integrators (`adaptive` picks each sample's integration from the state).
+    for (kind, integrator) in [ControllerKind::Arc, ControllerKind::Arrc]
+        .into_iter()
+        .flat_map(|k| Integrator::ALL.map(|i| (k, i)))
+    {
+        let a = short_with("noise", kind, 0.3, integrator);
+        let b = short_with("noise", kind, 0.3, integrator);
         // Bitwise, not approximately: compare the bit patterns of every series.
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         assert_eq!(bits(col(&a, "u")), bits(col(&b, "u")));
@@ -37,9 +51,10 @@ fn same_scenario_controller_and_seed_give_bit_identical_samples_and_bytes() {
         let est = |r: &RunResult| bits(r.trace.estimate().unwrap().1);
         assert_eq!(est(&a), est(&b));
         assert_eq!(a.trace, b.trace);
+        let name = integrator.name();
         let (pa, pb) = (
-            dir.join(format!("{kind}-a.mcap")),
-            dir.join(format!("{kind}-b.mcap")),
+            dir.join(format!("{kind}-{name}-a.mcap")),
+            dir.join(format!("{kind}-{name}-b.mcap")),
         );
         a.write_mcap(&pa, &WriteOptions::default()).unwrap();
         b.write_mcap(&pb, &WriteOptions::default()).unwrap();
