@@ -19,8 +19,9 @@
 //!   `x2` argument of (43) is not used by this model).
 //! * The actuator is a zero-order hold with saturation: the saturated input is held constant over
 //!   the whole sample while the state is integrated by the scenario's [`Integrator`]: classic RK4
-//!   over `substeps` equal sub-steps (`rk4x4`, the default), or one RK4 step in the samples that
-//!   provably stay away from a velocity reversal and `rk4x4` in the others (`adaptive`;
+//!   over `substeps` equal sub-steps (`rk4x4`, the default), or, in the samples that provably
+//!   stay away from a velocity reversal, the solution's Taylor series in time where the friction
+//!   is exactly `A_f·sign(v)` and one RK4 step elsewhere, and `rk4x4` in the others (`adaptive`;
 //!   docs/model.md § Plant says what was measured).
 //!
 //! [`Plant::step`] allocates nothing and, with `rk4x4` (and in `adaptive`'s samples near a
@@ -29,8 +30,9 @@
 //! angle-addition recurrence) and evaluates that polynomial at the RK4 stages. While the highest
 //! harmonic's phase moves less than 0.01 rad within the sample (up to ≈ 0.5 m/s at 10 kHz with
 //! the default pitch and harmonics) this is exact to rounding (truncation < 1.4e-15 of the
-//! amplitude); beyond that the stages evaluate F_EM directly. `adaptive`'s one-step samples use
-//! a degree-7 polynomial with a 0.05 rad reach instead, kept over the samples that stay within it.
+//! amplitude); beyond that the stages evaluate F_EM directly. `adaptive`'s one-step and sliding
+//! samples use a degree-7 polynomial with a 0.05 rad reach instead, kept over the samples that
+//! stay within it.
 
 use serde::{Deserialize, Serialize};
 
@@ -78,8 +80,8 @@ pub enum Integrator {
     /// where the friction is exactly `A_f·sign(v)` over the whole sample (sliding), the
     /// solution's Taylor series in time; where the friction sign is not stiff (the velocity
     /// provably stays beyond 10 v_ε), one RK4 step; near a velocity reversal, RK4 over
-    /// `substeps` sub-steps, exactly as `rk4x4`. Over 2× faster unlogged tracking loops, x1
-    /// within 2e-15 m of `rk4x4` on the paper's experiments; not the default, because neither
+    /// `substeps` sub-steps, exactly as `rk4x4`. Unlogged tracking loops about 2× faster, x1
+    /// within 3.5e-15 m of `rk4x4` on the paper's experiments; not the default, because neither
     /// is within 1 nm of a 64-sub-step reference where the stage sticks and slips, `rk4x4` up
     /// to 5.5 nm after one sample (docs/model.md § Plant).
     Adaptive,
@@ -130,7 +132,8 @@ pub struct PlantParams {
     /// samples near a velocity reversal with `adaptive`.
     pub substeps: u32,
     /// The integrator of [`Plant::step`] (default `rk4x4`, RK4 over `substeps` sub-steps in
-    /// every sample; `adaptive`, one RK4 step in the samples away from velocity reversals).
+    /// every sample; `adaptive`, a Taylor series or one RK4 step in the samples away from
+    /// velocity reversals).
     pub integrator: Integrator,
     /// Initial position x1(0), m (default 0).
     pub initial_position: f64,
@@ -922,9 +925,9 @@ mod tests {
         }
     }
 
-    #[test]
-    fn fast_cogging_matches_direct_evaluation() {
-        let params = PlantParams {
+    /// Harmonics 1 and 3 with phases: every term of the cogging polynomials is non-zero.
+    fn two_harmonics() -> PlantParams {
+        PlantParams {
             cogging: vec![
                 CoggingHarmonic {
                     order: 1,
@@ -938,7 +941,12 @@ mod tests {
                 },
             ],
             ..Default::default()
-        };
+        }
+    }
+
+    #[test]
+    fn fast_cogging_matches_direct_evaluation() {
+        let params = two_harmonics();
         let plant = Plant::new(params).unwrap();
         for &x0 in &[0.0, 0.0123, -0.4, 1.7] {
             let anchor: Anchor<6> = plant.anchor(x0, TAYLOR_LIMIT);
@@ -967,29 +975,15 @@ mod tests {
     /// `F_EM⁽ᵐ⁾(x)/m! = Σ A_k (kω)ᵐ sin(kωx + φ_k + mπ/2)/m!`, within the polynomial's reach.
     #[test]
     fn shifted_cogging_polynomial_gives_the_series_derivatives() {
-        let params = PlantParams {
-            cogging: vec![
-                CoggingHarmonic {
-                    order: 1,
-                    amplitude: 0.02,
-                    phase: 0.3,
-                },
-                CoggingHarmonic {
-                    order: 3,
-                    amplitude: 0.007,
-                    phase: -1.0,
-                },
-            ],
-            ..Default::default()
-        };
+        let params = two_harmonics();
         let plant = Plant::new(params.clone()).unwrap();
         let w = plant.wave_number;
-        let factorial = [1.0, 1.0, 2.0, 6.0, 24.0];
+        let factorial = [1.0, 1.0, 2.0, 6.0, 24.0, 120.0];
         for &x0 in &[0.0, 0.0123, -0.4] {
             let wide: Anchor<8> = plant.anchor(x0, WIDE_TAYLOR_LIMIT);
             for frac in [0.0, 0.3, -0.7, 1.0] {
                 let x = x0 + frac * wide.reach;
-                let shifted = wide.shifted::<5>(x - x0);
+                let shifted = wide.shifted::<6>(x - x0);
                 for (m, (&got, f)) in shifted.iter().zip(factorial).enumerate() {
                     let (direct, scale) = params.cogging.iter().fold((0.0, 0.0), |(s, a), h| {
                         let kw = f64::from(h.order) * w;
@@ -1000,7 +994,8 @@ mod tests {
                     // The polynomial has degree 7: its m-th coefficient leaves out the
                     // degree-8 term, (0.05)^(8−m)/(8−m)! of `scale` at the edge of the reach.
                     let left_out = 0.05_f64.powi(8 - m as i32) / factorial_of(8 - m);
-                    let tol = scale * (2.0 * left_out + 1e-14);
+                    // (1e-13: the two compute the phases, near 125 rad at x = −0.4, apart.)
+                    let tol = scale * (2.0 * left_out + 1e-13);
                     assert!(
                         (got - direct).abs() <= tol,
                         "x0 {x0} x {x} m {m}: {got:e} vs {direct:e} (tol {tol:e})"
@@ -1013,7 +1008,7 @@ mod tests {
     /// `adaptive`'s sliding samples (the Taylor series in time of `Plant::slide`) against RK4
     /// with 64 sub-steps, from states across the paper's speeds, under every input sign; and
     /// the slide taken exactly where the bound of `Plant::step` allows it (not at 1 m/s, nor
-    /// where the velocity may come near a reversal: those samples take RK4).
+    /// where the velocity may come below 6.4 v_s: those samples take RK4).
     #[test]
     fn sliding_samples_match_rk4_with_64_substeps() {
         let ts = 1e-4;
@@ -1060,7 +1055,7 @@ mod tests {
         }
         // Of the 60 cases, 1 m/s never slides (the highest harmonic's phase moves 0.021 rad
         // in a sample, over the slide's 0.01), nor do 20 mm/s under the larger inputs and
-        // −50 mm/s under −10 V (the velocity may come within 6.4 v_s of the bump).
+        // −50 mm/s under −10 V (the velocity may come below 6.4 v_s).
         assert_eq!(slid, 36);
         // Rounding: one ulp of x1 = 0.4 m is 5.6e-17 m, of 0.3 m/s 5.6e-17 m/s, and the
         // reference adds 64 sub-steps' increments to each (measured: 2.2e-16 m, 2.8e-16 m/s;
@@ -1068,6 +1063,60 @@ mod tests {
         println!("sliding samples against RK4x64: x1 {worst_x:e} m, x2 {worst_v:e} m/s");
         assert!(worst_x <= 1e-15, "x1: {worst_x:e} m");
         assert!(worst_v <= 1e-15, "x2: {worst_v:e} m/s");
+    }
+
+    /// The series' coefficients, sharply: slides of 1 and 2 ms (10-20 samples' length, so
+    /// that the terms left out are well above rounding) against RK4 with 1 000 sub-steps on the
+    /// same polynomial and friction, where the friction stays at `A_f·sign(v)` and the
+    /// polynomial's reach holds the motion. A series correct through the sixth derivative of
+    /// x2 leaves out `ts⁷/7! · v7` there, so halving `ts` divides x2's error by 2⁷ = 128 (the
+    /// measured ratio: 128.1); a wrong coefficient in the n-th derivative would leave an error
+    /// that falls only as 2ⁿ (n ≤ 6). x1's error is at rounding already at 2 ms (6e-16 m).
+    #[test]
+    fn long_slides_converge_at_the_series_order() {
+        let mut plant = Plant::new(PlantParams::default()).unwrap();
+        let mut error = |ts: f64| {
+            let (mut worst_x, mut worst_v) = (0.0_f64, 0.0_f64);
+            for &v0 in &[0.06, -0.06] {
+                for &force in &[0.3, -0.3, 0.1] {
+                    plant.set_state(0.0123, v0);
+                    plant.wide = plant.anchor(plant.x1, WIDE_TAYLOR_LIMIT);
+                    let wide = plant.wide;
+                    let (x, v) = plant.slide(&wide, force, ts);
+                    let (xr, vr) = plant.rk4(&wide, force, 0.0, ts, 1000, &|_, _, _| 0.0);
+                    // Sliding all along (beyond 6.4 v_s) and within the polynomial's reach.
+                    assert!(vr.abs().min(v0.abs()) > 0.02);
+                    assert!(vr.abs().max(v0.abs()) * ts < wide.reach);
+                    worst_x = worst_x.max((x - xr).abs());
+                    worst_v = worst_v.max((v - vr).abs());
+                }
+            }
+            println!("{ts} s slide against RK4x1000: x1 {worst_x:e} m, x2 {worst_v:e} m/s");
+            (worst_x, worst_v)
+        };
+        let (x2ms, v2ms) = error(2e-3);
+        let (_, v1ms) = error(1e-3);
+        assert!(x2ms <= 2e-15, "x1: {x2ms:e} m");
+        let ratio = v2ms / v1ms;
+        assert!((100.0..160.0).contains(&ratio), "x2 error ratio {ratio}");
+    }
+
+    /// The velocity beyond which a sample may slide follows the friction terms present.
+    #[test]
+    fn the_sliding_velocity_follows_the_friction_terms() {
+        let with = |coulomb: f64, stribeck: f64| {
+            let params = PlantParams {
+                coulomb_friction: coulomb,
+                stribeck_friction: stribeck,
+                ..Default::default()
+            };
+            Plant::new(params).unwrap().sliding_velocity
+        };
+        // Defaults: v_ε = 1e-4, v_s = 2e-3 m/s.
+        assert_eq!(with(0.1, 0.02), 6.4 * 2e-3);
+        assert_eq!(with(0.0, 0.02), 6.4 * 2e-3);
+        assert_eq!(with(0.1, 0.0), 20.0 * 1e-4);
+        assert_eq!(with(0.0, 0.0), f64::NEG_INFINITY);
     }
 
     #[test]
