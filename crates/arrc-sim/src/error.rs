@@ -185,6 +185,24 @@ impl ParseDetail {
 /// `Result` with [`SimError`].
 pub type Result<T> = std::result::Result<T, SimError>;
 
+impl SimError {
+    /// A sweep spec error ([`SimError::SweepSpec`]). Its field (`grid.<key>`, `set.<key>`, an
+    /// unknown top-level key) and reason can quote the spec's own keys, so both are made one
+    /// printable line here: control characters escaped, white space folded, the field cut at
+    /// 100 characters and the reason at 600 (reasons cut at 500 where they are made stay whole).
+    pub(crate) fn sweep_spec(
+        path: Option<&std::path::Path>,
+        field: impl Into<String>,
+        reason: impl Into<String>,
+    ) -> SimError {
+        SimError::SweepSpec {
+            path: path.map(std::path::Path::to_path_buf),
+            field: elide(&printable(&field.into()), 100),
+            reason: elide(&printable(&reason.into()), 600),
+        }
+    }
+}
+
 /// Checks that `value` is finite and strictly positive.
 pub(crate) fn positive(field: impl Into<String>, value: f64) -> Result<()> {
     if value.is_finite() && value > 0.0 {

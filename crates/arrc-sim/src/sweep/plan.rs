@@ -55,14 +55,6 @@ pub struct Sweep {
     protect: Vec<PathBuf>,
 }
 
-fn spec_err(path: Option<&Path>, field: impl Into<String>, reason: impl Into<String>) -> SimError {
-    SimError::SweepSpec {
-        path: path.map(Path::to_path_buf),
-        field: field.into(),
-        reason: reason.into(),
-    }
-}
-
 /// The message of an override's error, without the `invalid `key`: ` that repeats its key.
 fn reason_of(e: &SimError, key: &str) -> String {
     match e {
@@ -86,7 +78,7 @@ impl Sweep {
     /// scenario paths are taken from `path`'s folder, and errors name `path` and the field
     /// (`grid.k[2]`, `set.plant.mass`, `seeds[1]`, `grid` for a point whose values clash).
     pub fn from_spec(spec: &SweepSpec, path: Option<&Path>) -> Result<Sweep> {
-        let err = |field: &str, reason: String| spec_err(path, field, reason);
+        let err = |field: &str, reason: String| SimError::sweep_spec(path, field, reason);
         let dir = path.and_then(Path::parent);
         let source = ScenarioSource::from_name(&spec.scenario, dir);
         let scenario = |e: SimError| err("scenario", one_line(&e.to_string()));

@@ -64,11 +64,7 @@ struct PointToml {
 }
 
 fn point_err(reason: impl std::fmt::Display) -> SimError {
-    SimError::SweepSpec {
-        path: None,
-        field: "point".into(),
-        reason: one_line(&reason.to_string()),
-    }
+    SimError::sweep_spec(None, "point", one_line(&reason.to_string()))
 }
 
 impl Point {

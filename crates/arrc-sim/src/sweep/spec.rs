@@ -66,26 +66,22 @@ fn in_file_order(table: BTreeMap<Spanned<String>, toml::Value>) -> Vec<(String, 
 impl SweepSpec {
     /// Parses a spec from TOML text (`path`, if given, only names the file in errors).
     pub fn from_toml_str(text: &str, path: Option<&Path>) -> Result<SweepSpec> {
-        let f: SpecFile = toml::from_str(text).map_err(|e| SimError::SweepSpec {
-            path: path.map(Path::to_path_buf),
-            field: e
+        let f: SpecFile = toml::from_str(text).map_err(|e| {
+            let field = e
                 .message()
                 .split('`')
                 .nth(1)
                 .filter(|_| e.message().starts_with("unknown field"))
-                .unwrap_or("(file)")
-                .to_string(),
-            reason: one_line(&e.to_string()),
+                .unwrap_or("(file)");
+            SimError::sweep_spec(path, field, one_line(&e.to_string()))
         })?;
-        let controller =
-            SweepController::parse(&f.controller).map_err(|e| SimError::SweepSpec {
-                path: path.map(Path::to_path_buf),
-                field: "controller".into(),
-                reason: match e {
-                    SimError::Inconsistent { reason, .. } => reason,
-                    other => one_line(&other.to_string()),
-                },
-            })?;
+        let controller = SweepController::parse(&f.controller).map_err(|e| {
+            let reason = match e {
+                SimError::Inconsistent { reason, .. } => reason,
+                other => one_line(&other.to_string()),
+            };
+            SimError::sweep_spec(path, "controller", reason)
+        })?;
         Ok(SweepSpec {
             scenario: f.scenario,
             controller,

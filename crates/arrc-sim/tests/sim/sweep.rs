@@ -233,6 +233,21 @@ fn a_bad_grid_key_value_or_seed_is_refused_naming_the_field() {
         refused_field(&format!("scenario = \"tracking\"\n{tail}gird = 1\n")),
         "gird"
     );
+    // A key with a line break or a control character is named on one line (found by the
+    // sweep_spec fuzz target; the input is its seed fuzz/seeds/sweep_spec/key-with-a-newline.toml).
+    let e = sweep(&format!("{base}[grid]\n\"pl\\nt.mas{{\" = [0.02, 0.03]\n")).unwrap_err();
+    let m = e.to_string();
+    assert!(!m.contains('\n') && m.contains("`grid.pl t.mas{"), "{m:?}");
+    // The same at the top level, an unknown key (fuzz/seeds/sweep_spec/top-key-with-a-newline.toml).
+    let e = sweep(&format!("{base}\"pl\\nt.mas{{\" = [0.02, 0.03]\n")).unwrap_err();
+    let m = e.to_string();
+    assert!(!m.contains('\n') && m.contains("`pl t.mas{`"), "{m:?}");
+    let e = sweep(&format!("{base}[set]\n\"k\\u001b[2J\" = 1.0\n")).unwrap_err();
+    let m = e.to_string();
+    assert!(
+        !m.contains('\u{1b}') && m.contains("set.k\\u{1b}[2J"),
+        "{m:?}"
+    );
     // The message names the key and what is allowed.
     let e = sweep(&format!("{base}[grid]\nkk = [1.0]\n"))
         .unwrap_err()
