@@ -10,19 +10,20 @@ use arrc_core::{
 };
 use arrc_sim::{apply_override, ControllerKind, Scenario};
 
-/// Longest error message accepted (one_line keeps 500 characters plus its elision note, the
-/// parse error adds a location and a key).
+/// Longest error message accepted, in characters (one_line keeps 500 characters plus its
+/// elision note, the parse error adds a location and a key). The messages are cut by
+/// characters, so a message of non-ASCII text may hold up to 4 bytes a character.
 pub const MAX_MESSAGE: usize = 1200;
 
 /// An error's message is one line of bounded length.
 pub fn one_bounded_line(e: &(impl std::fmt::Display + std::fmt::Debug)) {
     let m = e.to_string();
     assert!(!m.is_empty(), "empty message for {e:?}");
+    let chars = m.chars().count();
     assert!(
-        m.len() <= MAX_MESSAGE,
-        "message of {} bytes: {}",
-        m.len(),
-        &m[..200]
+        chars <= MAX_MESSAGE,
+        "message of {chars} characters: {}",
+        m.chars().take(200).collect::<String>()
     );
     assert!(
         !m.contains('\n') && !m.contains('\r'),

@@ -12,6 +12,20 @@ use arrc_sim::{run, ControllerKind, Hooks, RunOptions, Scenario};
 use proptest::prelude::*;
 use std::sync::OnceLock;
 
+/// Specs whose keys are hundreds of non-ASCII characters: their errors are cut by characters
+/// (the property's bound), and reporting one must not slice a character
+/// (fuzz/seeds/sweep_spec/wide-*.toml).
+#[test]
+fn sweep_spec_errors_of_wide_keys_are_bounded() {
+    let base = "scenario = \"tracking\"\ncontroller = \"arc\"\n";
+    for text in [
+        format!("{base}\"{}\" = [1]\n", "\u{fffd}".repeat(400)),
+        format!("{base}[grid]\n\"{}\" = [1]\n", "\u{e9}".repeat(700)),
+    ] {
+        props::sweep_spec(&text);
+    }
+}
+
 /// The TOML of every preset (the mutation bases).
 fn preset_texts() -> &'static [String] {
     static T: OnceLock<Vec<String>> = OnceLock::new();
