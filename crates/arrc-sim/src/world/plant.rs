@@ -978,13 +978,13 @@ mod tests {
         let params = two_harmonics();
         let plant = Plant::new(params.clone()).unwrap();
         let w = plant.wave_number;
-        let factorial = [1.0, 1.0, 2.0, 6.0, 24.0, 120.0];
         for &x0 in &[0.0, 0.0123, -0.4] {
             let wide: Anchor<8> = plant.anchor(x0, WIDE_TAYLOR_LIMIT);
             for frac in [0.0, 0.3, -0.7, 1.0] {
                 let x = x0 + frac * wide.reach;
                 let shifted = wide.shifted::<6>(x - x0);
-                for (m, (&got, f)) in shifted.iter().zip(factorial).enumerate() {
+                for (m, &got) in shifted.iter().enumerate() {
+                    let f = factorial_of(m);
                     let (direct, scale) = params.cogging.iter().fold((0.0, 0.0), |(s, a), h| {
                         let kw = f64::from(h.order) * w;
                         let phase = kw * x + h.phase + m as f64 * std::f64::consts::FRAC_PI_2;
