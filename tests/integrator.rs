@@ -1,6 +1,7 @@
 //! The plant's integrators (docs/model.md § Plant, "Integration") on the paper's experiments:
 //! `adaptive` against the default `rk4x4` (RK4, 4 sub-steps in every sample) and against a
-//! reference, RK4 with 64 sub-steps in every sample.
+//! reference, RK4 with [`REFERENCE_SUBSTEPS`] sub-steps in every sample, whose own convergence
+//! is [`the_reference_is_converged`]'s.
 //!
 //! Closed loop, with the encoder's quantisation off (`sensors.resolution = 0`) the loop is a
 //! continuous map of the plant's state, so the true position x1 of two integrators can be
@@ -54,6 +55,14 @@ fn max_dx1(a: &RunResult, b: &RunResult) -> f64 {
         .fold(0.0_f64, |m, (p, q)| m.max((p - q).abs()))
 }
 
+/// Sub-steps of the reference, RK4 in every sample: 256 (a sub-step of 0.39 µs at 10 kHz).
+/// Against RK4 with 1 024 sub-steps ([`the_reference_is_converged`]) it is within 4.0e-13 m
+/// closed loop on every row, and within 1.5e-14 m and 2.0e-10 m/s after one sample; RK4 with 64
+/// sub-steps, the reference before, is 1.4e-9 m off closed loop (paper `regulation` DTRC) and
+/// 4.8e-11 m and 5.7e-7 m/s after one sample: where the stage sticks and slips, the friction
+/// sign's transition is crossed within a few of its sub-steps.
+const REFERENCE_SUBSTEPS: u32 = 256;
+
 /// The motor experiments of `arrc-sim paper` (the first-order system has its own integrator).
 fn motor_experiments() -> Vec<Experiment> {
     paper_experiments()
@@ -63,8 +72,8 @@ fn motor_experiments() -> Vec<Experiment> {
 }
 
 /// Quantisation off, ideal profile, the presets without noise (the loops that do not amplify a
-/// difference of integration: there `rk4x4` itself is within 1 nm of RK4 with 64 sub-steps,
-/// except ARC, ARRC and arrc-q on `tracking-step`, 1.3-3.6 nm): every experiment's x1 within
+/// difference of integration: there `rk4x4` itself is within 1 nm of the reference,
+/// except ARC, ARRC and arrc-q on `tracking-step`, 1.3-3.5 nm): every experiment's x1 within
 /// 1 nm of `rk4x4` (measured: at most 1.2e-15 m; 7.3e-11 m before the sliding samples' Taylor
 /// series).
 #[test]
@@ -85,28 +94,29 @@ fn adaptive_x1_is_within_1_nm_of_rk4x4() {
     println!("worst: {worst:.3e} m");
 }
 
-/// Quantisation off, every motor experiment on both profiles against RK4 with 64 sub-steps in
-/// every sample: `adaptive` within 1 nm where `rk4x4` is, and elsewhere no farther from the
-/// reference than `rk4x4` is (+5 %). The rows where `rk4x4` is farther than 1 nm are the loops
-/// that amplify any difference (position and velocity noise, the plain ARRC's and DTRC's high
-/// gains at high frequency; docs/model.md § Plant). About 20 s:
-/// `cargo test --test integrator -- --ignored --nocapture`.
+/// Quantisation off, every motor experiment on both profiles against the reference (RK4 with
+/// [`REFERENCE_SUBSTEPS`] sub-steps in every sample): `adaptive` within 1 nm where `rk4x4` is,
+/// and elsewhere no farther from the reference than `rk4x4` is (+5 %). The rows where `rk4x4`
+/// is farther than 1 nm are the loops that amplify any difference (position and velocity noise,
+/// the plain ARRC's and DTRC's high gains at high frequency; docs/model.md § Plant). About
+/// 30 s: `cargo test --release --test integrator reference -- --ignored --nocapture`.
 #[test]
 #[ignore]
-fn adaptive_x1_against_rk4_64_is_as_rk4x4() {
+fn adaptive_x1_against_the_reference_is_as_rk4x4() {
     let mut failed = Vec::new();
     let mut over = 0;
+    let n = i64::from(REFERENCE_SUBSTEPS);
     for profile in Profile::ALL {
         for e in motor_experiments() {
             let adaptive = sim(&scenario(&e, profile, Integrator::Adaptive, 4, true), &e);
             let rk4x4 = sim(&scenario(&e, profile, Integrator::Rk4x4, 4, true), &e);
-            let reference = sim(&scenario(&e, profile, Integrator::Rk4x4, 64, true), &e);
+            let reference = sim(&scenario(&e, profile, Integrator::Rk4x4, n, true), &e);
             let to_ref = max_dx1(&adaptive, &reference);
             let rk4x4_to_ref = max_dx1(&rk4x4, &reference);
             let to_rk4x4 = max_dx1(&adaptive, &rk4x4);
             println!(
-                "{profile:?} {:<16} {:<12} max |dx1|: adaptive to RK4x64 {to_ref:.3e} m, rk4x4 \
-                 to RK4x64 {rk4x4_to_ref:.3e} m, adaptive to rk4x4 {to_rk4x4:.3e} m",
+                "{profile:?} {:<16} {:<12} max |dx1|: adaptive to RK4x{n} {to_ref:.3e} m, rk4x4 \
+                 to RK4x{n} {rk4x4_to_ref:.3e} m, adaptive to rk4x4 {to_rk4x4:.3e} m",
                 e.scenario, e.label,
             );
             let ok = if rk4x4_to_ref <= 1e-9 {
@@ -120,8 +130,65 @@ fn adaptive_x1_against_rk4_64_is_as_rk4x4() {
             }
         }
     }
-    println!("rows where rk4x4 is over 1 nm from RK4x64: {over}");
+    println!("rows where rk4x4 is over 1 nm from RK4x{n}: {over}");
     assert!(failed.is_empty(), "{failed:?}");
+}
+
+/// The reference is converged: with the quantisation off, every motor experiment on both
+/// profiles, RK4 with [`REFERENCE_SUBSTEPS`] sub-steps against RK4 with 1 024, closed loop
+/// (x1 within 1e-12 m over the run; measured 4.0e-13 m, paper `regulation` ARRC) and over one
+/// sample from every state of the `rk4x4` closed loop (x1 within 1e-13 m and x2 within 1e-9 m/s;
+/// measured 1.5e-14 m and 2.0e-10 m/s, paper `regulation` DTRC, where RK4 with 1 024 sub-steps
+/// is itself within 4.2e-17 m and 7.5e-13 m/s of RK4 with 4 096). Printed beside: `rk4x4`'s and
+/// RK4 with 64 sub-steps' distances to the same. About 4 min:
+/// `cargo test --release --test integrator converged -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn the_reference_is_converged() {
+    const FINE: u32 = 1024;
+    let mut failed = Vec::new();
+    let (mut closed_worst, mut x1_worst, mut x2_worst) = (0.0_f64, 0.0_f64, 0.0_f64);
+    for profile in Profile::ALL {
+        for e in motor_experiments() {
+            let x1_of = |n: u32| {
+                let s = scenario(&e, profile, Integrator::Rk4x4, i64::from(n), true);
+                sim(&s, &e).trace.signal("x1").unwrap().to_vec()
+            };
+            let fine = x1_of(FINE);
+            let closed = |n| max_abs_diff(&x1_of(n), &fine);
+            let (c4, c64, c_ref) = (closed(4), closed(64), closed(REFERENCE_SUBSTEPS));
+            // One sample from every state of the rk4x4 closed loop.
+            let s = scenario(&e, profile, Integrator::Rk4x4, 4, true);
+            let recorded = sim(&s, &e);
+            let one = |n| replay(&s, Integrator::Rk4x4, n, &recorded, 1);
+            let fine_one = one(FINE);
+            let dist = |n| {
+                let a = one(n);
+                let dx1 = max_abs_diff(&a.0, &fine_one.0);
+                (dx1, max_abs_diff(&a.1, &fine_one.1))
+            };
+            let ((o4, v4), (o64, v64)) = (dist(4), dist(64));
+            let (o_ref, v_ref) = dist(REFERENCE_SUBSTEPS);
+            println!(
+                "{profile:?} {:<16} {:<12} to RK4x{FINE}: closed loop x1: rk4x4 {c4:.1e}, RK4x64 \
+                 {c64:.1e}, RK4x{REFERENCE_SUBSTEPS} {c_ref:.1e} m | one sample x1, x2: rk4x4 \
+                 {o4:.1e} m {v4:.1e} m/s, RK4x64 {o64:.1e} {v64:.1e}, RK4x{REFERENCE_SUBSTEPS} \
+                 {o_ref:.1e} {v_ref:.1e}",
+                e.scenario, e.label,
+            );
+            if c_ref > 1e-12 || o_ref > 1e-13 || v_ref > 1e-9 {
+                failed.push(format!("{profile:?} {} {}", e.scenario, e.label));
+            }
+            closed_worst = closed_worst.max(c_ref);
+            x1_worst = x1_worst.max(o_ref);
+            x2_worst = x2_worst.max(v_ref);
+        }
+    }
+    println!(
+        "worst RK4x{REFERENCE_SUBSTEPS} to RK4x{FINE}: closed loop {closed_worst:.2e} m, one \
+         sample {x1_worst:.2e} m and {x2_worst:.2e} m/s"
+    );
+    assert!(failed.is_empty(), "not converged: {failed:?}");
 }
 
 /// The 1 µm encoder on (the paper table as `arrc-sim paper` prints it): `adaptive`'s final
@@ -172,22 +239,23 @@ fn adaptive_moves_the_paper_tables_final_errors_by_at_most_2_percent_or_a_count(
     );
 }
 
-/// The true position x1 at the end of every sample when the plant of `s`, integrated by
-/// `integrator` with `substeps`, is driven open loop by the inputs and disturbances of the
-/// `recorded` run, one pair a sample: [`Plant::step`](arrc_sim::Plant) exactly as the closed
-/// loop calls it (`Axis::advance`: the disturbance `d` at `t_k` and the input `u_applied`, after
-/// saturation and an active `actuator-limit`, both held over the sample). At the start of every
-/// `window` samples the state is set back to the recorded one (`x1`, `x2`), so that an error of
-/// integration has at most `window` samples to grow: open loop the position is an integrator
-/// and the sticking near a reversal is sensitive to the velocity, so over a whole run an open
-/// loop drifts (measured: by up to 0.17 m between `rk4x4` and RK4 with 64 sub-steps).
+/// The true position x1 and velocity x2 at the end of every sample when the plant of `s`,
+/// integrated by `integrator` with `substeps`, is driven open loop by the inputs and
+/// disturbances of the `recorded` run, one pair a sample: [`Plant::step`](arrc_sim::Plant)
+/// exactly as the closed loop calls it (`Axis::advance`: the disturbance `d` at `t_k` and the
+/// input `u_applied`, after saturation and an active `actuator-limit`, both held over the
+/// sample). At the start of every `window` samples the state is set back to the recorded one
+/// (`x1`, `x2`), so that an error of integration has at most `window` samples to grow: open
+/// loop the position is an integrator and the sticking near a reversal is sensitive to the
+/// velocity, so over a whole run an open loop drifts (measured: by up to 0.17 m between `rk4x4`
+/// and the reference).
 fn replay(
     s: &Scenario,
     integrator: Integrator,
     substeps: u32,
     recorded: &RunResult,
     window: usize,
-) -> Vec<f64> {
+) -> (Vec<f64>, Vec<f64>) {
     let signal = |name| recorded.trace.signal(name).unwrap();
     let (u, d, x1, x2) = (signal("u_applied"), signal("d"), signal("x1"), signal("x2"));
     let mut s = s.clone();
@@ -200,9 +268,10 @@ fn replay(
             if k % window == 0 {
                 plant.set_state(x1[k], x2[k]);
             }
-            plant.step(u[k], d[k], ts).x1
+            let out = plant.step(u[k], d[k], ts);
+            (out.x1, out.x2)
         })
-        .collect()
+        .unzip()
 }
 
 /// max over the samples of |a − b|.
@@ -218,11 +287,12 @@ const REPLAY_WINDOW: usize = 1000;
 
 /// Every motor experiment on both profiles, with the encoder's quantisation off (`exact`) or
 /// on, run closed loop with `rk4x4`, then its inputs replayed ([`replay`]) in each of
-/// `windows` (samples; 0 = the whole run) with `adaptive`, `rk4x4` and RK4 over 64 sub-steps.
-/// Prints, per window, adaptive's distance to RK4x64, rk4x4's to RK4x64 and adaptive's to
-/// rk4x4 (max over the samples of |Δx1|, m), and returns the rows where adaptive is farther
-/// than 1 nm from `rk4x4` within a window of at most [`REPLAY_WINDOW`] samples.
-fn replay_rows(exact: bool, windows: &[usize]) -> Vec<String> {
+/// `windows` (samples; 0 = the whole run) with `adaptive` and `rk4x4`, and with the reference
+/// (RK4 over [`REFERENCE_SUBSTEPS`] sub-steps) when `with_reference`. Prints, per window,
+/// adaptive's distance to the reference, rk4x4's to the reference and adaptive's to rk4x4 (max
+/// over the samples of |Δx1|, m), and returns the rows where adaptive is farther than 1 nm from
+/// `rk4x4` within a window of at most [`REPLAY_WINDOW`] samples.
+fn replay_rows(exact: bool, windows: &[usize], with_reference: bool) -> Vec<String> {
     let mut failed = Vec::new();
     let mut worst = vec![(0.0_f64, 0.0_f64, 0.0_f64); windows.len()];
     for profile in Profile::ALL {
@@ -239,16 +309,23 @@ fn replay_rows(exact: bool, windows: &[usize]) -> Vec<String> {
             );
             for (&w, worst) in windows.iter().zip(&mut worst) {
                 let window = if w == 0 { x1.len() } else { w };
-                let rk4x4 = replay(&s, Integrator::Rk4x4, 4, &closed, window);
+                let rk4x4 = replay(&s, Integrator::Rk4x4, 4, &closed, window).0;
                 assert!(
                     rk4x4[..x1.len() - 1] == x1[1..],
                     "{row}: the replay is not the closed loop's plant",
                 );
-                let adaptive = replay(&s, Integrator::Adaptive, 4, &closed, window);
-                let reference = replay(&s, Integrator::Rk4x4, 64, &closed, window);
-                let to_ref = max_abs_diff(&adaptive, &reference);
-                let rk4x4_to_ref = max_abs_diff(&rk4x4, &reference);
+                let adaptive = replay(&s, Integrator::Adaptive, 4, &closed, window).0;
                 let to_rk4x4 = max_abs_diff(&adaptive, &rk4x4);
+                let (to_ref, rk4x4_to_ref) = if with_reference {
+                    let reference =
+                        replay(&s, Integrator::Rk4x4, REFERENCE_SUBSTEPS, &closed, window).0;
+                    (
+                        max_abs_diff(&adaptive, &reference),
+                        max_abs_diff(&rk4x4, &reference),
+                    )
+                } else {
+                    (f64::NAN, f64::NAN)
+                };
                 line += &format!(" | {w}: {to_ref:.1e} {rk4x4_to_ref:.1e} {to_rk4x4:.1e}");
                 if window <= REPLAY_WINDOW && to_rk4x4 > 1e-9 {
                     failed.push(format!("{row} (window {window})"));
@@ -264,8 +341,8 @@ fn replay_rows(exact: bool, windows: &[usize]) -> Vec<String> {
     }
     for (w, (a, b, c)) in windows.iter().zip(worst) {
         println!(
-            "worst, window {w}: adaptive to RK4x64 {a:.2e} m, rk4x4 to RK4x64 {b:.2e} m, \
-             adaptive to rk4x4 {c:.2e} m"
+            "worst, window {w}: adaptive to the reference {a:.2e} m, rk4x4 to the reference \
+             {b:.2e} m, adaptive to rk4x4 {c:.2e} m"
         );
     }
     failed
@@ -276,25 +353,27 @@ fn replay_rows(exact: bool, windows: &[usize]) -> Vec<String> {
 /// experiment's `rk4x4` closed loop on both profiles are replayed open loop through
 /// [`Plant::step`](arrc_sim::Plant) from the recorded state every 1, 10 and 1000 samples:
 /// `adaptive` is within 1 nm of `rk4x4` (measured: at most 8.8e-14 m; 8.9e-13 m before the
-/// sliding samples' Taylor series). Printed beside it:
-/// both against RK4 with 64 sub-steps, where `rk4x4` itself is farther than 1 nm on 13 of the
-/// 38 rows after one sample and on 22 after 10 (its sub-step is 1.2 times the friction sign's
-/// time constant, so the sticking near a reversal is integrated to a few %), and `adaptive`,
-/// which integrates those samples exactly as `rk4x4`, as far (docs/model.md § Plant). About
-/// 25 s.
+/// sliding samples' Taylor series). Against the reference, where `rk4x4` itself is farther
+/// than 1 nm on 13 of the 38 rows after one sample and on 22 after 10 (its sub-step is 1.2
+/// times the friction sign's time constant, so the sticking near a reversal is integrated to a
+/// few %), and `adaptive`, which integrates those samples exactly as `rk4x4`, as far, see
+/// [`replayed_inputs_against_the_reference`] (docs/model.md § Plant). A few seconds.
 #[test]
 fn replayed_inputs_adaptive_x1_is_within_1_nm_of_rk4x4() {
-    let failed = replay_rows(true, &[1, 10, REPLAY_WINDOW]);
+    let failed = replay_rows(true, &[1, 10, REPLAY_WINDOW], false);
     assert!(failed.is_empty(), "over 1 nm from rk4x4: {failed:?}");
 }
 
-/// As [`replayed_inputs_adaptive_x1_is_within_1_nm_of_rk4x4`] with the 1 µm encoder on,
-/// and with windows up to the whole run (printed only beyond [`REPLAY_WINDOW`]: open loop, two
-/// integrators drift apart). About 70 s:
-/// `cargo test --test integrator replayed -- --ignored --nocapture`.
+/// As [`replayed_inputs_adaptive_x1_is_within_1_nm_of_rk4x4`], with the quantisation off and
+/// with the 1 µm encoder on, with windows up to the whole run (asserted only up to
+/// [`REPLAY_WINDOW`]: open loop, two integrators drift apart), and with `adaptive`'s and
+/// `rk4x4`'s distances to the reference printed beside (the table of docs/model.md § Plant).
+/// About 5 min: `cargo test --release --test integrator replayed -- --ignored --nocapture`.
 #[test]
 #[ignore]
-fn replayed_inputs_with_the_encoder_and_long_windows() {
-    let failed = replay_rows(false, &[1, 10, 100, REPLAY_WINDOW, 10_000, 0]);
+fn replayed_inputs_against_the_reference() {
+    let windows = [1, 10, 100, REPLAY_WINDOW, 10_000, 0];
+    let mut failed = replay_rows(true, &windows, true);
+    failed.extend(replay_rows(false, &windows, true));
     assert!(failed.is_empty(), "over 1 nm from rk4x4: {failed:?}");
 }
