@@ -12,8 +12,8 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use arrc_sim::{
-    apply_override, paper_experiments, run, Experiment, Hooks, Integrator, Profile, RunOptions,
-    RunResult, Scenario, System,
+    apply_override, paper_experiments, run, ControllerKind, Experiment, Hooks, Integrator, Profile,
+    RunOptions, RunResult, Scenario, System,
 };
 
 /// `e`'s scenario on `profile` with `plant.integrator` and `plant.substeps` set by the path a
@@ -99,7 +99,8 @@ fn adaptive_x1_is_within_1_nm_of_rk4x4() {
 /// and elsewhere no farther from the reference than `rk4x4` is (+5 %). The rows where `rk4x4`
 /// is farther than 1 nm are the loops that amplify any difference (position and velocity noise,
 /// the plain ARRC's and DTRC's high gains at high frequency; docs/model.md § Plant). About
-/// 30 s: `cargo test --release --test integrator reference -- --ignored --nocapture`.
+/// 30 s: `cargo test --release --test integrator against_the_reference_is -- --ignored
+/// --nocapture`.
 #[test]
 #[ignore]
 fn adaptive_x1_against_the_reference_is_as_rk4x4() {
@@ -138,9 +139,10 @@ fn adaptive_x1_against_the_reference_is_as_rk4x4() {
 /// profiles, RK4 with [`REFERENCE_SUBSTEPS`] sub-steps against RK4 with 1 024, closed loop
 /// (x1 within 1e-12 m over the run; measured 4.0e-13 m, paper `regulation` ARRC) and over one
 /// sample from every state of the `rk4x4` closed loop (x1 within 1e-13 m and x2 within 1e-9 m/s;
-/// measured 1.5e-14 m and 2.0e-10 m/s, paper `regulation` DTRC, where RK4 with 1 024 sub-steps
-/// is itself within 4.2e-17 m and 7.5e-13 m/s of RK4 with 4 096). Printed beside: `rk4x4`'s and
-/// RK4 with 64 sub-steps' distances to the same. About 4 min:
+/// measured 1.5e-14 m and 2.0e-10 m/s, paper `regulation` DTRC). On the two stiffest rows,
+/// paper `regulation` DTRC and ARRC, RK4 with 1 024 sub-steps is itself within 1e-15 m and
+/// 1e-11 m/s of RK4 with 4 096 over one sample (measured 4.2e-17 m and 7.5e-13 m/s). Printed
+/// beside: `rk4x4`'s and RK4 with 64 sub-steps' distances to the same. About 5 min:
 /// `cargo test --release --test integrator converged -- --ignored --nocapture`.
 #[test]
 #[ignore]
@@ -169,6 +171,24 @@ fn the_reference_is_converged() {
             };
             let ((o4, v4), (o64, v64)) = (dist(4), dist(64));
             let (o_ref, v_ref) = dist(REFERENCE_SUBSTEPS);
+            let stiffest = profile == Profile::Paper
+                && e.scenario == "regulation"
+                && matches!(e.controller, ControllerKind::Dtrc | ControllerKind::Arrc);
+            if stiffest {
+                let finest = one(4 * FINE);
+                let dx1 = max_abs_diff(&fine_one.0, &finest.0);
+                let dx2 = max_abs_diff(&fine_one.1, &finest.1);
+                println!(
+                    "RK4x{FINE} to RK4x{} over one sample: {dx1:.1e} m, {dx2:.1e} m/s",
+                    4 * FINE
+                );
+                if dx1 > 1e-15 || dx2 > 1e-11 {
+                    failed.push(format!(
+                        "{profile:?} {} {}: RK4x{FINE}",
+                        e.scenario, e.label
+                    ));
+                }
+            }
             println!(
                 "{profile:?} {:<16} {:<12} to RK4x{FINE}: closed loop x1: rk4x4 {c4:.1e}, RK4x64 \
                  {c64:.1e}, RK4x{REFERENCE_SUBSTEPS} {c_ref:.1e} m | one sample x1, x2: rk4x4 \
@@ -224,7 +244,7 @@ fn adaptive_moves_the_paper_tables_final_errors_by_at_most_2_percent_or_a_count(
                 finer * 1e6,
                 100.0 * (finer / old - 1.0),
             );
-            let plain_arrc = e.controller == arrc_sim::ControllerKind::Arrc;
+            let plain_arrc = e.controller == ControllerKind::Arrc;
             let ok = moved.abs() <= 0.02
                 || (new - old).abs() < 1e-6
                 || (plain_arrc && moved.abs() <= 0.2);

@@ -255,9 +255,25 @@ type R<T> = std::result::Result<T, E>;
 /// A name read from a log, as an error shows it: on one line (control characters escaped: the
 /// fuzzer found a compression name with a line break in it) and at most 100 characters.
 fn shown(name: &str) -> String {
-    let mut out: String = name
+    one_line(name, 100)
+}
+
+/// The reason of an error, as the error shows it: [`one_line`] and at most 600 characters,
+/// whatever names from the log it quotes (the fuzzer found a topic name with a line break in
+/// a schema's error).
+fn reason(text: String) -> String {
+    const MAX: usize = 600;
+    if text.chars().all(|c| !c.is_control()) && text.chars().nth(MAX).is_none() {
+        return text;
+    }
+    one_line(&text, MAX)
+}
+
+/// `text` on one line, control characters escaped, cut after `max` characters (`…` marks it).
+fn one_line(text: &str, max: usize) -> String {
+    let mut out: String = text
         .chars()
-        .take(100)
+        .take(max)
         .flat_map(|c| {
             let escaped: Vec<char> = if c.is_control() {
                 c.escape_default().collect()
@@ -267,7 +283,7 @@ fn shown(name: &str) -> String {
             escaped
         })
         .collect();
-    if name.chars().nth(100).is_some() {
+    if text.chars().nth(max).is_some() {
         out.push('…');
     }
     out
@@ -276,20 +292,20 @@ fn shown(name: &str) -> String {
 fn at(log: &str, offset: u64, e: E) -> Error {
     let log = log.to_string();
     match e {
-        E::Corrupt(reason) => Error::Corrupt {
+        E::Corrupt(why) => Error::Corrupt {
             log,
             offset,
-            reason,
+            reason: reason(why),
         },
-        E::Limit(reason) => Error::Limit {
+        E::Limit(why) => Error::Limit {
             log,
             offset,
-            reason,
+            reason: reason(why),
         },
-        E::Alloc(reason) => Error::OutOfMemory {
+        E::Alloc(why) => Error::OutOfMemory {
             log,
             offset,
-            reason,
+            reason: reason(why),
         },
         E::Unsupported(topic, encoding, schema_encoding) => Error::UnsupportedEncoding {
             log,
@@ -1346,11 +1362,11 @@ struct Src<'c, S> {
 }
 
 impl<S: Read> Src<'_, S> {
-    fn corrupt(&self, offset: u64, reason: String) -> Error {
+    fn corrupt(&self, offset: u64, why: String) -> Error {
         Error::Corrupt {
             log: self.log.clone(),
             offset,
-            reason,
+            reason: reason(why),
         }
     }
 
@@ -1451,10 +1467,10 @@ fn scan<S: Read + Seek>(
         path: PathBuf::from(&log),
         source,
     };
-    let corrupt = |offset, reason: String| Error::Corrupt {
+    let corrupt = |offset, why: String| Error::Corrupt {
         log: log.clone(),
         offset,
-        reason,
+        reason: reason(why),
     };
     let read_err = |e| io_err("cannot read the log", e);
     let start = source.stream_position().map_err(read_err)?;
@@ -1604,5 +1620,26 @@ fn scan<S: Read + Seek>(
             }
             _ => src.skip(rlen)?,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_reason_is_one_line_of_at_most_600_characters() {
+        let clean = "a record of 12 bytes is above the limit".to_string();
+        assert_eq!(reason(clean.clone()), clean);
+        let broken = format!("topic `a\nb\r\u{0}c` and then {}", "é".repeat(1000));
+        let r = reason(broken);
+        assert!(!r.chars().any(char::is_control), "{r:?}");
+        assert!(r.starts_with("topic `a\\nb\\r\\u{0}c` and then é"), "{r}");
+        // 600 characters kept, the three escapes lengthen them by 1, 1 and 4, and the
+        // elision mark adds 1.
+        assert_eq!(r.chars().count(), 600 + 1 + 1 + 4 + 1, "{r}");
+        assert!(r.ends_with("é…"), "{r}");
+        let exactly = "x".repeat(600);
+        assert_eq!(reason(exactly.clone()), exactly);
     }
 }

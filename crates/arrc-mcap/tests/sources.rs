@@ -215,3 +215,18 @@ fn a_compression_name_with_a_line_break_is_refused_on_one_line() {
     assert!(!m.contains('\n') && !m.contains('\r'), "{m:?}");
     assert!(m.contains("unsupported chunk compression `zs\\nd`"), "{m}");
 }
+
+/// A protobuf schema that does not decode, on a channel whose topic holds a line break (found
+/// by the `mcap_read` fuzz target): refused as corrupt on one line, the topic escaped.
+#[test]
+fn a_schema_error_quoting_a_topic_with_a_line_break_is_on_one_line() {
+    let bytes = include_bytes!("data/topic-name-with-a-newline.mcap");
+    let e = read_log_bytes(bytes, &ReadOptions::default()).unwrap_err();
+    let m = e.to_string();
+    assert!(matches!(e, Error::Corrupt { .. }), "{m}");
+    assert!(!m.contains('\n') && !m.contains('\r'), "{m:?}");
+    assert!(
+        m.contains("schema `arrc.Control` of topic `/  \\u{0}\\n\\u{2}/e`"),
+        "{m}"
+    );
+}
