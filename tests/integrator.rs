@@ -46,13 +46,9 @@ fn sim(s: &Scenario, e: &Experiment) -> RunResult {
     run(s, e.controller, &RunOptions::default(), Hooks::default()).unwrap()
 }
 
-/// max over the samples of |x1_a − x1_b|, m.
+/// max over the samples of |x1_a − x1_b|, m (NaN if either is NaN somewhere).
 fn max_dx1(a: &RunResult, b: &RunResult) -> f64 {
-    let (xa, xb) = (a.trace.signal("x1").unwrap(), b.trace.signal("x1").unwrap());
-    assert_eq!(xa.len(), xb.len());
-    xa.iter()
-        .zip(xb)
-        .fold(0.0_f64, |m, (p, q)| m.max((p - q).abs()))
+    max_abs_diff(a.trace.signal("x1").unwrap(), b.trace.signal("x1").unwrap())
 }
 
 /// Sub-steps of the reference, RK4 in every sample: 256 (a sub-step of 0.39 µs at 10 kHz).
@@ -142,12 +138,14 @@ fn adaptive_x1_against_the_reference_is_as_rk4x4() {
 /// measured 1.5e-14 m and 2.0e-10 m/s, paper `regulation` DTRC). On the two stiffest rows,
 /// paper `regulation` DTRC and ARRC, RK4 with 1 024 sub-steps is itself within 1e-15 m and
 /// 1e-11 m/s of RK4 with 4 096 over one sample (measured 4.2e-17 m and 7.5e-13 m/s). Printed
-/// beside: `rk4x4`'s and RK4 with 64 sub-steps' distances to the same. About 5 min:
+/// beside: `rk4x4`'s and RK4 with 16 and 64 sub-steps' distances to the same. About 5 min:
 /// `cargo test --release --test integrator converged -- --ignored --nocapture`.
 #[test]
 #[ignore]
 fn the_reference_is_converged() {
     const FINE: u32 = 1024;
+    // Over the bound, or NaN.
+    let over = |d: f64, bound: f64| d.is_nan() || d > bound;
     let mut failed = Vec::new();
     let (mut closed_worst, mut x1_worst, mut x2_worst) = (0.0_f64, 0.0_f64, 0.0_f64);
     for profile in Profile::ALL {
@@ -158,10 +156,11 @@ fn the_reference_is_converged() {
             };
             let fine = x1_of(FINE);
             let closed = |n| max_abs_diff(&x1_of(n), &fine);
-            let (c4, c64, c_ref) = (closed(4), closed(64), closed(REFERENCE_SUBSTEPS));
-            // One sample from every state of the rk4x4 closed loop.
             let s = scenario(&e, profile, Integrator::Rk4x4, 4, true);
             let recorded = sim(&s, &e);
+            let c4 = max_abs_diff(recorded.trace.signal("x1").unwrap(), &fine);
+            let (c64, c_ref) = (closed(64), closed(REFERENCE_SUBSTEPS));
+            // One sample from every state of the rk4x4 closed loop.
             let one = |n| replay(&s, Integrator::Rk4x4, n, &recorded, 1);
             let fine_one = one(FINE);
             let dist = |n| {
@@ -169,7 +168,7 @@ fn the_reference_is_converged() {
                 let dx1 = max_abs_diff(&a.0, &fine_one.0);
                 (dx1, max_abs_diff(&a.1, &fine_one.1))
             };
-            let ((o4, v4), (o64, v64)) = (dist(4), dist(64));
+            let ((o4, v4), (o16, v16), (o64, v64)) = (dist(4), dist(16), dist(64));
             let (o_ref, v_ref) = dist(REFERENCE_SUBSTEPS);
             let stiffest = profile == Profile::Paper
                 && e.scenario == "regulation"
@@ -182,7 +181,7 @@ fn the_reference_is_converged() {
                     "RK4x{FINE} to RK4x{} over one sample: {dx1:.1e} m, {dx2:.1e} m/s",
                     4 * FINE
                 );
-                if dx1 > 1e-15 || dx2 > 1e-11 {
+                if over(dx1, 1e-15) || over(dx2, 1e-11) {
                     failed.push(format!(
                         "{profile:?} {} {}: RK4x{FINE}",
                         e.scenario, e.label
@@ -192,11 +191,11 @@ fn the_reference_is_converged() {
             println!(
                 "{profile:?} {:<16} {:<12} to RK4x{FINE}: closed loop x1: rk4x4 {c4:.1e}, RK4x64 \
                  {c64:.1e}, RK4x{REFERENCE_SUBSTEPS} {c_ref:.1e} m | one sample x1, x2: rk4x4 \
-                 {o4:.1e} m {v4:.1e} m/s, RK4x64 {o64:.1e} {v64:.1e}, RK4x{REFERENCE_SUBSTEPS} \
-                 {o_ref:.1e} {v_ref:.1e}",
+                 {o4:.1e} m {v4:.1e} m/s, RK4x16 {o16:.1e} {v16:.1e}, RK4x64 {o64:.1e} \
+                 {v64:.1e}, RK4x{REFERENCE_SUBSTEPS} {o_ref:.1e} {v_ref:.1e}",
                 e.scenario, e.label,
             );
-            if c_ref > 1e-12 || o_ref > 1e-13 || v_ref > 1e-9 {
+            if over(c_ref, 1e-12) || over(o_ref, 1e-13) || over(v_ref, 1e-9) {
                 failed.push(format!("{profile:?} {} {}", e.scenario, e.label));
             }
             closed_worst = closed_worst.max(c_ref);
@@ -294,12 +293,18 @@ fn replay(
         .unzip()
 }
 
-/// max over the samples of |a − b|.
+/// max over the samples of |a − b|, NaN if either is NaN somewhere (`f64::max` would skip a
+/// NaN, and a run gone NaN would pass every bound).
 fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
     assert_eq!(a.len(), b.len());
-    a.iter()
-        .zip(b)
-        .fold(0.0_f64, |m, (p, q)| m.max((p - q).abs()))
+    a.iter().zip(b).fold(0.0_f64, |m, (p, q)| {
+        let d = (p - q).abs();
+        if m.is_nan() || d.is_nan() {
+            f64::NAN
+        } else {
+            m.max(d)
+        }
+    })
 }
 
 /// Window of samples up to which the replay is within 1 nm of `rk4x4` (0.1 s at 10 kHz).
@@ -309,8 +314,8 @@ const REPLAY_WINDOW: usize = 1000;
 /// on, run closed loop with `rk4x4`, then its inputs replayed ([`replay`]) in each of
 /// `windows` (samples; 0 = the whole run) with `adaptive` and `rk4x4`, and with the reference
 /// (RK4 over [`REFERENCE_SUBSTEPS`] sub-steps) when `with_reference`. Prints, per window,
-/// adaptive's distance to the reference, rk4x4's to the reference and adaptive's to rk4x4 (max
-/// over the samples of |Δx1|, m), and returns the rows where adaptive is farther than 1 nm from
+/// adaptive's distance to the reference and rk4x4's to the reference (when `with_reference`)
+/// and adaptive's to rk4x4 (max over the samples of |Δx1|, m), and returns the rows where adaptive is farther than 1 nm from
 /// `rk4x4` within a window of at most [`REPLAY_WINDOW`] samples.
 fn replay_rows(exact: bool, windows: &[usize], with_reference: bool) -> Vec<String> {
     let mut failed = Vec::new();
@@ -336,34 +341,34 @@ fn replay_rows(exact: bool, windows: &[usize], with_reference: bool) -> Vec<Stri
                 );
                 let adaptive = replay(&s, Integrator::Adaptive, 4, &closed, window).0;
                 let to_rk4x4 = max_abs_diff(&adaptive, &rk4x4);
-                let (to_ref, rk4x4_to_ref) = if with_reference {
-                    let reference =
-                        replay(&s, Integrator::Rk4x4, REFERENCE_SUBSTEPS, &closed, window).0;
-                    (
-                        max_abs_diff(&adaptive, &reference),
-                        max_abs_diff(&rk4x4, &reference),
-                    )
-                } else {
-                    (f64::NAN, f64::NAN)
-                };
-                line += &format!(" | {w}: {to_ref:.1e} {rk4x4_to_ref:.1e} {to_rk4x4:.1e}");
-                if window <= REPLAY_WINDOW && to_rk4x4 > 1e-9 {
+                if window <= REPLAY_WINDOW && (to_rk4x4.is_nan() || to_rk4x4 > 1e-9) {
                     failed.push(format!("{row} (window {window})"));
                 }
-                *worst = (
-                    worst.0.max(to_ref),
-                    worst.1.max(rk4x4_to_ref),
-                    worst.2.max(to_rk4x4),
-                );
+                worst.2 = worst.2.max(to_rk4x4);
+                if with_reference {
+                    let reference =
+                        replay(&s, Integrator::Rk4x4, REFERENCE_SUBSTEPS, &closed, window).0;
+                    let to_ref = max_abs_diff(&adaptive, &reference);
+                    let rk4x4_to_ref = max_abs_diff(&rk4x4, &reference);
+                    line += &format!(" | {w}: {to_ref:.1e} {rk4x4_to_ref:.1e} {to_rk4x4:.1e}");
+                    worst.0 = worst.0.max(to_ref);
+                    worst.1 = worst.1.max(rk4x4_to_ref);
+                } else {
+                    line += &format!(" | {w}: {to_rk4x4:.1e}");
+                }
             }
             println!("{line}");
         }
     }
     for (w, (a, b, c)) in windows.iter().zip(worst) {
-        println!(
-            "worst, window {w}: adaptive to the reference {a:.2e} m, rk4x4 to the reference \
-             {b:.2e} m, adaptive to rk4x4 {c:.2e} m"
-        );
+        if with_reference {
+            println!(
+                "worst, window {w}: adaptive to the reference {a:.2e} m, rk4x4 to the reference \
+                 {b:.2e} m, adaptive to rk4x4 {c:.2e} m"
+            );
+        } else {
+            println!("worst, window {w}: adaptive to rk4x4 {c:.2e} m");
+        }
     }
     failed
 }

@@ -210,7 +210,7 @@ pub fn open_log(path: &Path) -> Result<File> {
         return Err(Error::Corrupt {
             log: path.display().to_string(),
             offset: 0,
-            reason: "not a regular file (a FIFO, socket or device)".into(),
+            reason: reason("not a regular file (a FIFO, socket or device)".into()),
         });
     }
     let file = File::open(path).map_err(|e| io_err("cannot open the log", e))?;
@@ -227,7 +227,7 @@ pub fn open_log(path: &Path) -> Result<File> {
         return Err(Error::Corrupt {
             log: path.display().to_string(),
             offset: 0,
-            reason: "not a regular file".into(),
+            reason: reason("not a regular file".into()),
         });
     }
     Ok(file)
@@ -252,39 +252,48 @@ impl From<String> for E {
 
 type R<T> = std::result::Result<T, E>;
 
-/// A name read from a log, as an error shows it: on one line (control characters escaped: the
-/// fuzzer found a compression name with a line break in it) and at most 100 characters.
+/// A name read from a log, as an error shows it: [`one_line`], at most 100 characters (the
+/// fuzzer found a compression name with a line break in it).
 fn shown(name: &str) -> String {
     one_line(name, 100)
 }
 
-/// The reason of an error, as the error shows it: [`one_line`] and at most 600 characters,
+/// The reason of an error, as the error shows it: [`one_line`], at most 600 characters,
 /// whatever names from the log it quotes (the fuzzer found a topic name with a line break in
-/// a schema's error).
+/// a schema's error). Every `Error::Corrupt`, `Error::Limit` and `Error::OutOfMemory` reason
+/// goes through it.
 fn reason(text: String) -> String {
     const MAX: usize = 600;
-    if text.chars().all(|c| !c.is_control()) && text.chars().nth(MAX).is_none() {
+    if !text.chars().any(needs_escape) && text.chars().nth(MAX).is_none() {
         return text;
     }
     one_line(&text, MAX)
 }
 
-/// `text` on one line, control characters escaped, cut after `max` characters (`…` marks it).
+/// Whether [`one_line`] escapes `c`: control characters and the line and paragraph
+/// separators (U+2028, U+2029). Not the backslash: a reason quotes names already [`shown`],
+/// and escaping them twice would double their escapes.
+fn needs_escape(c: char) -> bool {
+    c.is_control() || matches!(c, '\u{2028}' | '\u{2029}')
+}
+
+/// `text` on one line, the characters of [`needs_escape`] escaped (`\n`, `\u{1}`), in
+/// at most `max` characters counting the escapes, plus a `…` when something was cut.
 fn one_line(text: &str, max: usize) -> String {
-    let mut out: String = text
-        .chars()
-        .take(max)
-        .flat_map(|c| {
-            let escaped: Vec<char> = if c.is_control() {
-                c.escape_default().collect()
-            } else {
-                vec![c]
-            };
-            escaped
-        })
-        .collect();
-    if text.chars().nth(max).is_some() {
-        out.push('…');
+    let mut out = String::new();
+    let mut used = 0;
+    for c in text.chars() {
+        let escaped: Vec<char> = if needs_escape(c) {
+            c.escape_default().collect()
+        } else {
+            vec![c]
+        };
+        if used + escaped.len() > max {
+            out.push('…');
+            break;
+        }
+        used += escaped.len();
+        out.extend(escaped);
     }
     out
 }
@@ -1411,10 +1420,10 @@ impl<S: Read> Src<'_, S> {
     /// Loads `n` bytes (a record body starting at `offset`) into `out`, in pieces of
     /// [`POLL_BYTES`] with the hook polled between them.
     fn load(&mut self, n: u64, out: &mut Vec<u8>, limits: &ReadLimits, offset: u64) -> Result<()> {
-        let limit = |reason| Error::Limit {
+        let limit = |why| Error::Limit {
             log: self.log.clone(),
             offset,
-            reason,
+            reason: reason(why),
         };
         if n > limits.max_record_bytes {
             return Err(limit(format!(
@@ -1428,7 +1437,7 @@ impl<S: Read> Src<'_, S> {
             .map_err(|_| Error::OutOfMemory {
                 log: self.log.clone(),
                 offset,
-                reason: format!("cannot allocate {n} bytes for a record"),
+                reason: reason(format!("cannot allocate {n} bytes for a record")),
             })?;
         out.resize(n, 0);
         for piece in out.chunks_mut(POLL_BYTES as usize) {
@@ -1631,15 +1640,23 @@ mod tests {
     fn a_reason_is_one_line_of_at_most_600_characters() {
         let clean = "a record of 12 bytes is above the limit".to_string();
         assert_eq!(reason(clean.clone()), clean);
+        let exactly = "x".repeat(600);
+        assert_eq!(reason(exactly.clone()), exactly);
         let broken = format!("topic `a\nb\r\u{0}c` and then {}", "é".repeat(1000));
         let r = reason(broken);
         assert!(!r.chars().any(char::is_control), "{r:?}");
         assert!(r.starts_with("topic `a\\nb\\r\\u{0}c` and then é"), "{r}");
-        // 600 characters kept, the three escapes lengthen them by 1, 1 and 4, and the
-        // elision mark adds 1.
-        assert_eq!(r.chars().count(), 600 + 1 + 1 + 4 + 1, "{r}");
+        // A reason quoting a name already shown keeps the name's escapes as they are.
+        assert_eq!(reason(format!("name `{}`", shown("a\nb"))), "name `a\\nb`");
+        assert_eq!(r.chars().count(), 601, "{r}");
         assert!(r.ends_with("é…"), "{r}");
-        let exactly = "x".repeat(600);
-        assert_eq!(reason(exactly.clone()), exactly);
+        // Escapes count against the bound (300 U+0001 would be 1 500 characters escaped): the
+        // 7 characters of text and 118 escapes of 5 fill 597 of the 600, then the mark.
+        let r = reason(format!("topic `{}`", "\u{1}".repeat(300)));
+        assert_eq!(r.chars().count(), 600 - 3 + 1, "{r}");
+        assert!(r.ends_with("\\u{1}…"), "{r}");
+        // The line and paragraph separators are escaped too.
+        assert_eq!(shown("a\u{2028}b\u{2029}"), "a\\u{2028}b\\u{2029}");
+        assert_eq!(shown(&"y".repeat(150)), format!("{}…", "y".repeat(100)));
     }
 }

@@ -82,8 +82,8 @@ pub enum Integrator {
     /// provably stays beyond 10 v_ε), one RK4 step; near a velocity reversal, RK4 over
     /// `substeps` sub-steps, exactly as `rk4x4`. Unlogged tracking loops about 2× faster, x1
     /// within 3.5e-15 m of `rk4x4` on the paper's experiments; not the default, because neither
-    /// is within 1 nm of a 64-sub-step reference where the stage sticks and slips, `rk4x4` up
-    /// to 5.5 nm after one sample (docs/model.md § Plant).
+    /// is within 1 nm of the reference (RK4 with 256 sub-steps) where the stage sticks and
+    /// slips, `rk4x4` up to 5.5 nm after one sample (docs/model.md § Plant).
     Adaptive,
 }
 
