@@ -263,11 +263,7 @@ fn shown(name: &str) -> String {
 /// a schema's error). Every `Error::Corrupt`, `Error::Limit` and `Error::OutOfMemory` reason
 /// goes through it.
 fn reason(text: String) -> String {
-    const MAX: usize = 600;
-    if !text.chars().any(needs_escape) && text.chars().nth(MAX).is_none() {
-        return text;
-    }
-    one_line(&text, MAX)
+    one_line(&text, 600)
 }
 
 /// Whether [`one_line`] escapes `c`: control characters and the line and paragraph
@@ -283,17 +279,18 @@ fn one_line(text: &str, max: usize) -> String {
     let mut out = String::new();
     let mut used = 0;
     for c in text.chars() {
-        let escaped: Vec<char> = if needs_escape(c) {
-            c.escape_default().collect()
-        } else {
-            vec![c]
-        };
-        if used + escaped.len() > max {
+        let escape = needs_escape(c);
+        let width = if escape { c.escape_default().len() } else { 1 };
+        if used + width > max {
             out.push('…');
             break;
         }
-        used += escaped.len();
-        out.extend(escaped);
+        used += width;
+        if escape {
+            out.extend(c.escape_default());
+        } else {
+            out.push(c);
+        }
     }
     out
 }

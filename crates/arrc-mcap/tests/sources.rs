@@ -204,15 +204,20 @@ fn decoded_descriptor_amplification_is_bounded() {
     assert!(largest / 2 <= 512, "{sizes:?}");
 }
 
-/// A chunk whose compression name holds a line break (found by the `mcap_read` fuzz target) is
-/// refused on one line, with the name escaped.
-#[test]
-fn a_compression_name_with_a_line_break_is_refused_on_one_line() {
-    let bytes = include_bytes!("data/compression-name-with-a-newline.mcap");
+/// The message of `bytes`' error, asserted to be `Corrupt` and on one line.
+fn corrupt_on_one_line(bytes: &[u8]) -> String {
     let e = read_log_bytes(bytes, &ReadOptions::default()).unwrap_err();
     let m = e.to_string();
     assert!(matches!(e, Error::Corrupt { .. }), "{m}");
     assert!(!m.contains('\n') && !m.contains('\r'), "{m:?}");
+    m
+}
+
+/// A chunk whose compression name holds a line break (found by the `mcap_read` fuzz target) is
+/// refused on one line, with the name escaped.
+#[test]
+fn a_compression_name_with_a_line_break_is_refused_on_one_line() {
+    let m = corrupt_on_one_line(include_bytes!("data/compression-name-with-a-newline.mcap"));
     assert!(m.contains("unsupported chunk compression `zs\\nd`"), "{m}");
 }
 
@@ -220,11 +225,7 @@ fn a_compression_name_with_a_line_break_is_refused_on_one_line() {
 /// by the `mcap_read` fuzz target): refused as corrupt on one line, the topic escaped.
 #[test]
 fn a_schema_error_quoting_a_topic_with_a_line_break_is_on_one_line() {
-    let bytes = include_bytes!("data/topic-name-with-a-newline.mcap");
-    let e = read_log_bytes(bytes, &ReadOptions::default()).unwrap_err();
-    let m = e.to_string();
-    assert!(matches!(e, Error::Corrupt { .. }), "{m}");
-    assert!(!m.contains('\n') && !m.contains('\r'), "{m:?}");
+    let m = corrupt_on_one_line(include_bytes!("data/topic-name-with-a-newline.mcap"));
     assert!(
         m.contains("schema `arrc.Control` of topic `/  \\u{0}\\n\\u{2}/e`"),
         "{m}"
